@@ -1,0 +1,125 @@
+"""Batched ray casting: every query takes whole arrays of rays, never one ray at a time.
+
+- :mod:`.triangles` a brute-force kernel for small triangle sets (the Cornell box),
+- :mod:`.bvh` a bounding volume hierarchy for meshes of many triangles,
+- :mod:`.spheres` analytic spheres,
+- :class:`SceneGeometry` the closest hit over all of a scene's surfaces.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .spheres import intersect_spheres
+
+
+@dataclass
+class Hit:
+    """The closest hits of a batch of N rays (entries of missed rays are undefined).
+
+    Attributes
+    ----------
+    t : ndarray of shape (N,)
+        Distance along the ray, ``inf`` where it missed.
+    primitive : ndarray of shape (N,) int
+        Triangles are ``0..T-1``, spheres ``T..T+S-1``; ``-1`` where the ray missed.
+    point : ndarray of shape (N, 3)
+    normal : ndarray of shape (N, 3)
+        The geometric unit normal, outward for spheres, ``e1 × e2`` for triangles; not
+        flipped towards the ray.
+    material : ndarray of shape (N,) int
+    """
+
+    t: np.ndarray
+    primitive: np.ndarray
+    point: np.ndarray
+    normal: np.ndarray
+    material: np.ndarray
+
+    @property
+    def hit(self):
+        return self.primitive >= 0
+
+
+class SceneGeometry:
+    """The ray-casting view of a :class:`~photonlab.scenes.Scene`.
+
+    Triangles go to :func:`~photonlab.geometry.bvh.make_accelerator` (brute force when
+    there are few, a BVH when there are many); spheres are intersected analytically.
+    """
+
+    def __init__(self, scene):
+        from .bvh import make_accelerator
+
+        tri = scene.triangles
+        self.n_triangles = len(tri)
+        self.accelerator = make_accelerator(tri[:, 0], tri[:, 1], tri[:, 2]) if len(tri) else None
+        n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]) if len(tri) else np.zeros((0, 3))
+        length = np.linalg.norm(n, axis=1, keepdims=True)
+        self.triangle_normal = n / np.where(length > 0, length, 1.0)
+        self.sphere_center = scene.sphere_center
+        self.sphere_radius = scene.sphere_radius
+        self.material = np.concatenate([scene.triangle_material, scene.sphere_material]).astype(np.int64)
+        self.object = np.concatenate([scene.triangle_object, scene.sphere_object]).astype(np.int64)
+        # Rays start a little off the surface they leave (see offset_origin); the sphere
+        # test also ignores roots this close.
+        self.epsilon = 1e-6 * scene.scale
+
+    def intersect(self, origin, direction, t_max=None):
+        """Closest hit of each ray.
+
+        Parameters
+        ----------
+        origin, direction : ndarray of shape (N, 3)
+            ``direction`` should be unit length, so ``t`` is a distance.
+        t_max : ndarray of shape (N,), optional
+            Only hits closer than this count (shadow rays).
+
+        Returns
+        -------
+        Hit
+        """
+        origin = np.asarray(origin, dtype=float)
+        direction = np.asarray(direction, dtype=float)
+        n = len(origin)
+        if self.accelerator is not None:
+            t, prim = self.accelerator.intersect(origin, direction, t_max)
+        else:
+            t, prim = np.full(n, np.inf), np.full(n, -1, dtype=np.int64)
+        if len(self.sphere_radius):
+            ts, si = intersect_spheres(origin, direction, self.sphere_center, self.sphere_radius, self.epsilon)
+            if t_max is not None:
+                ts = np.where(ts < t_max, ts, np.inf)
+            closer = ts < t
+            t = np.where(closer, ts, t)
+            prim = np.where(closer, si + self.n_triangles, prim)
+        hit = prim >= 0
+        point = origin + direction * np.where(hit, t, 0.0)[:, None]
+        safe = np.where(hit, prim, 0)
+        normal = np.zeros((n, 3))
+        is_tri = hit & (prim < self.n_triangles)
+        normal[is_tri] = self.triangle_normal[prim[is_tri]]
+        is_sph = hit & ~is_tri
+        if is_sph.any():
+            s = prim[is_sph] - self.n_triangles
+            normal[is_sph] = (point[is_sph] - self.sphere_center[s]) / self.sphere_radius[s, None]
+        material = np.where(hit, self.material[safe] if len(self.material) else -1, -1)
+        return Hit(t, prim, point, normal, material)
+
+    def offset_origin(self, point, normal, direction):
+        """Move ray origins off the surface, to the side ``direction`` leaves into.
+
+        A ray that starts exactly on its surface may hit that surface again at t ≈ 0
+        through round-off ("shadow acne"); nudging it by a scene-relative epsilon along the
+        normal avoids that.
+
+        Parameters
+        ----------
+        point, normal, direction : ndarray of shape (N, 3)
+
+        Returns
+        -------
+        ndarray of shape (N, 3)
+        """
+        side = np.sign(np.einsum("ij,ij->i", normal, direction))[:, None]
+        return point + (10.0 * self.epsilon) * side * normal

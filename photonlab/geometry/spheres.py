@@ -1,0 +1,48 @@
+"""Ray/sphere intersection on batches of rays."""
+
+import numpy as np
+
+
+def intersect_spheres(origin, direction, center, radius, t_min):
+    """Closest intersection of each ray with a set of spheres.
+
+    Solves ``|o + t d - c|² = r²`` for each sphere: with ``oc = o - c``,
+    ``t = (-b ± sqrt(b² - a (|oc|² - r²))) / a`` where ``a = d·d`` and ``b = oc·d``. The
+    nearer root is used unless it lies behind ``t_min`` (the ray starts inside the sphere,
+    as a photon inside a glass ball does), then the farther one.
+
+    Parameters
+    ----------
+    origin, direction : ndarray of shape (N, 3)
+    center : ndarray of shape (S, 3)
+    radius : ndarray of shape (S,)
+    t_min : float
+        Hits closer than this are ignored (self-intersection guard).
+
+    Returns
+    -------
+    t : ndarray of shape (N,)
+        Distance along ``direction`` to the hit, ``inf`` for a miss.
+    index : ndarray of shape (N,) int
+        Which sphere was hit, ``-1`` for a miss.
+    """
+    n = len(origin)
+    best_t = np.full(n, np.inf)
+    best_i = np.full(n, -1, dtype=np.int64)
+    a = np.einsum("ij,ij->i", direction, direction)
+    # A loop over spheres, not rays: scenes hold a handful of spheres and many rays.
+    for s in range(len(radius)):
+        oc = origin - center[s]
+        b = np.einsum("ij,ij->i", oc, direction)
+        c = np.einsum("ij,ij->i", oc, oc) - radius[s] ** 2
+        disc = b * b - a * c
+        hit = disc >= 0
+        root = np.sqrt(np.where(hit, disc, 0.0))
+        t_near = (-b - root) / a
+        t_far = (-b + root) / a
+        t = np.where(t_near > t_min, t_near, t_far)
+        t = np.where(hit & (t > t_min), t, np.inf)
+        closer = t < best_t
+        best_t = np.where(closer, t, best_t)
+        best_i = np.where(closer, s, best_i)
+    return best_t, best_i

@@ -1,0 +1,245 @@
+"""The scene as arrays: what the tracer and the renderer read.
+
+Every surface is either a triangle or a sphere. Triangles and spheres index a shared
+material table, and each belongs to a named object (a quad of the scene file becomes one
+object of two triangles). Materials follow the lecture's BRDF, ``f_r = w1 f_r,d + w2 f_r,s``:
+
+- ``diffuse``  (M, 3): the albedo ``A_d`` of the diffuse component, RGB;
+- ``specular`` (M, 3): the albedo ``A_s`` of the specular component (mirror or glossy);
+- ``weights``  (M, 2): ``(w1, w2)``, the weights that choose a component, ``r·(w1 + w2) < w1``;
+- ``exponent`` (M,):   the Phong exponent of a glossy lobe, ``inf`` for a perfect mirror;
+- ``ior``      (M,):   index of refraction of a dielectric (glass), ``0`` for opaque surfaces.
+
+A dielectric reflects with the Fresnel reflectance ``F`` and transmits ``1 - F``; nothing is
+absorbed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Materials:
+    """The material table, one row per material (see the module docstring)."""
+
+    names: tuple
+    kind: tuple
+    diffuse: np.ndarray
+    specular: np.ndarray
+    weights: np.ndarray
+    exponent: np.ndarray
+    ior: np.ndarray
+
+    def __len__(self):
+        return len(self.names)
+
+    @property
+    def is_dielectric(self):
+        """ndarray of shape (M,) bool: the material refracts (glass)."""
+        return self.ior > 0
+
+    @property
+    def is_diffuse(self):
+        """ndarray of shape (M,) bool: photons are stored on this material."""
+        return self.diffuse.max(axis=1) > 0
+
+    @property
+    def is_specular(self):
+        """ndarray of shape (M,) bool: mirror, glossy or glass; caustic photons aim here."""
+        return (self.specular.max(axis=1) > 0) | self.is_dielectric
+
+
+@dataclass(frozen=True)
+class PointLight:
+    """An isotropic point light of RGB ``flux`` (W) at ``position`` (3,)."""
+
+    position: np.ndarray
+    flux: np.ndarray
+    name: str = "point"
+
+
+@dataclass(frozen=True)
+class SpotLight:
+    """A point light that emits uniformly into a cone of half-angle ``cutoff_deg``.
+
+    ``flux`` is the RGB power leaving the light, all of it inside the cone.
+    """
+
+    position: np.ndarray
+    axis: np.ndarray
+    cutoff_deg: float
+    flux: np.ndarray
+    name: str = "spot"
+
+
+@dataclass(frozen=True)
+class SquareLight:
+    """A one-sided Lambertian parallelogram ``corner + s·edge_u + t·edge_v``, s, t in [0, 1].
+
+    It emits constant RGB ``radiance`` to the side of ``normal = edge_u × edge_v``; its flux
+    is ``Φ = π · area · radiance``. ``material`` names the surface the light also is (photons
+    that hit its back are stored there), or is ``None``.
+    """
+
+    corner: np.ndarray
+    edge_u: np.ndarray
+    edge_v: np.ndarray
+    radiance: np.ndarray
+    material: str | None = None
+    name: str = "area"
+
+    @property
+    def area(self):
+        return float(np.linalg.norm(np.cross(self.edge_u, self.edge_v)))
+
+    @property
+    def normal(self):
+        n = np.cross(self.edge_u, self.edge_v)
+        return n / np.linalg.norm(n)
+
+    @property
+    def flux(self):
+        return np.pi * self.area * self.radiance
+
+    @property
+    def vertices(self):
+        """ndarray of shape (4, 3): the corners in order."""
+        c, u, v = self.corner, self.edge_u, self.edge_v
+        return np.array([c, c + u, c + u + v, c + v])
+
+
+@dataclass(frozen=True)
+class SunLight:
+    """A directional light: parallel photons travelling along ``direction`` (unit, 3,).
+
+    ``irradiance`` (3,) is the RGB power per unit area on a surface facing the sun. Photons
+    start on a disk just outside the scene's bounding sphere, so the flux the scene receives
+    is ``irradiance · π R²`` for that sphere's radius R.
+    """
+
+    direction: np.ndarray
+    irradiance: np.ndarray
+    name: str = "sun"
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera looking along ``direction`` with ``up`` (3,) vectors.
+
+    ``fov_x_deg`` and ``fov_y_deg`` are the full horizontal and vertical fields of view.
+    """
+
+    position: np.ndarray
+    direction: np.ndarray
+    up: np.ndarray
+    fov_x_deg: float
+    fov_y_deg: float
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A scene as a structure of arrays.
+
+    Attributes
+    ----------
+    name : str
+    triangles : ndarray of shape (T, 3, 3)
+        Vertex positions, ``triangles[i, j]`` is vertex j of triangle i.
+    triangle_material, triangle_object : ndarray of shape (T,) int
+    sphere_center : ndarray of shape (S, 3)
+    sphere_radius, sphere_material, sphere_object : ndarray of shape (S,)
+    objects : tuple of str
+        The object names that ``*_object`` index.
+    materials : Materials
+    lights : tuple of lights
+    camera : Camera or None
+    units : str
+    """
+
+    name: str
+    triangles: np.ndarray
+    triangle_material: np.ndarray
+    triangle_object: np.ndarray
+    sphere_center: np.ndarray
+    sphere_radius: np.ndarray
+    sphere_material: np.ndarray
+    sphere_object: np.ndarray
+    objects: tuple
+    materials: Materials
+    lights: tuple
+    camera: Camera | None = None
+    units: str = ""
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def bounds(self):
+        """ndarray of shape (2, 3): the axis-aligned box around every surface and light."""
+        pts = [self.triangles.reshape(-1, 3)]
+        if len(self.sphere_radius):
+            r = self.sphere_radius[:, None]
+            pts += [self.sphere_center - r, self.sphere_center + r]
+        for light in self.lights:
+            if isinstance(light, SquareLight):
+                pts.append(light.vertices)
+            elif isinstance(light, (PointLight, SpotLight)):
+                pts.append(light.position[None])
+        pts = np.concatenate([p for p in pts if len(p)]) if any(len(p) for p in pts) else np.zeros((1, 3))
+        return np.array([pts.min(axis=0), pts.max(axis=0)])
+
+    @property
+    def bounding_sphere(self):
+        """(center (3,), radius): a sphere around the whole scene."""
+        lo, hi = self.bounds
+        center = 0.5 * (lo + hi)
+        return center, max(0.5 * float(np.linalg.norm(hi - lo)), 1e-9)
+
+    @property
+    def scale(self):
+        """float: the scene's size, the diagonal of its bounds (ray offsets scale with it)."""
+        return 2.0 * self.bounding_sphere[1]
+
+    @property
+    def geometry(self):
+        """The ray-casting structure (built on first use, then cached)."""
+        if "geometry" not in self._cache:
+            from ..geometry import SceneGeometry
+
+            self._cache["geometry"] = SceneGeometry(self)
+        return self._cache["geometry"]
+
+    def intersect(self, origin, direction, t_max=None):
+        """Closest hit of each ray; see :meth:`photonlab.geometry.SceneGeometry.intersect`."""
+        return self.geometry.intersect(origin, direction, t_max)
+
+    def object_material(self, name):
+        """The material index of the object called ``name``."""
+        idx = self.objects.index(name)
+        tri = np.flatnonzero(self.triangle_object == idx)
+        if len(tri):
+            return int(self.triangle_material[tri[0]])
+        return int(self.sphere_material[np.flatnonzero(self.sphere_object == idx)[0]])
+
+    @property
+    def specular_bounding_spheres(self):
+        """(centers (K, 3), radii (K,)): one sphere around each specular object.
+
+        Caustic photons are aimed at these (the lecture's "projection map" done with
+        bounding spheres).
+        """
+        spec = self.materials.is_specular
+        centers, radii = [], []
+        for obj in range(len(self.objects)):
+            tri = self.triangle_object == obj
+            if tri.any() and spec[self.triangle_material[tri]].any():
+                pts = self.triangles[tri].reshape(-1, 3)
+                c = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+                centers.append(c)
+                radii.append(float(np.linalg.norm(pts - c, axis=1).max()))
+            sph = np.flatnonzero((self.sphere_object == obj) & spec[self.sphere_material])
+            for s in sph:
+                centers.append(self.sphere_center[s])
+                radii.append(float(self.sphere_radius[s]))
+        return np.array(centers, dtype=float).reshape(-1, 3), np.array(radii, dtype=float)

@@ -1,0 +1,140 @@
+"""Photon emission (slides "Photon emission", "Diffuse point light", "Example: Diffuse
+square light").
+
+Given a light of flux Φ watts, emit N photons, each carrying
+
+    photon_power = Φ / N.
+
+Photon power depends on the number of *emitted* photons, not on the number stored in the
+photon map: the tracer rescales every photon by ``N_batch / N_emitted`` once it knows how
+many photons it emitted in all.
+
+Every function returns ``(origin, direction, power)``: ``(n, 3)`` arrays of positions,
+unit directions of travel and RGB flux.
+"""
+
+import numpy as np
+
+from .sampling import cosine_hemisphere, rejection_sphere, to_world, uniform_cone
+
+
+def photon_power(flux, n):
+    """``Φ / N``: the RGB power of each of ``n`` photons emitted by a light of ``flux``.
+
+    Parameters
+    ----------
+    flux : ndarray of shape (3,)
+    n : int
+
+    Returns
+    -------
+    ndarray of shape (n, 3)
+    """
+    return np.broadcast_to(np.asarray(flux, dtype=float) / max(n, 1), (n, 3)).copy()
+
+
+def point_emission(position, flux, n, rng):
+    """Emit ``n`` photons from an isotropic point light.
+
+    The direction is the slide's rejection sample: ``x, y, z = 2·random() − 1`` until
+    ``x² + y² + z² ≤ 1``, then normalised, which is uniform over the sphere of directions.
+
+    Parameters
+    ----------
+    position : ndarray of shape (3,)
+    flux : ndarray of shape (3,)
+        RGB power Φ of the light (W).
+    n : int
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    origin, direction, power : ndarray of shape (n, 3)
+    """
+    origin = np.broadcast_to(np.asarray(position, dtype=float), (n, 3)).copy()
+    return origin, rejection_sphere(n, rng), photon_power(flux, n)
+
+
+def square_emission(corner, edge_u, edge_v, flux, n, rng):
+    """Emit ``n`` photons from a one-sided diffuse square (parallelogram) light.
+
+    The position is uniform on the square, ``p = corner + s·edge_u + t·edge_v``, and the
+    direction is the slide's diffuse direction about the normal ``edge_u × edge_v``::
+
+        u = random(); v = 2π·random()
+        d = (cos(v)·√u, sin(v)·√u, √(1 − u))
+
+    Parameters
+    ----------
+    corner, edge_u, edge_v : ndarray of shape (3,)
+    flux : ndarray of shape (3,)
+        RGB power ``Φ = π · area · L`` of the light.
+    n : int
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    origin, direction, power : ndarray of shape (n, 3)
+    """
+    st = rng.random((n, 2))
+    origin = corner + st[:, :1] * edge_u + st[:, 1:] * edge_v
+    normal = np.cross(edge_u, edge_v)
+    normal = np.broadcast_to(normal / np.linalg.norm(normal), (n, 3))
+    uv = rng.random((n, 2))
+    direction = to_world(cosine_hemisphere(uv[:, 0], uv[:, 1]), normal)
+    return origin, direction, photon_power(flux, n)
+
+
+def spot_emission(position, axis, cutoff_deg, flux, n, rng):
+    """Emit ``n`` photons from a spot light: uniform directions in a cone about ``axis``.
+
+    Parameters
+    ----------
+    position, axis : ndarray of shape (3,)
+    cutoff_deg : float
+        Half-angle of the cone.
+    flux : ndarray of shape (3,)
+    n : int
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    origin, direction, power : ndarray of shape (n, 3)
+    """
+    origin = np.broadcast_to(np.asarray(position, dtype=float), (n, 3)).copy()
+    uv = rng.random((n, 2))
+    local = uniform_cone(uv[:, 0], uv[:, 1], np.cos(np.radians(cutoff_deg)))
+    axis = np.broadcast_to(np.asarray(axis, dtype=float) / np.linalg.norm(axis), (n, 3))
+    return origin, to_world(local, axis), photon_power(flux, n)
+
+
+def sun_emission(direction, irradiance, center, radius, n, rng):
+    """Emit ``n`` parallel photons from a directional (sun) light.
+
+    Photons start uniformly on a disk of ``radius`` perpendicular to ``direction``, placed
+    upstream of ``center``, so they cover a sphere of that radius around the scene. The
+    light's flux is what crosses the disk, ``Φ = E · π r²``.
+
+    Parameters
+    ----------
+    direction : ndarray of shape (3,)
+        Unit direction the sunlight travels in.
+    irradiance : ndarray of shape (3,)
+        RGB irradiance E on a surface facing the sun.
+    center : ndarray of shape (3,)
+    radius : float
+    n : int
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    origin, direction, power : ndarray of shape (n, 3)
+    """
+    d = np.broadcast_to(np.asarray(direction, dtype=float), (n, 3)).copy()
+    uv = rng.random((n, 2))
+    r = radius * np.sqrt(uv[:, 0])
+    phi = 2.0 * np.pi * uv[:, 1]
+    disk = np.stack([r * np.cos(phi), r * np.sin(phi), np.zeros(n)], axis=1)
+    origin = center - 1.01 * radius * d + to_world(disk, d)
+    flux = np.asarray(irradiance, dtype=float) * np.pi * radius**2
+    return origin, d, photon_power(flux, n)

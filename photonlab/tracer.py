@@ -1,0 +1,388 @@
+"""The photon tracing pass (slides "Photon tracing": emission, scattering, storing).
+
+Photons travel in batches: every array below holds one row per photon in flight, and each
+loop iteration moves the whole batch one bounce further. Per bounce:
+
+1. cast the batch against the scene (:mod:`photonlab.geometry`);
+2. store the photons that hit a diffuse surface (stage ``storage``);
+3. one uniform number per photon picks absorb / reflect / transmit (stage ``roulette``),
+   with the Fresnel reflectance (stage ``fresnel``) at glass;
+4. reflected photons sample the BRDF (stage ``brdf``) or the mirror direction (``reflect``),
+   transmitted ones refract (``refract``);
+5. the survivors' power is scaled and the batch shrinks to them.
+
+Two passes fill the two maps. The *global* pass emits photons all over and stores every
+diffuse hit. The *caustic* pass aims photons at the specular objects and keeps the ones whose
+path is ``L S+ D``. Each pass emits batches until its map holds the photons asked for; then
+every photon's power is rescaled to ``Φ / N_emitted`` for that pass's emitted count.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import OptionError
+from .pipeline import Pipeline
+from .scenes.model import PointLight, SpotLight, SquareLight, SunLight
+from .stages.aiming import aim_at_spheres, aim_parallel
+from .stages.roulette import REFLECT, TRANSMIT
+
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
+
+
+@dataclass
+class StoredPhotons:
+    """One photon map's photons, as a structure of arrays.
+
+    Attributes
+    ----------
+    position : ndarray of shape (n, 3)
+    direction : ndarray of shape (n, 3)
+        Direction of travel of the photon as it arrived (the incoming direction is its
+        negative).
+    power : ndarray of shape (n, 3)
+        RGB flux: ``Φ_light / N_emitted`` times the scattering factors along its path.
+    emitted : int
+        Photons emitted to fill this map.
+    """
+
+    position: np.ndarray
+    direction: np.ndarray
+    power: np.ndarray
+    emitted: int
+
+    def __len__(self):
+        return len(self.position)
+
+    @classmethod
+    def empty(cls):
+        return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), 0)
+
+
+@dataclass
+class PhotonMaps:
+    """The result of the tracing pass: both maps and some bookkeeping."""
+
+    global_map: StoredPhotons
+    caustic_map: StoredPhotons
+    scene_name: str = ""
+    bounces: int = 0
+    paths: dict = field(default_factory=dict)
+
+
+def _light_flux(scene, light):
+    if isinstance(light, SunLight):
+        return light.irradiance * np.pi * scene.bounding_sphere[1] ** 2
+    return np.asarray(light.flux, dtype=float)
+
+
+def _emit(scene, pipeline, n, rng, aimed):
+    """Emit ``n`` photons from the scene's lights, each chosen in proportion to its flux.
+
+    Returns origin, direction, power (n, 3); with ``aimed`` the directions point at the
+    specular objects' bounding spheres and the power carries the ``p / q`` correction.
+    """
+    fluxes = np.array([_light_flux(scene, light) for light in scene.lights])
+    weight = fluxes @ LUMINANCE
+    if weight.sum() <= 0:
+        weight = np.ones(len(fluxes))
+    p_light = weight / weight.sum()
+    counts = rng.multinomial(n, p_light) if len(fluxes) > 1 else np.array([n])
+    centers, radii = scene.specular_bounding_spheres
+    parts = []
+    for light, flux, p_l, n_l in zip(scene.lights, fluxes, p_light, counts):
+        if n_l == 0:
+            continue
+        if not aimed:
+            if isinstance(light, PointLight):
+                o, d, pw = pipeline.point_emission(light.position, flux, int(n_l), rng)
+            elif isinstance(light, SquareLight):
+                o, d, pw = pipeline.square_emission(light.corner, light.edge_u, light.edge_v, flux, int(n_l), rng)
+            elif isinstance(light, SpotLight):
+                o, d, pw = pipeline.spot_emission(light.position, light.axis, light.cutoff_deg, flux, int(n_l), rng)
+            else:
+                c, r = scene.bounding_sphere
+                o, d, pw = pipeline.sun_emission(light.direction, light.irradiance, c, r, int(n_l), rng)
+        else:
+            o, d, pw = _emit_aimed(scene, light, flux, int(n_l), rng, centers, radii)
+        # Multinomial light choice: each photon stands for Φ_l / (N p_l), not Φ_l / n_l.
+        parts.append((o, d, pw * (n_l / (n * p_l))))
+    return tuple(np.concatenate([p[i] for p in parts]) for i in range(3))
+
+
+def _emit_aimed(scene, light, flux, n, rng, centers, radii):
+    if isinstance(light, SunLight):
+        c, r = scene.bounding_sphere
+        origin, w = aim_parallel(light.direction, c, r, centers, radii, n, rng)
+        direction = np.broadcast_to(light.direction, (n, 3)).copy()
+        power = np.outer(w, flux / n)
+        return origin, direction, power
+    if isinstance(light, SquareLight):
+        st = rng.random((n, 2))
+        origin = light.corner + st[:, :1] * light.edge_u + st[:, 1:] * light.edge_v
+    else:
+        origin = np.broadcast_to(light.position, (n, 3)).copy()
+    direction, q = aim_at_spheres(origin, centers, radii, rng)
+    if isinstance(light, PointLight):
+        p = np.full(n, 1.0 / (4 * np.pi))
+    elif isinstance(light, SpotLight):
+        cos_cut = np.cos(np.radians(light.cutoff_deg))
+        p = np.where(direction @ light.axis >= cos_cut, 1.0 / (2 * np.pi * (1 - cos_cut)), 0.0)
+    else:
+        p = np.maximum(direction @ light.normal, 0.0) / np.pi
+    return origin, direction, np.outer(p / q, flux / n)
+
+
+def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths=None):
+    """Trace one batch of photons to the end of their paths.
+
+    Returns the stored photons' (position, direction, power, photon index) and the number
+    of bounces traced.
+    """
+    geom = scene.geometry
+    mats = scene.materials
+    index = np.arange(len(origin))
+    spec_b = np.zeros(len(origin), dtype=np.int32)
+    diff_b = np.zeros(len(origin), dtype=np.int32)
+    out_pos, out_dir, out_pow, out_idx = [], [], [], []
+    bounces = 0
+    any_dielectric = bool(mats.is_dielectric.any())
+    any_specular = bool((mats.specular.max(axis=1) > 0).any())
+
+    for _ in range(max_bounces):
+        if len(origin) == 0:
+            break
+        hit = geom.intersect(origin, direction)
+        if paths is not None:
+            paths.record(index, origin, direction, hit)
+        keep = hit.hit
+        if not keep.all():
+            origin, direction, power = origin[keep], direction[keep], power[keep]
+            index, spec_b, diff_b = index[keep], spec_b[keep], diff_b[keep]
+            point, normal, material = hit.point[keep], hit.normal[keep], hit.material[keep]
+        else:
+            point, normal, material = hit.point, hit.normal, hit.material
+        n = len(origin)
+        if n == 0:
+            break
+        bounces += n
+
+        a_d = mats.diffuse[material]
+        to_global, to_caustic = pipeline.storage(a_d, spec_b, diff_b)
+        stored = to_caustic if caustic else to_global
+        if stored.any():
+            out_pos.append(point[stored])
+            out_dir.append(direction[stored])
+            out_pow.append(power[stored])
+            out_idx.append(index[stored])
+
+        cos = np.einsum("ij,ij->i", direction, normal)
+        facing = np.where((cos > 0)[:, None], -normal, normal)
+        a_s = mats.specular[material] if any_specular else np.zeros_like(a_d)
+        reflectance = a_d + a_s
+        transmittance = np.zeros_like(reflectance)
+        if any_dielectric:
+            ior = mats.ior[material]
+            glass = ior > 0
+            if glass.any():
+                eta = np.where(cos[glass] < 0, 1.0 / ior[glass], ior[glass])
+                f = pipeline.fresnel(np.abs(cos[glass]), eta)
+                reflectance[glass] = f[:, None]
+                transmittance[glass] = 1.0 - f[:, None]
+        else:
+            glass = np.zeros(n, dtype=bool)
+
+        event, scale = pipeline.roulette(reflectance, transmittance, rng.random(n))
+        reflected = event == REFLECT
+        new_dir = direction.copy()
+        specular = np.zeros(n, dtype=bool)
+
+        brdf_rows = reflected & ~glass
+        if brdf_rows.any():
+            r = brdf_rows
+            w = mats.weights[material[r]]
+            d_r, s_r, spec_r = pipeline.brdf(direction[r], facing[r], a_d[r], a_s[r], w,
+                                             mats.exponent[material[r]], rng)
+            new_dir[r] = d_r
+            scale[r] *= s_r
+            specular[r] = spec_r
+        mirror_rows = reflected & glass
+        if mirror_rows.any():
+            new_dir[mirror_rows] = pipeline.reflect(direction[mirror_rows], facing[mirror_rows])
+            specular[mirror_rows] = True
+        refracted = event == TRANSMIT
+        if refracted.any():
+            t = refracted
+            eta = np.where(cos[t] < 0, 1.0 / mats.ior[material[t]], mats.ior[material[t]])
+            new_dir[t], _ = pipeline.refract(direction[t], facing[t], eta)
+            specular[t] = True
+
+        power = power * scale
+        spec_b = spec_b + specular
+        diff_b = diff_b + (~specular & (event != 0))
+        alive = (event != 0) & (power.max(axis=1) > 0)
+        if caustic:
+            # Only L S+ paths can still become caustic photons: a diffuse bounce ends them.
+            alive &= diff_b == 0
+        origin = geom.offset_origin(point[alive], normal[alive], new_dir[alive])
+        direction, power = new_dir[alive], power[alive]
+        index, spec_b, diff_b = index[alive], spec_b[alive], diff_b[alive]
+
+    if not out_pos:
+        z = np.zeros((0, 3))
+        return (z, z, z, np.zeros(0, dtype=np.int64)), bounces
+    return tuple(np.concatenate(a) for a in (out_pos, out_dir, out_pow, out_idx)), bounces
+
+
+class _PathRecorder:
+    """Keeps the segments of the first few photons' paths, for the 3D view."""
+
+    def __init__(self, count, scale):
+        self.count, self.scale = count, scale
+        self.start, self.end, self.photon = [], [], []
+
+    def record(self, index, origin, direction, hit):
+        sel = index < self.count
+        if not sel.any():
+            return
+        t = np.where(hit.hit[sel], hit.t[sel], self.scale)
+        self.start.append(origin[sel])
+        self.end.append(origin[sel] + direction[sel] * t[:, None])
+        self.photon.append(index[sel])
+
+    def arrays(self):
+        if not self.start:
+            return {"start": np.zeros((0, 3)), "end": np.zeros((0, 3)), "photon": np.zeros(0, int)}
+        return {"start": np.concatenate(self.start), "end": np.concatenate(self.end),
+                "photon": np.concatenate(self.photon)}
+
+
+def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, record_paths):
+    """Emit batches until the map holds ``target`` photons; return (StoredPhotons, bounces, paths)."""
+    chunks, emitted, stored, bounces = [], 0, 0, 0
+    # Cap on emitted photons: a light that reaches nothing, or caustic photons that never
+    # land, must end in a warning, never a hang.
+    max_emitted = 200 * target + 1_000_000
+    batch = int(min(max(target, 1000), 50_000))
+    recorder = _PathRecorder(record_paths, scene.scale) if record_paths else None
+    bar = None
+    if progress and target >= 50_000:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=target, unit="photon", desc=f"{'caustic' if caustic else 'global'} map",
+                   leave=False)
+    while stored < target and emitted < max_emitted:
+        o, d, pw = _emit(scene, pipeline, batch, rng, caustic)
+        live = pw.max(axis=1) > 0
+        idx = np.flatnonzero(live)
+        (pos, dirs, pow_, pidx), nb = _trace_batch(
+            scene, pipeline, o[idx], d[idx], pw[idx], rng, caustic, max_bounces,
+            recorder if (recorder and emitted == 0) else None)
+        bounces += nb
+        chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch))
+        emitted += batch
+        stored += len(pos)
+        if bar is not None:
+            bar.update(min(len(pos), target - bar.n))
+        if stored == 0 and emitted >= 100_000:
+            break
+        rate = max(stored / emitted, 1e-6)
+        batch = int(np.clip((target - stored) / rate * 1.05 + 64, 1000, 200_000))
+    if bar is not None:
+        bar.close()
+    paths = recorder.arrays() if recorder else {}
+    if stored == 0:
+        if target > 0:
+            warnings.warn(
+                f"scene {scene.name!r}: no photon reached a {'caustic path' if caustic else 'diffuse surface'} "
+                f"after {emitted} emitted photons; the {'caustic' if caustic else 'global'} map is empty",
+                RuntimeWarning, stacklevel=3)
+        return StoredPhotons.empty(), bounces, paths
+    if stored < target:
+        warnings.warn(f"scene {scene.name!r}: stopped after {emitted} emitted photons with only {stored} "
+                      f"of the {target} photons asked for", RuntimeWarning, stacklevel=3)
+
+    position = np.concatenate([c[0] for c in chunks])
+    direction = np.concatenate([c[1] for c in chunks])
+    power = np.concatenate([c[2] for c in chunks])
+    photon = np.concatenate([c[3] for c in chunks])
+    batch_size = np.concatenate([np.full(len(c[0]), c[4], dtype=float) for c in chunks])
+    # Photons in emission order, then cut after the photon that filled the map: N_emitted
+    # is the number of photons emitted up to and including it.
+    order = np.argsort(photon, kind="stable")[:target]
+    photon = photon[order]
+    n_emitted = int(photon[-1]) + 1 if stored >= target else emitted
+    # Each batch's photons carried Φ / N_batch; the estimator wants Φ / N_emitted.
+    rescale = batch_size[order] / n_emitted
+    return (StoredPhotons(position[order], direction[order], power[order] * rescale[:, None], n_emitted),
+            bounces, paths)
+
+
+def _check_count(value, name):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        else:
+            raise OptionError(f"{name} must be a whole number of photons, got {value!r}")
+    if value < 0:
+        raise OptionError(f"{name} must be zero or positive, got {value}")
+    return int(value)
+
+
+def trace_photons(scene, n_global, n_caustic=0, *, rng=None, pipeline=None, max_bounces=1000,
+                  progress=False, record_paths=0):
+    """Trace photons from the scene's lights into a global and a caustics photon map.
+
+    Parameters
+    ----------
+    scene : Scene or str
+        A scene, a built-in scene name or a path to a scene file.
+    n_global : int
+        Photons the global map should hold.
+    n_caustic : int, optional
+        Photons the caustics map should hold. Zero, or a scene with no specular surface,
+        gives an empty caustics map at once.
+    rng : int, numpy.random.Generator or None
+        Seed or generator, through :func:`numpy.random.default_rng`.
+    pipeline : Pipeline, optional
+        The stages to use; the reference implementation by default.
+    max_bounces : int
+        Bounces after which a path is cut. Russian roulette ends paths long before the
+        default.
+    progress : bool
+        Show a progress bar for large maps.
+    record_paths : int
+        Keep the path segments of this many photons of each pass (for the 3D view).
+
+    Returns
+    -------
+    PhotonMaps
+    """
+    from .scenes import load_scene
+
+    scene = load_scene(scene)
+    n_global = _check_count(n_global, "the number of global photons")
+    n_caustic = _check_count(n_caustic, "the number of caustic photons")
+    rng = np.random.default_rng(rng)
+    pipeline = pipeline or Pipeline()
+    # Independent streams for the two passes: changing one map's size leaves the other's
+    # photons as they were.
+    rng_global, rng_caustic = rng.spawn(2)
+    paths = {}
+    if n_global:
+        global_map, bounces, p = _fill_map(scene, pipeline, n_global, rng_global, False, max_bounces,
+                                           progress, record_paths)
+        paths["global"] = p
+    else:
+        global_map, bounces = StoredPhotons.empty(), 0
+    if n_caustic and len(scene.specular_bounding_spheres[1]):
+        caustic_map, b, p = _fill_map(scene, pipeline, n_caustic, rng_caustic, True, max_bounces,
+                                      progress, record_paths)
+        bounces += b
+        paths["caustic"] = p
+    else:
+        caustic_map = StoredPhotons.empty()
+    return PhotonMaps(global_map, caustic_map, scene.name, bounces, paths)

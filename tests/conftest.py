@@ -1,0 +1,42 @@
+"""Shared test scenes, built as JSON trees so the tests also exercise the scene loader."""
+
+import numpy as np
+import pytest
+
+from photonlab.scenes import parse_scene
+
+
+def quad(v0, v1, v2, v3, material, name=None):
+    q = {"vertices": [list(map(float, v)) for v in (v0, v1, v2, v3)], "material": material}
+    if name:
+        q["name"] = name
+    return q
+
+
+def closed_box(albedo, light, size=1.0):
+    """A closed cube [0, size]³ whose six walls have the given RGB albedo."""
+    s = size
+    c = [[0, 0, 0], [s, 0, 0], [s, s, 0], [0, s, 0], [0, 0, s], [s, 0, s], [s, s, s], [0, s, s]]
+    faces = [(0, 1, 2, 3), (4, 5, 6, 7), (0, 1, 5, 4), (3, 2, 6, 7), (0, 3, 7, 4), (1, 2, 6, 5)]
+    return parse_scene({
+        "name": "closed_box",
+        "materials": {"wall": {"type": "diffuse", "reflectance": list(map(float, albedo))}},
+        "quads": [quad(*(c[i] for i in f), "wall") for f in faces],
+        "lights": [light],
+    })
+
+
+def plane_with_point_light(height, flux, half_size=1000.0, albedo=0.5):
+    """A large diffuse square at y = 0 and a point light ``height`` above its centre."""
+    h = half_size
+    return parse_scene({
+        "name": "plane",
+        "materials": {"floor": {"type": "diffuse", "reflectance": [albedo] * 3}},
+        "quads": [quad([-h, 0, -h], [-h, 0, h], [h, 0, h], [h, 0, -h], "floor")],
+        "lights": [{"type": "point", "position": [0.0, float(height), 0.0], "flux": list(map(float, flux))}],
+    })
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(12345)
