@@ -75,6 +75,11 @@ def _cmd_show(args):
 
 
 def _cmd_bench(args):
+    import os
+
+    # One core: BLAS must be pinned before NumPy is first imported.
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     from . import bench
 
     return bench.run(args.what, quick=args.quick)
@@ -118,6 +123,17 @@ def build_parser():
     p.add_argument("what", choices=["trace", "accel", "knn"], help="what to measure")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.set_defaults(func=_cmd_bench)
+
+    # Subcommands that live beside the code they drive register themselves; each module
+    # imports only argparse at this point, so start-up stays fast.
+    for module in ("photonlab.grading.cli", "photonlab.render.cli", "photonlab.figures.cli"):
+        try:
+            register = __import__(module, fromlist=["register"]).register
+        except ModuleNotFoundError as exc:
+            if exc.name and module.startswith(exc.name):
+                continue
+            raise
+        register(sub)
     return parser
 
 

@@ -47,19 +47,27 @@ class StoredPhotons:
         RGB flux: ``Φ_light / N_emitted`` times the scattering factors along its path.
     emitted : int
         Photons emitted to fill this map.
+    normal : ndarray of shape (n, 3)
+        The surface normal on the side the photon arrived from (the renderer's
+        precomputed-radiance points need it).
     """
 
     position: np.ndarray
     direction: np.ndarray
     power: np.ndarray
     emitted: int
+    normal: np.ndarray = None
+
+    def __post_init__(self):
+        if self.normal is None:
+            self.normal = -self.direction
 
     def __len__(self):
         return len(self.position)
 
     @classmethod
     def empty(cls):
-        return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), 0)
+        return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), 0, np.zeros((0, 3)))
 
 
 @dataclass
@@ -147,7 +155,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
     index = np.arange(len(origin))
     spec_b = np.zeros(len(origin), dtype=np.int32)
     diff_b = np.zeros(len(origin), dtype=np.int32)
-    out_pos, out_dir, out_pow, out_idx = [], [], [], []
+    out_pos, out_dir, out_pow, out_idx, out_nrm = [], [], [], [], []
     bounces = 0
     any_dielectric = bool(mats.is_dielectric.any())
     any_specular = bool((mats.specular.max(axis=1) > 0).any())
@@ -178,63 +186,78 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             out_dir.append(direction[stored])
             out_pow.append(power[stored])
             out_idx.append(index[stored])
+            n_s = normal[stored]
+            flip = np.einsum("ij,ij->i", n_s, direction[stored]) > 0
+            out_nrm.append(np.where(flip[:, None], -n_s, n_s))
 
-        cos = np.einsum("ij,ij->i", direction, normal)
-        facing = np.where((cos > 0)[:, None], -normal, normal)
         a_s = mats.specular[material] if any_specular else np.zeros_like(a_d)
         reflectance = a_d + a_s
         transmittance = np.zeros_like(reflectance)
-        if any_dielectric:
-            ior = mats.ior[material]
-            glass = ior > 0
-            if glass.any():
-                eta = np.where(cos[glass] < 0, 1.0 / ior[glass], ior[glass])
-                f = pipeline.fresnel(np.abs(cos[glass]), eta)
-                reflectance[glass] = f[:, None]
-                transmittance[glass] = 1.0 - f[:, None]
-        else:
-            glass = np.zeros(n, dtype=bool)
+        glass = mats.ior[material] > 0 if any_dielectric else None
+        if glass is not None and glass.any():
+            cos_g = np.einsum("ij,ij->i", direction[glass], normal[glass])
+            ior = mats.ior[material[glass]]
+            f = pipeline.fresnel(np.abs(cos_g), np.where(cos_g < 0, 1.0 / ior, ior))
+            reflectance[glass] = f[:, None]
+            transmittance[glass] = 1.0 - f[:, None]
 
         event, scale = pipeline.roulette(reflectance, transmittance, rng.random(n))
-        reflected = event == REFLECT
-        new_dir = direction.copy()
-        specular = np.zeros(n, dtype=bool)
+        # Only the survivors go on: compact every array to them once, here.
+        live = event != 0
+        if caustic:
+            # Only L S+ paths can still become caustic photons: at a purely diffuse surface
+            # (the only place a photon can be stored before any diffuse bounce) they end.
+            live &= a_s.max(axis=1) > 0 if glass is None else (a_s.max(axis=1) > 0) | glass
+        if not live.all():
+            point, normal, direction, material = point[live], normal[live], direction[live], material[live]
+            power, scale, event = power[live], scale[live], event[live]
+            index, spec_b, diff_b = index[live], spec_b[live], diff_b[live]
+            a_d, a_s = a_d[live], a_s[live]
+            glass = glass[live] if glass is not None else None
+        if len(point) == 0:
+            break
+        cos = np.einsum("ij,ij->i", direction, normal)
+        facing = np.where((cos > 0)[:, None], -normal, normal)
 
-        brdf_rows = reflected & ~glass
-        if brdf_rows.any():
-            r = brdf_rows
-            w = mats.weights[material[r]]
-            d_r, s_r, spec_r = pipeline.brdf(direction[r], facing[r], a_d[r], a_s[r], w,
-                                             mats.exponent[material[r]], rng)
-            new_dir[r] = d_r
-            scale[r] *= s_r
-            specular[r] = spec_r
-        mirror_rows = reflected & glass
-        if mirror_rows.any():
-            new_dir[mirror_rows] = pipeline.reflect(direction[mirror_rows], facing[mirror_rows])
-            specular[mirror_rows] = True
-        refracted = event == TRANSMIT
-        if refracted.any():
-            t = refracted
-            eta = np.where(cos[t] < 0, 1.0 / mats.ior[material[t]], mats.ior[material[t]])
-            new_dir[t], _ = pipeline.refract(direction[t], facing[t], eta)
-            specular[t] = True
+        if glass is None or not glass.any():
+            new_dir, s_r, specular = pipeline.brdf(direction, facing, a_d, a_s, mats.weights[material],
+                                                   mats.exponent[material], rng)
+            scale = scale * s_r
+        else:
+            new_dir = np.empty_like(direction)
+            specular = np.ones(len(point), dtype=bool)
+            r = ~glass
+            if r.any():
+                d_r, s_r, spec_r = pipeline.brdf(direction[r], facing[r], a_d[r], a_s[r],
+                                                 mats.weights[material[r]], mats.exponent[material[r]], rng)
+                new_dir[r] = d_r
+                scale[r] *= s_r
+                specular[r] = spec_r
+            m = glass & (event == REFLECT)
+            if m.any():
+                new_dir[m] = pipeline.reflect(direction[m], facing[m])
+            t = glass & (event == TRANSMIT)
+            if t.any():
+                ior = mats.ior[material[t]]
+                eta = np.where(cos[t] < 0, 1.0 / ior, ior)
+                new_dir[t], _ = pipeline.refract(direction[t], facing[t], eta)
 
         power = power * scale
         spec_b = spec_b + specular
-        diff_b = diff_b + (~specular & (event != 0))
-        alive = (event != 0) & (power.max(axis=1) > 0)
+        diff_b = diff_b + ~specular
+        alive = (power[:, 0] > 0) | (power[:, 1] > 0) | (power[:, 2] > 0)
         if caustic:
-            # Only L S+ paths can still become caustic photons: a diffuse bounce ends them.
             alive &= diff_b == 0
-        origin = geom.offset_origin(point[alive], normal[alive], new_dir[alive])
-        direction, power = new_dir[alive], power[alive]
-        index, spec_b, diff_b = index[alive], spec_b[alive], diff_b[alive]
+        if not alive.all():
+            point, normal, new_dir, power = point[alive], normal[alive], new_dir[alive], power[alive]
+            index, spec_b, diff_b = index[alive], spec_b[alive], diff_b[alive]
+        origin = geom.offset_origin(point, normal, new_dir)
+        direction = new_dir
 
     if not out_pos:
         z = np.zeros((0, 3))
-        return (z, z, z, np.zeros(0, dtype=np.int64)), bounces
-    return tuple(np.concatenate(a) for a in (out_pos, out_dir, out_pow, out_idx)), bounces
+        return (z, z, z, np.zeros(0, dtype=np.int64), z), bounces
+    return tuple(np.concatenate(a) for a in (out_pos, out_dir, out_pow, out_idx, out_nrm)), bounces
 
 
 class _PathRecorder:
@@ -278,11 +301,11 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
         o, d, pw = _emit(scene, pipeline, batch, rng, caustic)
         live = pw.max(axis=1) > 0
         idx = np.flatnonzero(live)
-        (pos, dirs, pow_, pidx), nb = _trace_batch(
+        (pos, dirs, pow_, pidx, nrm), nb = _trace_batch(
             scene, pipeline, o[idx], d[idx], pw[idx], rng, caustic, max_bounces,
             recorder if (recorder and emitted == 0) else None)
         bounces += nb
-        chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch))
+        chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch, nrm))
         emitted += batch
         stored += len(pos)
         if bar is not None:
@@ -309,6 +332,7 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     direction = np.concatenate([c[1] for c in chunks])
     power = np.concatenate([c[2] for c in chunks])
     photon = np.concatenate([c[3] for c in chunks])
+    normal = np.concatenate([c[5] for c in chunks])
     batch_size = np.concatenate([np.full(len(c[0]), c[4], dtype=float) for c in chunks])
     # Photons in emission order, then cut after the photon that filled the map: N_emitted
     # is the number of photons emitted up to and including it.
@@ -317,7 +341,8 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     n_emitted = int(photon[-1]) + 1 if stored >= target else emitted
     # Each batch's photons carried Φ / N_batch; the estimator wants Φ / N_emitted.
     rescale = batch_size[order] / n_emitted
-    return (StoredPhotons(position[order], direction[order], power[order] * rescale[:, None], n_emitted),
+    return (StoredPhotons(position[order], direction[order], power[order] * rescale[:, None], n_emitted,
+                          normal[order]),
             bounces, paths)
 
 

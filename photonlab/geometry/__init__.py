@@ -96,14 +96,17 @@ class SceneGeometry:
         hit = prim >= 0
         point = origin + direction * np.where(hit, t, 0.0)[:, None]
         safe = np.where(hit, prim, 0)
-        normal = np.zeros((n, 3))
-        is_tri = hit & (prim < self.n_triangles)
-        normal[is_tri] = self.triangle_normal[prim[is_tri]]
-        is_sph = hit & ~is_tri
-        if is_sph.any():
-            s = prim[is_sph] - self.n_triangles
-            normal[is_sph] = (point[is_sph] - self.sphere_center[s]) / self.sphere_radius[s, None]
-        material = np.where(hit, self.material[safe] if len(self.material) else -1, -1)
+        if len(self.sphere_radius) == 0:
+            normal = self.triangle_normal[safe]
+        else:
+            normal = np.zeros((n, 3))
+            is_tri = hit & (prim < self.n_triangles)
+            normal[is_tri] = self.triangle_normal[prim[is_tri]]
+            is_sph = hit & ~is_tri
+            if is_sph.any():
+                s = prim[is_sph] - self.n_triangles
+                normal[is_sph] = (point[is_sph] - self.sphere_center[s]) / self.sphere_radius[s, None]
+        material = np.where(hit, self.material[safe], -1)
         return Hit(t, prim, point, normal, material)
 
     def offset_origin(self, point, normal, direction):

@@ -46,15 +46,16 @@ def russian_roulette(reflectance, transmittance, xi):
         What the survivor's power is multiplied by: ``R / P_R`` or ``T / P_T``, zero for
         absorbed photons.
     """
-    p_reflect = reflectance.max(axis=1)
-    p_transmit = transmittance.max(axis=1)
+    # max over the three channels, written out: np.max(axis=1) is slow on (N, 3) arrays.
+    p_reflect = np.maximum(np.maximum(reflectance[:, 0], reflectance[:, 1]), reflectance[:, 2])
+    p_transmit = np.maximum(np.maximum(transmittance[:, 0], transmittance[:, 1]), transmittance[:, 2])
     over = np.maximum(p_reflect + p_transmit, 1.0)
     p_reflect, p_transmit = p_reflect / over, p_transmit / over
-    event = np.where(xi < p_reflect, REFLECT, np.where(xi < p_reflect + p_transmit, TRANSMIT, ABSORB))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        scale_r = reflectance / p_reflect[:, None]
-        scale_t = transmittance / p_transmit[:, None]
-    power_scale = np.where(
-        (event == REFLECT)[:, None], scale_r, np.where((event == TRANSMIT)[:, None], scale_t, 0.0)
-    )
+    reflect = xi < p_reflect
+    transmit = ~reflect & (xi < p_reflect + p_transmit)
+    event = reflect * REFLECT + transmit * TRANSMIT
+    power_scale = np.zeros_like(reflectance)
+    np.divide(reflectance, p_reflect[:, None], out=power_scale, where=reflect[:, None])
+    if transmit.any():
+        np.divide(transmittance, p_transmit[:, None], out=power_scale, where=transmit[:, None])
     return event, power_scale

@@ -27,8 +27,14 @@ def orthonormal_basis(normal):
     sign = np.where(z >= 0, 1.0, -1.0)
     a = -1.0 / (sign + z)
     b = x * y * a
-    tangent = np.stack([1.0 + sign * x * x * a, sign * b, -sign * x], axis=1)
-    bitangent = np.stack([b, sign + y * y * a, -y], axis=1)
+    tangent = np.empty_like(normal)
+    tangent[:, 0] = 1.0 + sign * x * x * a
+    tangent[:, 1] = sign * b
+    tangent[:, 2] = -sign * x
+    bitangent = np.empty_like(normal)
+    bitangent[:, 0] = b
+    bitangent[:, 1] = sign + y * y * a
+    bitangent[:, 2] = -y
     return tangent, bitangent
 
 
@@ -66,7 +72,11 @@ def cosine_hemisphere(u, v):
     """
     phi = 2.0 * np.pi * v
     s = np.sqrt(u)
-    return np.stack([np.cos(phi) * s, np.sin(phi) * s, np.sqrt(1.0 - u)], axis=1)
+    d = np.empty((len(u), 3))
+    d[:, 0] = np.cos(phi) * s
+    d[:, 1] = np.sin(phi) * s
+    d[:, 2] = np.sqrt(1.0 - u)
+    return d
 
 
 def uniform_cone(u, v, cos_max):

@@ -35,6 +35,6 @@ def store_photon(diffuse, specular_bounces, diffuse_bounces):
     caustic_map : ndarray of shape (N,) bool
         Store it in the caustics map.
     """
-    at_diffuse = diffuse.max(axis=1) > 0
+    at_diffuse = (diffuse[:, 0] > 0) | (diffuse[:, 1] > 0) | (diffuse[:, 2] > 0)
     caustic = at_diffuse & (specular_bounces > 0) & (diffuse_bounces == 0)
     return at_diffuse, caustic

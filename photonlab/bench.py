@@ -1,0 +1,86 @@
+"""Benchmarks: ``photonlab bench trace|accel|knn`` print their figures.
+
+Speed targets are benchmarks, not timed tests: absolute times drift on shared machines, so
+each figure is the median of several runs made in one process, and ratios are taken within
+one run. ``photonlab bench`` pins BLAS to one thread so "per core" means one core.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+
+def _median_time(fn, repeats):
+    times, result = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), times, result
+
+
+def bench_trace(repeats=5):
+    """Photon-bounces per second for the global pass of ``cornell`` and ``box``, and the time
+    to trace the lecture's Box (200 000 global and 50 000 caustic photons).
+
+    Returns
+    -------
+    list of dict
+    """
+    from .scenes import load_scene
+    from .tracer import trace_photons
+
+    rows = []
+    for name in ("cornell", "box"):
+        scene = load_scene(name)
+        scene.geometry  # build the acceleration structure outside the timing
+        trace_photons(scene, 2000, rng=0)
+        med, times, maps = _median_time(lambda: trace_photons(scene, 200_000, 0, rng=1), repeats)
+        rows.append({"what": f"{name}: global pass, 200000 photons", "median_s": med,
+                     "bounces": maps.bounces, "bounces_per_s": maps.bounces / med,
+                     "times": times})
+    scene = load_scene("box")
+    med, times, maps = _median_time(lambda: trace_photons(scene, 200_000, 50_000, rng=2), repeats)
+    rows.append({"what": "box: 200000 global + 50000 caustic photons", "median_s": med,
+                 "bounces": maps.bounces, "bounces_per_s": maps.bounces / med, "times": times})
+    return rows
+
+
+def run(what, quick=False):
+    repeats = 3 if quick else 5
+    if what == "trace":
+        rows = bench_trace(repeats)
+        print(f"photon tracing, one core, median of {repeats} runs")
+        print(f"{'run':48s} {'median s':>9s} {'bounces':>9s} {'bounces/s':>11s}")
+        for r in rows:
+            print(f"{r['what']:48s} {r['median_s']:9.3f} {r['bounces']:9d} {r['bounces_per_s']:11.3g}")
+        cornell, box = rows[0], rows[2]
+        print(f"target: >= 1e6 photon-bounces/s on cornell: {'met' if cornell['bounces_per_s'] >= 1e6 else 'NOT met'}"
+              f" ({cornell['bounces_per_s']:.3g})")
+        print(f"target: box 250000 photons < 1 s: {'met' if box['median_s'] < 1 else 'NOT met'} ({box['median_s']:.3f} s)")
+        return 0
+    if what == "accel":
+        from .geometry.bench_accel import bench_bvh_scaling, bench_triangle_set
+
+        ts = bench_triangle_set()
+        print(f"brute-force kernel, 32 triangles: {ts}")
+        rows = bench_bvh_scaling()
+        print(f"{'triangles':>10s} {'build s':>8s} {'rays/s':>10s} {'us/ray':>8s}")
+        for r in rows:
+            print(f"{r['triangles']:10d} {r['build_s']:8.2f} {r['rays_per_s']:10.3g} {1e6 * r['seconds_per_ray']:8.2f}")
+        first, last = rows[0], rows[-1]
+        print(f"cost per ray grows x{last['seconds_per_ray'] / first['seconds_per_ray']:.2f} for "
+              f"x{last['triangles'] / first['triangles']:.0f} triangles "
+              f"(log ratio {np.log(last['triangles']) / np.log(first['triangles']):.2f})")
+        return 0
+    if what == "knn":
+        from .photonmap.photon_map import benchmark_knn
+
+        result = benchmark_knn()
+        for key, value in result.items():
+            print(f"{key:30s} {value}")
+        return 0
+    raise ValueError(what)

@@ -1,0 +1,246 @@
+"""The photon map: stored photons plus a nearest-neighbour search structure.
+
+A photon map (Jensen 2001, ch. 5-6) is the list of photons left behind by
+the photon-tracing pass.  Each photon records *where* it landed, *which way
+it was travelling*, and *how much flux* it carries.  The rendering pass then
+asks, at every shaded point, for the ``k`` photons nearest to it, and
+estimates the reflected radiance from their flux.
+
+:class:`PhotonMap` stores the photons and answers those nearest-neighbour
+questions with one of two interchangeable backends:
+
+``"kdtree"``
+    :class:`~photonlab.photonmap.kdtree.BalancedKDTree`, Jensen's balanced
+    kd-tree written out in NumPy.  Read it to learn how the search works.
+``"ckdtree"``
+    :class:`scipy.spatial.cKDTree`, compiled C++.  Use it when you want
+    speed.  Both return the same answers, so you can switch freely.
+"""
+
+import time
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .kdtree import (BalancedKDTree, _as_points, _check_k, _check_radius,
+                     _squared_distance)
+
+__all__ = ["PhotonMap", "BACKENDS", "benchmark_knn"]
+
+#: Names accepted by the ``backend`` argument of :class:`PhotonMap`.
+BACKENDS = ("ckdtree", "kdtree")
+
+
+def _as_attribute(name, array, n):
+    """Validate a per-photon (n, 3) attribute array and return a read-only copy."""
+    out = _as_points(name, array)
+    if len(out) != n:
+        raise ValueError(
+            f"{name} must have one row per photon: position has {n} rows "
+            f"but {name} has {len(out)}."
+        )
+    out = np.array(out, dtype=np.float64)        # private copy
+    out.flags.writeable = False
+    return out
+
+
+class PhotonMap:
+    """Photons stored for radiance estimation, with k-nearest-neighbour search.
+
+    Parameters
+    ----------
+    position : array_like, shape (n, 3)
+        Where each photon hit a surface.
+    direction : array_like, shape (n, 3)
+        Direction each photon was *travelling* when it arrived (pointing
+        into the surface, i.e. the negative of the usual "incoming
+        direction" ``omega_i`` that points away from the surface).  Stored as
+        given; normalise it yourself if you need unit vectors.
+    power : array_like, shape (n, 3)
+        RGB flux carried by each photon, in watts.
+    backend : {"ckdtree", "kdtree"}, optional
+        Nearest-neighbour structure.  ``"ckdtree"`` (default) is SciPy's
+        compiled tree; ``"kdtree"`` is this package's NumPy implementation
+        of Jensen's balanced kd-tree.
+
+    Attributes
+    ----------
+    position, direction, power : ndarray of float64, shape (n, 3)
+        Read-only copies of the inputs.  Read-only because the search
+        structure indexes into ``position``: changing it after the build
+        would silently give wrong neighbours.
+    backend : str
+        The backend in use.
+    tree : BalancedKDTree or scipy.spatial.cKDTree
+        The search structure itself, for the curious.
+
+    Raises
+    ------
+    ValueError
+        If an array does not have shape (n, 3), the three arrays disagree on
+        ``n``, any value is NaN or infinite, or ``backend`` is unknown.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> n = 1000
+    >>> pm = PhotonMap(rng.random((n, 3)), -np.tile([0, 0, 1.0], (n, 1)),
+    ...                np.full((n, 3), 1.0 / n), backend="kdtree")
+    >>> len(pm)
+    1000
+    >>> dist2, index = pm.nearest(np.array([[0.5, 0.5, 0.5]]), k=20,
+    ...                           max_radius=0.2)
+    >>> flux = pm.power[index[index >= 0]].sum(axis=0)   # padding is -1
+    """
+
+    def __init__(self, position, direction, power, backend="ckdtree"):
+        if backend not in BACKENDS:
+            raise ValueError(
+                f"unknown backend {backend!r}; choose one of {BACKENDS}."
+            )
+        position = _as_points("position", position)
+        n = len(position)
+        self.position = _as_attribute("position", position, n)
+        self.direction = _as_attribute("direction", direction, n)
+        self.power = _as_attribute("power", power, n)
+        self.backend = backend
+        if backend == "kdtree":
+            self.tree = BalancedKDTree(self.position)
+        else:
+            self.tree = cKDTree(self.position)
+
+    def __len__(self):
+        return len(self.position)
+
+    def __repr__(self):
+        return f"PhotonMap(n={len(self)}, backend={self.backend!r})"
+
+    def nearest(self, points, k, max_radius=np.inf):
+        """Find the ``k`` photons nearest to each query point.
+
+        Parameters
+        ----------
+        points : array_like, shape (m, 3)
+            Query positions, e.g. the surface points being shaded.
+        k : int
+            Number of photons wanted per point, ``k >= 1``.  May exceed the
+            number of photons; the result is then padded.
+        max_radius : float, optional
+            Ignore photons farther than this (distance ``<= max_radius`` is
+            kept).  Default ``numpy.inf``.  In a radiance estimate this is
+            the largest disc you are willing to average over.
+
+        Returns
+        -------
+        dist2 : ndarray of float64, shape (m, k)
+            Squared distances, ascending along each row (ties ordered by
+            photon index), padded with ``inf`` where fewer than ``k``
+            photons lie within ``max_radius``.  Squared, because the
+            radiance estimate divides by the disc area ``pi * r**2``, so the
+            square root is rarely needed.
+        index : ndarray of intp, shape (m, k)
+            Indices into ``position``/``direction``/``power``, padded with
+            ``-1``.  Mask with ``index >= 0`` before using them as indices:
+            ``-1`` would silently select the last photon.
+
+        Raises
+        ------
+        ValueError
+            If ``points`` is not (m, 3) or not finite, ``k`` is not a
+            positive integer, or ``max_radius`` is negative or NaN.
+
+        Notes
+        -----
+        Both backends give identical results, except which photon wins when
+        several are exactly equally far away at the k-th place.
+        """
+        points = _as_points("points", points)
+        k = _check_k(k)
+        r = _check_radius(max_radius)
+        if self.backend == "kdtree":
+            return self.tree.query(points, k, r)
+        return self._nearest_ckdtree(points, k, r)
+
+    def _nearest_ckdtree(self, points, k, r):
+        """``nearest`` via cKDTree, converted to this package's conventions."""
+        m, n = len(points), len(self)
+        dist2 = np.full((m, k), np.inf)
+        index = np.full((m, k), -1, dtype=np.intp)
+        k_eff = min(k, n)
+        if m == 0 or k_eff == 0:
+            return dist2, index
+
+        # cKDTree keeps only distances strictly below distance_upper_bound
+        # (compared after squaring, in its own rounding).  Ask for a hair
+        # more -- the extra 1e-150 survives squaring, so r = 0 still finds
+        # photons at distance 0 -- and apply our "<= max_radius" rule
+        # exactly, below.  Any bound >= r gives correct results.
+        upper = r * (1 + 1e-9) + 1e-150 if np.isfinite(r) else np.inf
+        _, idx = self.tree.query(points, k=k_eff, distance_upper_bound=upper)
+        idx = idx.reshape(m, k_eff)          # k=1 comes back as shape (m,)
+        valid = idx < n                      # cKDTree pads with index n
+
+        # Recompute the squared distances with the same formula as the
+        # NumPy tree, so both backends agree to the last bit.
+        safe = np.where(valid, idx, 0)
+        d2 = _squared_distance(points[:, None, :], self.position[safe])
+        valid &= d2 <= r * r
+        d2 = np.where(valid, d2, np.inf)
+        idx = np.where(valid, idx, -1)
+
+        # Re-sort each row by (distance², index): cKDTree orders ties
+        # arbitrarily.  Invalid slots have d2 = inf and sort to the end.
+        order = np.lexsort((np.where(valid, idx, n), d2), axis=1)
+        dist2[:, :k_eff] = np.take_along_axis(d2, order, axis=1)
+        index[:, :k_eff] = np.take_along_axis(idx, order, axis=1)
+        return dist2, index
+
+
+def benchmark_knn(n=200_000, m=10_000, k=50, *, seed=0):
+    """Time building and querying the photon map with each backend.
+
+    The photons and query points are spread uniformly over the six faces of
+    the unit cube, which mimics photons stored on the walls of a box-shaped
+    room (photons live on surfaces, not in the volume).
+
+    Parameters
+    ----------
+    n : int, optional
+        Number of photons.
+    m : int, optional
+        Number of query points.
+    k : int, optional
+        Neighbours per query.
+    seed : int, optional
+        Seed for the random positions, so runs are comparable.
+
+    Returns
+    -------
+    dict
+        ``{backend: {"build_s": float, "query_s": float}}`` for every name
+        in :data:`BACKENDS`; wall-clock seconds for constructing the
+        :class:`PhotonMap` and for one ``nearest(points, k)`` call with no
+        radius limit.
+    """
+    rng = np.random.default_rng(seed)
+
+    def on_cube_faces(count):
+        pts = rng.random((count, 3))
+        face = rng.integers(0, 6, count)
+        pts[np.arange(count), face // 2] = face % 2    # pin one coordinate to 0 or 1
+        return pts
+
+    position = on_cube_faces(n)
+    direction = np.tile([0.0, 0.0, -1.0], (n, 1))
+    power = np.full((n, 3), 1.0 / max(n, 1))
+    points = on_cube_faces(m)
+
+    results = {}
+    for backend in BACKENDS:
+        t0 = time.perf_counter()
+        pm = PhotonMap(position, direction, power, backend=backend)
+        t1 = time.perf_counter()
+        pm.nearest(points, k)
+        t2 = time.perf_counter()
+        results[backend] = {"build_s": t1 - t0, "query_s": t2 - t1}
+    return results

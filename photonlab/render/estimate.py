@@ -1,0 +1,119 @@
+"""The radiance estimate (Jensen): radiance from the k nearest photons.
+
+Around a point x, find the k photons nearest to x within a maximum radius. If they lie on a
+disk of radius r, the flux they carry per unit area is the irradiance, and reflected
+radiance follows by the BRDF:
+
+    L_r(x, ω) ≈ Σ_p f_r(x, ω_p, ω) · Φ_p / (π r²).
+
+The estimate is biased (it blurs over the disk) but consistent: with more photons r shrinks
+and the error goes to zero, and the error stays local to where photons are sparse.
+For diffuse surfaces ``f_r = ρ / π`` and the sum is just the irradiance times ``ρ / π``.
+
+Photons that arrived from behind the surface (``direction · n > 0``) lit the other side of
+a thin wall and are left out. ``r`` is the distance to the k-th photon, or the maximum
+radius when fewer than k lie inside it (as in Jensen's ``irradiance_estimate``).
+
+Filters weight nearer photons more, sharpening caustic edges:
+
+- cone (Jensen): ``w_p = 1 − d_p / (k_f r)``, the estimate divided by ``1 − 2 / (3 k_f)``,
+  the weight's mean over the disk, so a constant irradiance is returned unchanged for every
+  filter constant ``k_f ≥ 1``;
+- Gaussian (Jensen, after Pavicic): ``w_p = α (1 − (1 − exp(−β d_p² / (2 r²))) / (1 − exp(−β)))``
+  with ``α = 0.918``, ``β = 1.953``, which already integrates to one over the disk.
+"""
+
+import numpy as np
+
+GAUSS_ALPHA, GAUSS_BETA = 0.918, 1.953
+FILTERS = ("none", "cone", "gaussian")
+
+
+def filter_weights(dist2, r2, kind="none", cone_k=1.0):
+    """Per-photon filter weights, normalised so a uniform photon density is unbiased.
+
+    Parameters
+    ----------
+    dist2 : ndarray of shape (m, k)
+        Squared distances of the photons to the estimate's point (``inf`` for padding).
+    r2 : ndarray of shape (m,)
+        Squared radius of the disk.
+    kind : {"none", "cone", "gaussian"}
+    cone_k : float
+        The cone filter constant ``k_f ≥ 1``.
+
+    Returns
+    -------
+    ndarray of shape (m, k)
+    """
+    if kind == "none":
+        return np.ones_like(dist2)
+    if kind == "cone":
+        d = np.sqrt(dist2)
+        r = np.sqrt(r2)[:, None]
+        return np.maximum(0.0, 1.0 - d / (cone_k * r)) / (1.0 - 2.0 / (3.0 * cone_k))
+    if kind == "gaussian":
+        e = 1.0 - np.exp(-GAUSS_BETA * dist2 / (2.0 * r2[:, None]))
+        return GAUSS_ALPHA * (1.0 - e / (1.0 - np.exp(-GAUSS_BETA)))
+    raise ValueError(f"unknown filter {kind!r}; use one of {', '.join(FILTERS)}")
+
+
+def irradiance_estimate(photon_map, position, normal, k=50, max_radius=np.inf, filter="none", cone_k=1.0):
+    """Irradiance ``E = Σ_p w_p Φ_p / (π r²)`` from the k nearest photons.
+
+    Parameters
+    ----------
+    photon_map : photonlab.photonmap.PhotonMap
+    position : ndarray of shape (m, 3)
+    normal : ndarray of shape (m, 3)
+        Unit surface normals, on the side the estimate is for.
+    k : int
+    max_radius : float
+    filter : {"none", "cone", "gaussian"}
+    cone_k : float
+
+    Returns
+    -------
+    irradiance : ndarray of shape (m, 3)
+    radius : ndarray of shape (m,)
+        The ``r`` of each estimate.
+    """
+    m = len(position)
+    if len(photon_map) == 0 or m == 0:
+        return np.zeros((m, 3)), np.full(m, max_radius if np.isfinite(max_radius) else 0.0)
+    dist2, index = photon_map.nearest(position, k, max_radius)
+    found = index >= 0
+    safe = np.where(found, index, 0)
+    full = found[:, -1]
+    far = np.where(found, dist2, -np.inf).max(axis=1)
+    r2 = np.where(full | ~np.isfinite(max_radius), far, max_radius**2)
+    r2 = np.where(r2 > 0, r2, np.inf)
+    # Photons from behind the surface lit its other side.
+    facing = np.einsum("mkj,mj->mk", photon_map.direction[safe], normal) < 0
+    use = found & facing
+    w = filter_weights(np.where(found, dist2, 0.0), r2, filter, cone_k) * use
+    flux = np.einsum("mk,mkj->mj", w, photon_map.power[safe])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        e = flux / (np.pi * r2[:, None])
+    e = np.where(np.isfinite(e), e, 0.0)
+    return e, np.sqrt(np.where(np.isfinite(r2), r2, 0.0))
+
+
+def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np.inf, filter="none", cone_k=1.0):
+    """Reflected radiance ``L_r = Σ_p f_r Φ_p / (π r²)`` at diffuse surfaces, ``f_r = ρ / π``.
+
+    Parameters
+    ----------
+    photon_map : photonlab.photonmap.PhotonMap
+    position, normal : ndarray of shape (m, 3)
+    diffuse : ndarray of shape (m, 3)
+        Diffuse albedo ρ at each point.
+    k, max_radius, filter, cone_k
+        As for :func:`irradiance_estimate`.
+
+    Returns
+    -------
+    ndarray of shape (m, 3)
+    """
+    e, _ = irradiance_estimate(photon_map, position, normal, k, max_radius, filter, cone_k)
+    return diffuse / np.pi * e
