@@ -1,0 +1,109 @@
+"""Direct illumination (the first integral of the slide's rendering equation): light that
+reaches a diffuse point straight from a light source, computed with shadow rays.
+
+For a square light of radiance L_e and area A, sampled at points y with density 1 / A,
+
+    L_direct(x) = (ρ / π) · (A / S) Σ_s L_e V(x, y_s) cos θ_x cos θ_y / |x − y_s|²,
+
+with S samples stratified on an s × s grid over the light (less noise than S independent
+samples). Point and spot lights give ``Φ / (4π)`` (or ``Φ / (2π (1 − cos θ_c))`` inside a
+spot's cone) intensity over ``|x − y|²``; the sun gives ``E cos θ_x``.
+"""
+
+import numpy as np
+
+from ..scenes.model import PointLight, SpotLight, SquareLight, SunLight
+
+
+def _visible(scene, point, normal, to_light, distance):
+    geom = scene.geometry
+    origin = geom.offset_origin(point, normal, to_light)
+    # Stop just short of the light so its own surface does not shadow it.
+    hit = geom.intersect(origin, to_light, t_max=distance * (1 - 1e-6) - 20 * geom.epsilon)
+    return ~hit.hit
+
+
+def stratified_square(n_points, samples, rng):
+    """``samples`` jittered points per shading point on the unit square.
+
+    The first ``s²`` samples (``s = ⌊√samples⌋``) fill an s × s grid of strata, one jittered
+    point each; the rest are uniform.
+
+    Returns
+    -------
+    ndarray of shape (n_points, samples, 2)
+    """
+    s = max(int(np.floor(np.sqrt(samples))), 1)
+    k = np.arange(samples)
+    strat = k < s * s
+    cell = np.stack([k % s, k // s], axis=1).astype(float)
+    u = rng.random((n_points, samples, 2))
+    return np.where(strat[None, :, None], (cell[None] + u) / s, u)
+
+
+def irradiance_direct(scene, point, normal, rng, light_samples=4):
+    """Irradiance from the lights at each point, shadow rays included.
+
+    Parameters
+    ----------
+    scene : Scene
+    point, normal : ndarray of shape (m, 3)
+        Points on surfaces and their unit normals, facing the side to light.
+    rng : numpy.random.Generator
+    light_samples : int
+        Shadow rays per point for each square light.
+
+    Returns
+    -------
+    ndarray of shape (m, 3)
+        Direct irradiance E; the reflected radiance at a diffuse point is ``ρ / π · E``.
+    """
+    m = len(point)
+    e = np.zeros((m, 3))
+    if m == 0:
+        return e
+    for light in scene.lights:
+        if isinstance(light, SquareLight):
+            st = stratified_square(m, light_samples, rng).reshape(-1, 2)
+            p = np.repeat(point, light_samples, axis=0)
+            nrm = np.repeat(normal, light_samples, axis=0)
+            y = light.corner + st[:, :1] * light.edge_u + st[:, 1:] * light.edge_v
+            d = y - p
+            dist = np.linalg.norm(d, axis=1)
+            w = d / dist[:, None]
+            cos_x = np.einsum("ij,ij->i", w, nrm)
+            cos_y = -(w @ light.normal)
+            ok = (cos_x > 0) & (cos_y > 0)
+            g = np.zeros(len(p))
+            if ok.any():
+                vis = _visible(scene, p[ok], nrm[ok], w[ok], dist[ok])
+                g[ok] = vis * cos_x[ok] * cos_y[ok] / dist[ok] ** 2
+            e += (light.area / light_samples) * g.reshape(m, light_samples).sum(axis=1)[:, None] * light.radiance
+        elif isinstance(light, (PointLight, SpotLight)):
+            d = light.position - point
+            dist = np.linalg.norm(d, axis=1)
+            w = d / dist[:, None]
+            cos_x = np.einsum("ij,ij->i", w, normal)
+            if isinstance(light, PointLight):
+                intensity = np.outer(np.ones(m), light.flux / (4 * np.pi))
+            else:
+                cos_c = np.cos(np.radians(light.cutoff_deg))
+                inside = (-w @ light.axis) >= cos_c
+                intensity = np.outer(inside, light.flux / (2 * np.pi * (1 - cos_c)))
+            ok = cos_x > 0
+            g = np.zeros(m)
+            if ok.any():
+                g[ok] = _visible(scene, point[ok], normal[ok], w[ok], dist[ok]) * cos_x[ok] / dist[ok] ** 2
+            e += intensity * g[:, None]
+        elif isinstance(light, SunLight):
+            w = np.broadcast_to(-light.direction, (m, 3))
+            cos_x = normal @ -light.direction
+            ok = cos_x > 0
+            g = np.zeros(m)
+            if ok.any():
+                far = np.full(int(ok.sum()), 4 * scene.scale)
+                g[ok] = _visible(scene, point[ok], normal[ok], np.ascontiguousarray(w[ok]), far) * cos_x[ok]
+            e += g[:, None] * light.irradiance
+        elif hasattr(light, "irradiance_at"):
+            e += light.irradiance_at(scene, point, normal, rng, light_samples)
+    return e

@@ -1,0 +1,163 @@
+"""Indirect diffuse illumination by final gathering (the fourth integral of the slide's
+rendering equation), reading the global photon map one lookup per gather ray.
+
+At a diffuse point x, gather rays leave in cosine-weighted directions. Where a gather ray
+hits a diffuse surface x', the radiance it brings back is the global map's estimate there,
+``ρ(x') / π · E(x')``. Estimating E at every gather hit would cost one k-nearest query each;
+Christensen's trick precomputes E at a subset of the photon positions once, so each gather
+ray costs one nearest-neighbour lookup. With pdf ``cos θ / π`` the gathered irradiance is
+
+    E_indirect(x) ≈ (π / N) Σ_i L_i.
+
+Gather rays that hit mirrors or glass follow them (one branch, chosen by the Fresnel
+reflectance) to the next diffuse surface; emitted light is not counted (it is direct light,
+or a caustic at x, both computed elsewhere).
+"""
+
+import numpy as np
+
+from ..photonmap import PhotonMap
+from ..stages.sampling import cosine_hemisphere, to_world
+from ..stages.scattering import fresnel, reflect, refract
+from .direct import stratified_square
+from .estimate import irradiance_estimate
+from .surfaces import facing_normal
+
+
+class PrecomputedIrradiance:
+    """Irradiance from the global map, precomputed at every ``stride``-th photon (Christensen).
+
+    Parameters
+    ----------
+    global_map : photonlab.tracer.StoredPhotons
+    k : int
+        Photons per estimate.
+    max_radius : float
+    stride : int
+        One precomputed point per this many photons.
+    """
+
+    def __init__(self, global_map, k=100, max_radius=np.inf, stride=4):
+        from scipy.spatial import cKDTree
+
+        pm = PhotonMap(global_map.position, global_map.direction, global_map.power)
+        sel = slice(0, None, stride)
+        self.points = np.ascontiguousarray(global_map.position[sel])
+        self.normals = np.ascontiguousarray(global_map.normal[sel])
+        if len(self.points):
+            self.irradiance, self.radius = irradiance_estimate(pm, self.points, self.normals, k, max_radius)
+            self.tree = cKDTree(self.points)
+        else:
+            self.irradiance, self.radius, self.tree = np.zeros((0, 3)), np.zeros(0), None
+
+    def lookup(self, point, normal, candidates=8):
+        """Irradiance at the nearest precomputed point whose normal agrees with ``normal``.
+
+        Parameters
+        ----------
+        point, normal : ndarray of shape (m, 3)
+
+        Returns
+        -------
+        ndarray of shape (m, 3)
+        """
+        if self.tree is None or len(point) == 0:
+            return np.zeros((len(point), 3))
+        k = min(candidates, len(self.points))
+        _, idx = self.tree.query(point, k=k)
+        idx = idx.reshape(len(point), k)
+        # The nearest point on the same side of the same surface: a photon on the other
+        # side of a thin wall, or on a perpendicular wall in a corner, must not leak in.
+        agree = np.einsum("mkj,mj->mk", self.normals[idx], normal) > 0.7
+        first = np.where(agree.any(axis=1), agree.argmax(axis=1), 0)
+        return self.irradiance[idx[np.arange(len(point)), first]]
+
+
+def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specular=4, chunk=1 << 17,
+                      environment=None):
+    """Indirect irradiance at each point by final gathering, with the harmonic mean distance.
+
+    Parameters
+    ----------
+    scene : Scene
+    point, normal : ndarray of shape (m, 3)
+    precomputed : PrecomputedIrradiance
+    n_rays : int
+        Gather rays per point, stratified in the two uniform numbers of the cosine warp.
+    rng : numpy.random.Generator
+    max_specular : int
+        Specular bounces a gather ray may follow.
+    environment : callable, optional
+        ``environment(direction (k, 3)) -> radiance (k, 3)`` for rays that leave the scene.
+
+    Returns
+    -------
+    irradiance : ndarray of shape (m, 3)
+    harmonic_distance : ndarray of shape (m,)
+        ``N / Σ 1 / d_i`` over the gather rays' first hits (Ward's R_i); ``inf`` if all miss.
+    """
+    m = len(point)
+    e = np.zeros((m, 3))
+    inv_d = np.zeros(m)
+    per = max(1, chunk // max(n_rays, 1))
+    for s in range(0, m, per):
+        p, n = point[s:s + per], normal[s:s + per]
+        k = len(p)
+        st = stratified_square(k, n_rays, rng).reshape(-1, 2)
+        nr = np.repeat(n, n_rays, axis=0)
+        d = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), nr)
+        o = scene.geometry.offset_origin(np.repeat(p, n_rays, axis=0), nr, d)
+        radiance, first_t = _gather_radiance(scene, o, d, precomputed, rng, max_specular, environment)
+        e[s:s + k] = np.pi * radiance.reshape(k, n_rays, 3).mean(axis=1)
+        inv_d[s:s + k] = (1.0 / first_t).reshape(k, n_rays).mean(axis=1)
+    with np.errstate(divide="ignore"):
+        return e, 1.0 / inv_d
+
+
+def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, environment):
+    geom, mats = scene.geometry, scene.materials
+    n = len(origin)
+    out = np.zeros((n, 3))
+    weight = np.ones((n, 3))
+    rows = np.arange(n)
+    first_t = None
+    for level in range(max_specular + 1):
+        hit = geom.intersect(origin, direction)
+        if first_t is None:
+            first_t = hit.t.copy()
+        if environment is not None and (~hit.hit).any():
+            miss = ~hit.hit
+            out[rows[miss]] += weight[miss] * environment(direction[miss])
+        ok = hit.hit
+        rows, weight, direction = rows[ok], weight[ok], direction[ok]
+        point, mat, geo_n = hit.point[ok], hit.material[ok], hit.normal[ok]
+        if len(rows) == 0:
+            break
+        normal = facing_normal(geo_n, direction)
+        a_d, a_s, ior = mats.diffuse[mat], mats.specular[mat], mats.ior[mat]
+        dif = a_d.max(axis=1) > 0
+        if dif.any():
+            e = precomputed.lookup(point[dif], normal[dif])
+            out[rows[dif]] += weight[dif] * a_d[dif] / np.pi * e
+        if level == max_specular:
+            break
+        spec = (a_s.max(axis=1) > 0) | (ior > 0)
+        if not spec.any():
+            break
+        rows, weight, direction = rows[spec], weight[spec], direction[spec]
+        point, normal, geo_n, a_s, ior = point[spec], normal[spec], geo_n[spec], a_s[spec], ior[spec]
+        new_d = reflect(direction, normal)
+        weight = weight * np.where((ior > 0)[:, None], 1.0, a_s)
+        glass = ior > 0
+        if glass.any():
+            cos = np.einsum("ij,ij->i", direction[glass], geo_n[glass])
+            eta = np.where(cos < 0, 1.0 / ior[glass], ior[glass])
+            f = fresnel(np.abs(cos), eta)
+            t_dir, _ = refract(direction[glass], normal[glass], eta)
+            take_t = rng.random(len(f)) >= f
+            gd = new_d[glass]
+            gd[take_t] = t_dir[take_t]
+            new_d[glass] = gd
+        origin = geom.offset_origin(point, geo_n, new_d)
+        direction = new_d
+    return out, first_t

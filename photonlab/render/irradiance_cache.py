@@ -1,0 +1,125 @@
+"""Irradiance caching (Ward, Rubinstein and Clear 1988): compute the expensive indirect
+irradiance at a sparse set of records and interpolate between them.
+
+A record i holds a position x_i, a normal n_i, an irradiance E_i and the harmonic mean
+distance R_i to the surfaces its gather rays hit. Its weight at a point x with normal n is
+
+    w_i(x, n) = 1 / ( |x − x_i| / R_i + √(1 − n · n_i) ),
+
+and the interpolated irradiance is ``Σ w_i E_i / Σ w_i`` over the records with
+``w_i > 1 / a``, where ``a`` is the allowed error. Records that lie in front of x
+(``(x − x_i) · (n + n_i) / 2 < 0``) are left out, since they see occluders x may not.
+A point that no record covers gets a new record of its own.
+
+The cache fills in rounds over a batch of points: interpolate where the cache is valid,
+turn a spread-out subset of the uncovered points into new records (one gather each), repeat
+until every point is covered.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class IrradianceCache:
+    """The records. ``a`` is the error bound; R is clamped to [r_min, r_max]."""
+
+    a: float
+    r_min: float
+    r_max: float
+    position: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    normal: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    irradiance: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    radius: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    _tree: object = None
+
+    def __len__(self):
+        return len(self.position)
+
+    def add(self, position, normal, irradiance, harmonic_distance):
+        """Append records (their R clamped to [r_min, r_max])."""
+        from scipy.spatial import cKDTree
+
+        r = np.clip(np.nan_to_num(harmonic_distance, posinf=self.r_max), self.r_min, self.r_max)
+        self.position = np.concatenate([self.position, position])
+        self.normal = np.concatenate([self.normal, normal])
+        self.irradiance = np.concatenate([self.irradiance, irradiance])
+        self.radius = np.concatenate([self.radius, r])
+        self._tree = cKDTree(self.position)
+
+    def interpolate(self, point, normal, neighbours=24):
+        """Interpolated irradiance and whether any record is valid at each point.
+
+        Parameters
+        ----------
+        point, normal : ndarray of shape (m, 3)
+
+        Returns
+        -------
+        irradiance : ndarray of shape (m, 3)
+        covered : ndarray of shape (m,) bool
+        """
+        m = len(point)
+        if len(self) == 0 or m == 0:
+            return np.zeros((m, 3)), np.zeros(m, dtype=bool)
+        k = min(neighbours, len(self))
+        # A record is valid only within a·R_i of it, so no record beyond a·r_max matters.
+        dist, idx = self._tree.query(point, k=k, distance_upper_bound=self.a * self.r_max)
+        dist, idx = dist.reshape(m, k), idx.reshape(m, k)
+        found = idx < len(self)
+        safe = np.where(found, idx, 0)
+        n_i = self.normal[safe]
+        cos = np.clip(np.einsum("mkj,mj->mk", n_i, normal), -1.0, 1.0)
+        with np.errstate(divide="ignore"):
+            w = 1.0 / (dist / self.radius[safe] + np.sqrt(1.0 - cos))
+        w = np.where(np.isfinite(w), w, 1e12)
+        in_front = np.einsum("mkj,mkj->mk", point[:, None, :] - self.position[safe], 0.5 * (n_i + normal[:, None, :]))
+        valid = found & (w > 1.0 / self.a) & (in_front > -1e-3 * self.r_min) & (cos > 0)
+        w = np.where(valid, w, 0.0)
+        total = w.sum(axis=1)
+        covered = total > 0
+        e = np.einsum("mk,mkj->mj", w, self.irradiance[safe])
+        e[covered] /= total[covered, None]
+        return e, covered
+
+
+def cached_irradiance(cache, point, normal, gather, rng, per_round=0.1, min_round=64):
+    """Fill ``cache`` until it covers every point, then return the interpolated irradiance.
+
+    Parameters
+    ----------
+    cache : IrradianceCache
+    point, normal : ndarray of shape (m, 3)
+    gather : callable
+        ``gather(point, normal) -> (irradiance (k, 3), harmonic_distance (k,))``: the
+        final-gathering estimate at new records.
+    rng : numpy.random.Generator
+        Picks which uncovered points become records.
+    per_round : float
+        Fraction of the still-uncovered points made records in one round.
+    min_round : int
+
+    Returns
+    -------
+    ndarray of shape (m, 3)
+    """
+    m = len(point)
+    e = np.zeros((m, 3))
+    todo = np.arange(m)
+    while len(todo):
+        e_t, covered = cache.interpolate(point[todo], normal[todo])
+        e[todo[covered]] = e_t[covered]
+        todo = todo[~covered]
+        if not len(todo):
+            break
+        count = min(len(todo), max(min_round, int(per_round * len(todo))))
+        new = rng.choice(todo, size=count, replace=False)
+        # Spread the round's new records out: keep one per cell of size a·r_min, so a round
+        # does not put many records where one would have covered them all.
+        cell = np.floor(point[new] / max(cache.a * cache.r_min * 4, 1e-12)).astype(np.int64)
+        _, first = np.unique(cell, axis=0, return_index=True)
+        new = new[np.sort(first)]
+        e_new, r_new = gather(point[new], normal[new])
+        cache.add(point[new], normal[new], e_new, r_new)
+    return e
