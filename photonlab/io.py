@@ -10,6 +10,7 @@ key                         shape           meaning
 ``<map>_power``             (n, 3) float64  RGB flux, ``Φ_light / N_emitted`` × scattering
 ``<map>_emitted``           ()     int64    photons emitted to fill this map
 ``<map>_normal``            (n, 3) float64  surface normal on the side the photon arrived
+``<map>_bounces``           (n,)   int32    bounces before it was stored (0: direct hit)
 ==========================  ==============  ===============================================
 
 and ``scene`` (the scene's name), ``scene_source`` (the built-in name or file path it was
@@ -40,6 +41,7 @@ def save_photon_maps(path, maps, scene_source="", units=""):
         data[f"{name}_power"] = m.power
         data[f"{name}_emitted"] = np.array(m.emitted, dtype=np.int64)
         data[f"{name}_normal"] = m.normal
+        data[f"{name}_bounces"] = m.bounces
     for name, p in maps.paths.items():
         for key, value in p.items():
             data[f"paths_{name}_{key}"] = value
@@ -66,7 +68,8 @@ def load_photon_maps(path):
         if missing:
             raise PhotonlabError(f"{path}: not a photonlab photon-map file (missing {', '.join(missing)})")
         stored = [StoredPhotons(f[f"{m}_position"], f[f"{m}_direction"], f[f"{m}_power"], int(f[f"{m}_emitted"]),
-                                f[f"{m}_normal"] if f"{m}_normal" in f else None)
+                                f[f"{m}_normal"] if f"{m}_normal" in f else None,
+                                f[f"{m}_bounces"] if f"{m}_bounces" in f else None)
                   for m in MAPS]
         paths = {}
         for m in MAPS:

@@ -50,6 +50,9 @@ class StoredPhotons:
     normal : ndarray of shape (n, 3)
         The surface normal on the side the photon arrived from (the renderer's
         precomputed-radiance points need it).
+    bounces : ndarray of shape (n,) int
+        Reflections and refractions between the light and the surface it was stored on;
+        0 for a direct hit.
     """
 
     position: np.ndarray
@@ -57,17 +60,20 @@ class StoredPhotons:
     power: np.ndarray
     emitted: int
     normal: np.ndarray = None
+    bounces: np.ndarray = None
 
     def __post_init__(self):
         if self.normal is None:
             self.normal = -self.direction
+        if self.bounces is None:
+            self.bounces = np.zeros(len(self.position), dtype=np.int32)
 
     def __len__(self):
         return len(self.position)
 
     @classmethod
     def empty(cls):
-        return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), 0, np.zeros((0, 3)))
+        return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), 0, np.zeros((0, 3)), np.zeros(0, np.int32))
 
 
 @dataclass
@@ -155,7 +161,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
     index = np.arange(len(origin))
     spec_b = np.zeros(len(origin), dtype=np.int32)
     diff_b = np.zeros(len(origin), dtype=np.int32)
-    out_pos, out_dir, out_pow, out_idx, out_nrm = [], [], [], [], []
+    out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc = [], [], [], [], [], []
     bounces = 0
     any_dielectric = bool(mats.is_dielectric.any())
     any_specular = bool((mats.specular.max(axis=1) > 0).any())
@@ -189,6 +195,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             n_s = normal[stored]
             flip = np.einsum("ij,ij->i", n_s, direction[stored]) > 0
             out_nrm.append(np.where(flip[:, None], -n_s, n_s))
+            out_bnc.append((spec_b + diff_b)[stored])
 
         a_s = mats.specular[material] if any_specular else np.zeros_like(a_d)
         reflectance = a_d + a_s
@@ -256,8 +263,8 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
 
     if not out_pos:
         z = np.zeros((0, 3))
-        return (z, z, z, np.zeros(0, dtype=np.int64), z), bounces
-    return tuple(np.concatenate(a) for a in (out_pos, out_dir, out_pow, out_idx, out_nrm)), bounces
+        return (z, z, z, np.zeros(0, dtype=np.int64), z, np.zeros(0, np.int32)), bounces
+    return tuple(np.concatenate(a) for a in (out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc)), bounces
 
 
 class _PathRecorder:
@@ -301,11 +308,11 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
         o, d, pw = _emit(scene, pipeline, batch, rng, caustic)
         live = pw.max(axis=1) > 0
         idx = np.flatnonzero(live)
-        (pos, dirs, pow_, pidx, nrm), nb = _trace_batch(
+        (pos, dirs, pow_, pidx, nrm, bnc), nb = _trace_batch(
             scene, pipeline, o[idx], d[idx], pw[idx], rng, caustic, max_bounces,
             recorder if (recorder and emitted == 0) else None)
         bounces += nb
-        chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch, nrm))
+        chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch, nrm, bnc))
         emitted += batch
         stored += len(pos)
         if bar is not None:
@@ -333,6 +340,7 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     power = np.concatenate([c[2] for c in chunks])
     photon = np.concatenate([c[3] for c in chunks])
     normal = np.concatenate([c[5] for c in chunks])
+    n_bounces = np.concatenate([c[6] for c in chunks])
     batch_size = np.concatenate([np.full(len(c[0]), c[4], dtype=float) for c in chunks])
     # Photons in emission order, then cut after the photon that filled the map: N_emitted
     # is the number of photons emitted up to and including it.
@@ -342,7 +350,7 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     # Each batch's photons carried Φ / N_batch; the estimator wants Φ / N_emitted.
     rescale = batch_size[order] / n_emitted
     return (StoredPhotons(position[order], direction[order], power[order] * rescale[:, None], n_emitted,
-                          normal[order]),
+                          normal[order], n_bounces[order]),
             bounces, paths)
 
 

@@ -93,7 +93,7 @@ class PhotonMap:
     >>> flux = pm.power[index[index >= 0]].sum(axis=0)   # padding is -1
     """
 
-    def __init__(self, position, direction, power, backend="ckdtree"):
+    def __init__(self, position, direction, power, backend="ckdtree", normal=None):
         if backend not in BACKENDS:
             raise ValueError(
                 f"unknown backend {backend!r}; choose one of {BACKENDS}."
@@ -103,6 +103,9 @@ class PhotonMap:
         self.position = _as_attribute("position", position, n)
         self.direction = _as_attribute("direction", direction, n)
         self.power = _as_attribute("power", power, n)
+        # Optional: the surface normal at each photon, which lets the radiance estimate
+        # leave out photons on other surfaces (a wall meeting the floor).
+        self.normal = None if normal is None else _as_attribute("normal", normal, n)
         self.backend = backend
         if backend == "kdtree":
             self.tree = BalancedKDTree(self.position)
@@ -115,7 +118,7 @@ class PhotonMap:
     def __repr__(self):
         return f"PhotonMap(n={len(self)}, backend={self.backend!r})"
 
-    def nearest(self, points, k, max_radius=np.inf):
+    def nearest(self, points, k, max_radius=np.inf, exact=True):
         """Find the ``k`` photons nearest to each query point.
 
         Parameters
@@ -129,6 +132,12 @@ class PhotonMap:
             Ignore photons farther than this (distance ``<= max_radius`` is
             kept).  Default ``numpy.inf``.  In a radiance estimate this is
             the largest disc you are willing to average over.
+        exact : bool, optional
+            With the ``ckdtree`` backend, ``False`` returns cKDTree's own
+            distances and tie order (photons closer than ``max_radius`` by
+            cKDTree's strict test), skipping the re-sort that makes both
+            backends agree bit for bit. The renderer uses it: it is about
+            three times faster and ties do not change an estimate.
 
         Returns
         -------
@@ -159,7 +168,23 @@ class PhotonMap:
         r = _check_radius(max_radius)
         if self.backend == "kdtree":
             return self.tree.query(points, k, r)
+        if not exact:
+            return self._nearest_ckdtree_fast(points, k, r)
         return self._nearest_ckdtree(points, k, r)
+
+    def _nearest_ckdtree_fast(self, points, k, r):
+        m, n = len(points), len(self)
+        k_eff = min(k, n)
+        dist2 = np.full((m, k), np.inf)
+        index = np.full((m, k), -1, dtype=np.intp)
+        if m == 0 or k_eff == 0:
+            return dist2, index
+        d, idx = self.tree.query(points, k=k_eff, distance_upper_bound=r)
+        d, idx = d.reshape(m, k_eff), idx.reshape(m, k_eff)
+        valid = idx < n
+        dist2[:, :k_eff] = np.where(valid, d * d, np.inf)
+        index[:, :k_eff] = np.where(valid, idx, -1)
+        return dist2, index
 
     def _nearest_ckdtree(self, points, k, r):
         """``nearest`` via cKDTree, converted to this package's conventions."""

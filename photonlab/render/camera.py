@@ -3,7 +3,7 @@
 import numpy as np
 
 
-def camera_rays(camera, width, height, spp, rng, rows=None):
+def camera_rays(camera, width, height, spp, rng, rows=None, pixels=None):
     """Primary rays, ``spp`` per pixel, stratified on a jittered grid inside each pixel.
 
     Parameters
@@ -15,6 +15,8 @@ def camera_rays(camera, width, height, spp, rng, rows=None):
     rng : numpy.random.Generator
     rows : (int, int), optional
         Only the image rows ``start <= row < stop`` (a band of the image).
+    pixels : ndarray of int, optional
+        Only these pixels (row-major indices); overrides ``rows``.
 
     Returns
     -------
@@ -37,9 +39,11 @@ def camera_rays(camera, width, height, spp, rng, rows=None):
     else:
         half_w = half_h * aspect
 
-    start, stop = rows if rows is not None else (0, height)
-    n_pix = width * (stop - start)
-    pixel = np.repeat(np.arange(start * width, stop * width), spp)
+    if pixels is None:
+        start, stop = rows if rows is not None else (0, height)
+        pixels = np.arange(start * width, stop * width)
+    n_pix = len(pixels)
+    pixel = np.repeat(pixels, spp)
     s = int(np.floor(np.sqrt(spp)))
     sample = np.tile(np.arange(spp), n_pix)
     sx, sy = sample % s, (sample // s) % s
@@ -54,3 +58,44 @@ def camera_rays(camera, width, height, spp, rng, rows=None):
     direction /= np.linalg.norm(direction, axis=1, keepdims=True)
     origin = np.broadcast_to(camera.position, direction.shape).copy()
     return origin, direction, pixel
+
+
+def adaptive_camera_rays(scene, width, height, spp, edge_spp, rng, rows=None):
+    """Primary rays with more samples where a pixel covers an edge between objects.
+
+    A pixel whose ``spp`` samples do not all see the same object (or all miss) lies on a
+    silhouette or a crease; its value then depends on how much of the pixel each side
+    covers, which a few samples estimate poorly. Those pixels get ``edge_spp`` samples in
+    all; the rest keep ``spp``. Every ray carries the weight ``1 / (its pixel's sample
+    count)``.
+
+    Parameters
+    ----------
+    scene : Scene
+    width, height, spp : int
+    edge_spp : int
+        Samples for edge pixels (``≤ spp`` turns the refinement off).
+    rng : numpy.random.Generator
+    rows : (int, int), optional
+
+    Returns
+    -------
+    origin, direction : ndarray of shape (N, 3)
+    pixel : ndarray of shape (N,) int
+    weight : ndarray of shape (N,)
+    """
+    origin, direction, pixel = camera_rays(scene.camera, width, height, spp, rng, rows=rows)
+    weight = np.full(len(pixel), 1.0 / spp)
+    if edge_spp <= spp:
+        return origin, direction, pixel, weight
+    geom = scene.geometry
+    hit = geom.intersect(origin, direction)
+    obj = np.where(hit.hit, geom.object[np.where(hit.hit, hit.primitive, 0)], -1).reshape(-1, spp)
+    edge = (obj != obj[:, :1]).any(axis=1)
+    if not edge.any():
+        return origin, direction, pixel, weight
+    edge_pixels = pixel[::spp][edge]
+    o2, d2, p2 = camera_rays(scene.camera, width, height, edge_spp - spp, rng, pixels=edge_pixels)
+    weight[np.repeat(edge, spp)] = 1.0 / edge_spp
+    return (np.concatenate([origin, o2]), np.concatenate([direction, d2]), np.concatenate([pixel, p2]),
+            np.concatenate([weight, np.full(len(p2), 1.0 / edge_spp)]))

@@ -11,7 +11,9 @@ and the error goes to zero, and the error stays local to where photons are spars
 For diffuse surfaces ``f_r = ρ / π`` and the sum is just the irradiance times ``ρ / π``.
 
 Photons that arrived from behind the surface (``direction · n > 0``) lit the other side of
-a thin wall and are left out. ``r`` is the distance to the k-th photon, or the maximum
+a thin wall and are left out; so are photons stored on a surface whose normal differs from
+the estimate's (where a wall meets the floor, the disc would otherwise take in the floor's
+photons), when the map knows its photons' normals. ``r`` is the distance to the k-th photon, or the maximum
 radius when fewer than k lie inside it (as in Jensen's ``irradiance_estimate``).
 
 Filters weight nearer photons more, sharpening caustic edges:
@@ -81,7 +83,18 @@ def irradiance_estimate(photon_map, position, normal, k=50, max_radius=np.inf, f
     m = len(position)
     if len(photon_map) == 0 or m == 0:
         return np.zeros((m, 3)), np.full(m, max_radius if np.isfinite(max_radius) else 0.0)
-    dist2, index = photon_map.nearest(position, k, max_radius)
+    e = np.zeros((m, 3))
+    radius = np.zeros(m)
+    # Chunks keep the (chunk, k, 3) gathers of photon data small.
+    step = max(1, (1 << 21) // k)
+    for s in range(0, m, step):
+        e[s:s + step], radius[s:s + step] = _estimate_chunk(
+            photon_map, position[s:s + step], normal[s:s + step], k, max_radius, filter, cone_k)
+    return e, radius
+
+
+def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k):
+    dist2, index = photon_map.nearest(position, k, max_radius, exact=False)
     found = index >= 0
     safe = np.where(found, index, 0)
     full = found[:, -1]
@@ -91,6 +104,8 @@ def irradiance_estimate(photon_map, position, normal, k=50, max_radius=np.inf, f
     # Photons from behind the surface lit its other side.
     facing = np.einsum("mkj,mj->mk", photon_map.direction[safe], normal) < 0
     use = found & facing
+    if getattr(photon_map, "normal", None) is not None:
+        use &= np.einsum("mkj,mj->mk", photon_map.normal[safe], normal) > 0.9
     w = filter_weights(np.where(found, dist2, 0.0), r2, filter, cone_k) * use
     flux = np.einsum("mk,mkj->mj", w, photon_map.power[safe])
     with np.errstate(invalid="ignore", divide="ignore"):

@@ -27,6 +27,12 @@ from .surfaces import facing_normal
 class PrecomputedIrradiance:
     """Irradiance from the global map, precomputed at every ``stride``-th photon (Christensen).
 
+    With a ``scene``, the direct part of the irradiance is computed exactly at each point by
+    shadow rays and only the photons that arrived after a bounce enter the estimate. The
+    photons' blur is worst at shadow edges, and final gathering would carry that blur into
+    nearby corners (the floor's light leaking up a box's shadowed side); computed exactly,
+    the direct part has no blur.
+
     Parameters
     ----------
     global_map : photonlab.tracer.StoredPhotons
@@ -35,17 +41,29 @@ class PrecomputedIrradiance:
     max_radius : float
     stride : int
         One precomputed point per this many photons.
+    scene : Scene, optional
+        Compute the direct part by shadow rays (see above).
+    light_samples : int
+        Shadow rays per point and square light.
+    rng : numpy.random.Generator, optional
     """
 
-    def __init__(self, global_map, k=100, max_radius=np.inf, stride=4):
+    def __init__(self, global_map, k=100, max_radius=np.inf, stride=4, scene=None, light_samples=16, rng=None):
         from scipy.spatial import cKDTree
 
-        pm = PhotonMap(global_map.position, global_map.direction, global_map.power)
+        g = global_map
+        keep = g.bounces > 0 if scene is not None else np.ones(len(g), dtype=bool)
+        pm = PhotonMap(g.position[keep], g.direction[keep], g.power[keep], normal=g.normal[keep])
         sel = slice(0, None, stride)
-        self.points = np.ascontiguousarray(global_map.position[sel])
-        self.normals = np.ascontiguousarray(global_map.normal[sel])
+        self.points = np.ascontiguousarray(g.position[sel])
+        self.normals = np.ascontiguousarray(g.normal[sel])
         if len(self.points):
             self.irradiance, self.radius = irradiance_estimate(pm, self.points, self.normals, k, max_radius)
+            if scene is not None:
+                from .direct import irradiance_direct
+
+                self.irradiance += irradiance_direct(scene, self.points, self.normals,
+                                                     np.random.default_rng(rng), light_samples)
             self.tree = cKDTree(self.points)
         else:
             self.irradiance, self.radius, self.tree = np.zeros((0, 3)), np.zeros(0), None
@@ -94,11 +112,15 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
     -------
     irradiance : ndarray of shape (m, 3)
     harmonic_distance : ndarray of shape (m,)
-        ``N / Σ 1 / d_i`` over the gather rays' first hits (Ward's R_i); ``inf`` if all miss.
+        ``N_hit / Σ 1 / d_i`` over the gather rays that hit something (Ward's R_i), ``inf``
+        if all miss. Rays that leave the scene are left out: counted as infinitely far they
+        would make R large at the open front of a box even where the nearby floor makes the
+        irradiance change quickly.
     """
     m = len(point)
     e = np.zeros((m, 3))
     inv_d = np.zeros(m)
+    n_hit = np.zeros(m)
     per = max(1, chunk // max(n_rays, 1))
     for s in range(0, m, per):
         p, n = point[s:s + per], normal[s:s + per]
@@ -109,9 +131,10 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
         o = scene.geometry.offset_origin(np.repeat(p, n_rays, axis=0), nr, d)
         radiance, first_t = _gather_radiance(scene, o, d, precomputed, rng, max_specular, environment)
         e[s:s + k] = np.pi * radiance.reshape(k, n_rays, 3).mean(axis=1)
-        inv_d[s:s + k] = (1.0 / first_t).reshape(k, n_rays).mean(axis=1)
-    with np.errstate(divide="ignore"):
-        return e, 1.0 / inv_d
+        inv_d[s:s + k] = (1.0 / first_t).reshape(k, n_rays).sum(axis=1)
+        n_hit[s:s + k] = np.isfinite(first_t).reshape(k, n_rays).sum(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return e, np.where(n_hit > 0, n_hit / inv_d, np.inf)
 
 
 def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, environment):

@@ -84,7 +84,7 @@ class IrradianceCache:
         return e, covered
 
 
-def cached_irradiance(cache, point, normal, gather, rng, per_round=0.1, min_round=64):
+def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_round=64):
     """Fill ``cache`` until it covers every point, then return the interpolated irradiance.
 
     Parameters
@@ -115,9 +115,11 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.1, min_roun
             break
         count = min(len(todo), max(min_round, int(per_round * len(todo))))
         new = rng.choice(todo, size=count, replace=False)
-        # Spread the round's new records out: keep one per cell of size a·r_min, so a round
-        # does not put many records where one would have covered them all.
-        cell = np.floor(point[new] / max(cache.a * cache.r_min * 4, 1e-12)).astype(np.int64)
+        # Spread the round's new records out: keep one per cell about the size a record
+        # covers (a·R for a typical R), so a round does not put many records where one
+        # would have covered them all.
+        typical_r = np.median(cache.radius) if len(cache) else cache.r_max
+        cell = np.floor(point[new] / max(0.5 * cache.a * typical_r, 1e-12)).astype(np.int64)
         _, first = np.unique(cell, axis=0, return_index=True)
         new = new[np.sort(first)]
         e_new, r_new = gather(point[new], normal[new])

@@ -38,13 +38,14 @@ class RenderSettings:
 
     width: int = 512
     height: int = 512
-    spp: int = 4
+    spp: int = 0
+    edge_spp: int = 0
     n_global: int = 200_000
     n_caustic: int = 50_000
     seed: int = 0
     method: str = "photon"
     terms: tuple = TERMS
-    light_samples: int = 4
+    light_samples: int = 9
     caustic_k: int = 60
     caustic_radius: float = 0.03
     caustic_filter: str = "cone"
@@ -63,7 +64,18 @@ class RenderSettings:
     bands: int = 0
 
     def validated(self):
-        """Return self, or raise OptionError naming the bad option."""
+        """Return self with automatic values filled in, or raise OptionError naming the bad option.
+
+        ``spp = 0`` (the default) spends a budget of about a million eye samples on the
+        image, at least 4 and at most 64 per pixel: 4 at 512 × 512, 64 at 64 × 64.
+        ``edge_spp = 0`` gives pixels on object edges four times ``spp`` (at most 64).
+        """
+        if isinstance(self.width, (int, np.integer)) and isinstance(self.height, (int, np.integer)) \
+                and self.width > 0 and self.height > 0:
+            spp = self.spp or int(np.clip(round(2**20 / (self.width * self.height)), 4, 64))
+            edge = self.edge_spp or max(spp, min(4 * spp, 64))
+            if (spp, edge) != (self.spp, self.edge_spp):
+                return replace(self, spp=spp, edge_spp=edge).validated()
         for name in ("width", "height", "spp", "light_samples", "caustic_k", "global_k",
                      "gather_rays", "ao_rays", "precompute_stride"):
             v = getattr(self, name)
@@ -139,15 +151,16 @@ def _prepare(scene, settings, maps):
     pm_caustic = None
     if settings.method == "photon" and "caustics" in settings.terms or "specular" in settings.terms:
         c = maps.caustic_map
-        pm_caustic = PhotonMap(c.position, c.direction, c.power) if len(c) else None
+        pm_caustic = PhotonMap(c.position, c.direction, c.power, normal=c.normal) if len(c) else None
     pm_global = None
     precomputed = None
     if settings.method == "global":
         g = maps.global_map
-        pm_global = PhotonMap(g.position, g.direction, g.power) if len(g) else None
+        pm_global = PhotonMap(g.position, g.direction, g.power, normal=g.normal) if len(g) else None
     if settings.method == "photon" and ("indirect" in settings.terms or "specular" in settings.terms):
         precomputed = PrecomputedIrradiance(maps.global_map, settings.global_k, settings.global_radius * scale,
-                                            settings.precompute_stride)
+                                            settings.precompute_stride, scene=scene,
+                                            rng=np.random.default_rng(settings.seed + 1))
     timings["precompute"] = time.perf_counter() - t0
     return {"scene": scene, "settings": settings, "maps": maps, "caustic": pm_caustic,
             "global": pm_global, "precomputed": precomputed}, timings
@@ -155,7 +168,7 @@ def _prepare(scene, settings, maps):
 
 def _band(task):
     """Render rows [start, stop) of the image; run in a worker process (or in-process)."""
-    from .camera import camera_rays
+    from .camera import adaptive_camera_rays
 
     start, stop, seed = task
     st = _STATE
@@ -179,12 +192,14 @@ def _band(task):
         timings[name] = timings.get(name, 0.0) + time.perf_counter() - t0
         return out
 
-    origin, direction, pixel = camera_rays(scene.camera, w, h, s.spp, rng, rows=(start, stop))
+    edge_spp = s.edge_spp if s.method != "path" else s.spp
+    origin, direction, pixel, weight = timed("camera", adaptive_camera_rays, scene, w, h, s.spp, edge_spp, rng,
+                                             (start, stop))
     if s.method == "path":
         from .path import trace_paths
 
         radiance = timed("path", trace_paths, scene, origin, direction, rng)
-        acc("path", pixel, radiance / s.spp)
+        acc("path", pixel, radiance * weight[:, None])
         return start, stop, images, timings, cache_points
     if s.method == "ao":
         from .ao import ambient_occlusion
@@ -194,14 +209,16 @@ def _band(task):
         ok = hit.hit
         n = facing_normal(hit.normal[ok], direction[ok])
         vis = timed("ao", ambient_occlusion, scene, hit.point[ok], n, rng, s.ao_rays, s.ao_distance * scene.scale)
-        acc("ao", pixel[ok], np.repeat(vis[:, None], 3, axis=1) / s.spp)
+        acc("ao", pixel[ok], np.repeat((vis * weight[ok])[:, None], 3, axis=1))
         return start, stop, images, timings, cache_points
 
     from .specular import trace_to_diffuse
 
-    throughput = np.full((len(origin), 3), 1.0 / s.spp)
+    throughput = np.repeat(weight[:, None], 3, axis=1)
     hits, (em_pix, em_rad, em_depth) = timed("specular", trace_to_diffuse, scene, origin, direction,
                                              throughput, pixel, rng, s.max_specular)
+    em_pix, em_rad, em_depth = timed("specular", _supersample_light_edges, scene, s, rng, pixel, em_pix, em_rad,
+                                     em_depth)
     seen_direct = hits.specular_depth == 0
     if s.method == "global":
         from .estimate import radiance_estimate
@@ -267,6 +284,44 @@ def _band(task):
         d1 = em_depth > 0
         acc("specular", em_pix[d1], em_rad[d1])
     return start, stop, images, timings, cache_points
+
+
+def _supersample_light_edges(scene, s, rng, pixel, em_pix, em_rad, em_depth, samples=256):
+    """Re-sample the emission of pixels that see a light in only some of their samples.
+
+    A light source is hundreds of times brighter than what it lights, so the few pixels on
+    its outline (and on its reflections) carry a large share of the image's radiance; with a
+    handful of samples per pixel their coverage, and the image's mean, would be noisy.
+    These pixels get ``samples`` eye rays more, for the emission only.
+    """
+    from .camera import camera_rays
+    from .specular import trace_to_diffuse
+
+    if len(em_pix) == 0:
+        return em_pix, em_rad, em_depth
+    from scipy.ndimage import binary_dilation, binary_erosion
+
+    # A light pixel is one whose every sample sees the light: weights summing to one.
+    counts = np.bincount(em_pix, weights=np.ones(len(em_pix)), minlength=s.width * s.height)
+    samples_in = np.bincount(pixel, minlength=s.width * s.height)
+    covered = np.bincount(em_pix, minlength=s.width * s.height) >= np.maximum(samples_in, 1)
+    counts = counts.reshape(s.height, s.width)
+    covered = covered.reshape(s.height, s.width)
+    # The outline: pixels next to a light pixel that are not deep inside one (a sliver of
+    # the light may fall between all of a pixel's samples).
+    ring = np.ones((3, 3), dtype=bool)
+    near = binary_dilation(counts > 0, ring)
+    inside = binary_erosion(covered, ring, border_value=1)
+    band = np.zeros(s.width * s.height, dtype=bool)
+    band[np.unique(pixel)] = True
+    edge = np.flatnonzero((near & ~inside).ravel() & band)
+    if len(edge) == 0:
+        return em_pix, em_rad, em_depth
+    o, d, pix = camera_rays(scene.camera, s.width, s.height, samples, rng, pixels=edge)
+    _, (p2, r2, d2) = trace_to_diffuse(scene, o, d, np.full((len(o), 3), 1.0 / samples), pix, rng, s.max_specular)
+    keep = ~np.isin(em_pix, edge)
+    return (np.concatenate([em_pix[keep], p2]), np.concatenate([em_rad[keep], r2]),
+            np.concatenate([em_depth[keep], d2]))
 
 
 def _default_workers():

@@ -1,0 +1,632 @@
+"""A bounding volume hierarchy (BVH) for closest-hit queries on large triangle meshes.
+
+Brute force (:class:`~photonlab.geometry.triangles.TriangleSet`) tests every ray against
+every triangle, so its cost grows linearly with the mesh. A BVH groups nearby triangles in
+a binary tree of axis-aligned boxes: a ray that misses a box cannot hit anything inside
+it, so whole subtrees are skipped with one cheap ray/box test. A ray typically visits a
+few dozen nodes, roughly ``log2(T)`` of them on its way down, whatever the mesh size.
+
+Building: binned surface area heuristic (SAH)
+---------------------------------------------
+Nodes are split top-down, one *level* of the tree at a time, with NumPy operating on all
+nodes of the level at once. For each node we project triangle centroids on the axis where
+they spread most, drop them into ``n_bins`` equal bins and evaluate, for every boundary
+between bins, the SAH cost ``area(left box) * count(left) + area(right box) * count(right)``.
+The probability that a random ray through the parent also crosses a child box is
+proportional to the child's surface area, so the SAH estimates the expected number of
+triangle tests below the node; the cheapest boundary is the split. Nodes with at most
+``leaf_size`` triangles become leaves.
+
+Traversal: one stack per ray, all rays in step
+----------------------------------------------
+A scalar ray tracer walks the tree depth-first, visiting the nearer child first so that a
+hit found early lets it skip boxes farther away, and keeps the farther child on a stack for
+later. Here every ray has such a walk of its own (a current node, the distance at which it
+enters that node's box, and a stack: one row of an array), and all active rays take one
+step together:
+
+1. a ray whose current node starts beyond its best hit so far drops it;
+2. rays at a *leaf* test its ``leaf_size`` triangles (all leaves are padded to that size,
+   so the triangles of all these leaves form one rectangular array) and keep the
+   closest hit;
+3. rays at an *interior* node test both child boxes (slab test), move to the nearer child
+   that they hit and push the other one if they hit both;
+4. rays that dropped their node, finished a leaf or missed both children pop their next
+   node from their stack; rays with an empty stack are done and leave the active set.
+
+Each step is a fixed number of NumPy calls over all active rays; there are about as many
+steps as the busiest ray visits nodes. The Python overhead is per step, never per ray.
+
+Two NumPy lessons shaped the code. Element-wise work runs along long contiguous rows
+(arrays of shape (..., P) for P rays), because NumPy's inner loops over short trailing axes
+of length 2 or 3 are several times slower. And boolean-mask indexing and ``np.where`` with
+unpredictable masks are slow; ``np.flatnonzero`` once, then integer gathers, are fast.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .triangles import (
+    BARY_TOL,
+    T_EPS_REL,
+    TriangleSet,
+    check_rays,
+    check_triangles,
+    scene_scale,
+    triangle_planes,
+)
+
+__all__ = ["BVH", "make_accelerator", "SMALL_MESH_TRIANGLES"]
+
+#: Up to this many triangles brute force beats the tree. Measured with
+#: :func:`photonlab.geometry.bench_accel.bench_crossover` (the Cornell box plus a
+#: tessellated sphere, photon-like rays, one core): the two break even near 300 triangles,
+#: brute force being 5x faster on the bare box (32) and 1.5x faster at 190.
+SMALL_MESH_TRIANGLES = 300
+
+# Tree levels split by the SAH; deeper levels use median splits (see _build_sah).
+_SAH_LEVELS = 48
+
+# Rays traversed together. Bigger batches amortise NumPy's per-call overhead over more
+# rays, but past about 32 K rays the per-step arrays fall out of the cache (measured on
+# heightfields and on a sphere in the Cornell box). The per-ray stacks (16 bytes per tree
+# level) are kept under _STACK_BYTES by using smaller batches for very deep trees.
+_RAY_BATCH = 32768
+_STACK_BYTES = 64 << 20
+
+
+class BVH:
+    """Bounding volume hierarchy over a triangle mesh, with batched closest-hit queries.
+
+    Same constructor and :meth:`intersect` semantics as
+    :class:`~photonlab.geometry.triangles.TriangleSet`: closest hit with
+    ``eps < t < t_max``, two-sided triangles, unnormalised directions allowed, degenerate
+    triangles never hit, ``(inf, -1)`` for a miss.
+
+    Parameters
+    ----------
+    v0, v1, v2 : array_like, shape (T, 3)
+        Triangle corners.
+    leaf_size : int, optional
+        Maximum number of triangles in a leaf. Every leaf is padded to exactly this many
+        (with triangles that never hit) so that leaf tests of many rays form one
+        rectangular array. 4 measured fastest; 2 and 8 are within about 15 %.
+    n_bins : int, optional
+        Number of SAH bins per node and level.
+    small : int or None, optional
+        With at most ``small`` triangles no tree is built and queries go to a
+        :class:`TriangleSet` (brute force is faster there). Default
+        :data:`SMALL_MESH_TRIANGLES`; pass 0 to always build the tree.
+
+    Attributes
+    ----------
+    v0, v1, v2 : ndarray, shape (T, 3), float64
+        Copies of the corners.
+    scale, eps : float
+        As in :class:`TriangleSet`.
+    leaf_size, n_bins : int
+        The build parameters.
+    degenerate : ndarray, shape (T,), bool
+        Zero-area triangles (left out of the tree).
+    node_lo, node_hi : ndarray, shape (K, 3), float64
+        Box corners of the ``K`` nodes; node 0 is the root. Boxes are padded by a tiny
+        margin so that rounding in the slab test cannot lose a hit on a box face.
+    node_left, node_right : ndarray, shape (K,), int64
+        Children of an interior node; ``-1`` for leaves. Nodes are numbered in depth-first
+        order, so ``node_left`` of an interior node is always the node's own id plus one.
+    node_leaf : ndarray, shape (K,), int64
+        Leaf number of a leaf node; ``-1`` for interior nodes.
+    leaf_tris : ndarray, shape (n_leaves, leaf_size), int64
+        Triangle indices of each leaf, ``-1`` for padding.
+    depth : int
+        Number of levels of the tree (1 for a root that is a leaf).
+    build_seconds : float
+        Wall-clock time the build took.
+    """
+
+    def __init__(self, v0, v1, v2, leaf_size=4, n_bins=16, small=None):
+        start = time.perf_counter()
+        self.v0, self.v1, self.v2 = check_triangles(v0, v1, v2)
+        if leaf_size < 1 or n_bins < 2:
+            raise ValueError("leaf_size must be >= 1 and n_bins >= 2")
+        self.leaf_size = int(leaf_size)
+        self.n_bins = int(n_bins)
+        self.scale = scene_scale(self.v0, self.v1, self.v2)
+        self.eps = T_EPS_REL * self.scale
+        planes, self.degenerate = triangle_planes(self.v0, self.v1, self.v2)
+        small = SMALL_MESH_TRIANGLES if small is None else small
+        self._brute = TriangleSet(self.v0, self.v1, self.v2) if len(self.v0) <= small else None
+        if self._brute is None:
+            self._build(planes)
+        else:
+            self._empty_tree()
+        self.build_seconds = time.perf_counter() - start
+
+    def __len__(self):
+        return len(self.v0)
+
+    def __repr__(self):
+        if self._brute is not None:
+            return f"BVH({len(self)} triangles, brute force)"
+        return (f"BVH({len(self)} triangles, {len(self.node_lo)} nodes, "
+                f"{len(self.leaf_tris)} leaves of <= {self.leaf_size}, depth {self.depth})")
+
+    # ------------------------------------------------------------------ building
+
+    def _empty_tree(self):
+        self.node_lo = np.zeros((0, 3))
+        self.node_hi = np.zeros((0, 3))
+        self.node_left = np.zeros(0, dtype=np.int64)
+        self.node_right = np.zeros(0, dtype=np.int64)
+        self.node_leaf = np.zeros(0, dtype=np.int64)
+        self.leaf_tris = np.zeros((0, self.leaf_size), dtype=np.int64)
+        self.depth = 0
+
+    def _build(self, planes):
+        ids = np.flatnonzero(~self.degenerate)
+        if len(ids) == 0:
+            self._empty_tree()
+            return
+        v0, v1, v2 = self.v0[ids], self.v1[ids], self.v2[ids]
+        lo = np.minimum(np.minimum(v0, v1), v2)
+        hi = np.maximum(np.maximum(v0, v1), v2)
+        (node_lo, node_hi, node_left, node_leaf, leaf_start, leaf_count, perm,
+         self.depth) = _build_sah(lo, hi, (lo + hi) * 0.5, self.leaf_size, self.n_bins)
+
+        # Renumber the nodes in depth-first order: a subtree then occupies one contiguous
+        # stretch of every node array, so rays working in the same region of the mesh
+        # touch the same cache lines.
+        order = _preorder(node_left)
+        new_id = np.empty_like(order)
+        new_id[order] = np.arange(len(order))
+        self.node_lo = node_lo[order]
+        self.node_hi = node_hi[order]
+        self.node_leaf = node_leaf[order]
+        left_old = node_left[order]
+        inner = left_old >= 0
+        self.node_left = np.full(len(order), -1, dtype=np.int64)
+        self.node_right = np.full(len(order), -1, dtype=np.int64)
+        self.node_left[inner] = new_id[left_old[inner]]
+        self.node_right[inner] = new_id[left_old[inner] + 1]
+
+        # Pad every box by a hair: the slab test and the triangle test round differently,
+        # and a triangle lying in a box face must not be lost to that.
+        pad = 1e-9 * self.scale
+        self.node_lo -= pad
+        self.node_hi += pad
+
+        L = self.leaf_size
+        slot = np.arange(L)
+        filled = slot < leaf_count[:, None]
+        local = perm[np.minimum(leaf_start[:, None] + slot, len(perm) - 1)]
+        self.leaf_tris = np.where(filled, ids[local], -1).astype(np.int64)
+
+        # Per leaf, the plane/barycentric rows of its triangles as one (3L, 4) matrix, row
+        # r * L + j for row r of slot j, so that one matmul with the 4 x 2 matrix
+        # [[o, d], [1, 0]] gives, for the L triangles at once, the origin terms
+        # (n·o - n·v0, Uo, Vo) and the direction terms (n·d, Ud, Vd). Padding rows are
+        # zero: t = 0/0 = NaN fails every test, so padding never hits.
+        p = np.zeros((len(self.leaf_tris), L, 3, 4))
+        p[filled] = planes[self.leaf_tris[filled]]
+        self._leaf_m = np.ascontiguousarray(p.transpose(0, 2, 1, 3)).reshape(-1, 3 * L, 4)
+
+        # A "code" names what a child is: c >= 0 an interior node, c < 0 the leaf ~c. The
+        # traversal tells leaves from interior nodes by sign, without a lookup.
+        code = np.where(self.node_leaf >= 0, ~self.node_leaf, np.arange(len(order)))
+        self._root = int(code[0])
+        K = len(order)
+        self._child = np.zeros((K, 2), dtype=np.int64)
+        self._child[inner, 0] = code[self.node_left[inner]]
+        self._child[inner, 1] = code[self.node_right[inner]]
+        self._child = self._child.reshape(-1)
+        # Both children's boxes are stored with the parent, as 12 rows (lo/hi, axis,
+        # child) of K columns: one np.take per step fetches everything an interior node
+        # needs, and the slab arithmetic then runs along long contiguous rows.
+        box = np.full((2, 3, 2, K), np.nan)  # columns of leaves are never read
+        for c, kids in enumerate((self.node_left, self.node_right)):
+            box[0, :, c, inner] = self.node_lo[kids[inner]]
+            box[1, :, c, inner] = self.node_hi[kids[inner]]
+        self._child_box = box
+
+    # ------------------------------------------------------------------ queries
+
+    def intersect(self, origin, direction, t_max=None):
+        """Closest hit of each ray.
+
+        Parameters
+        ----------
+        origin : array_like, shape (N, 3)
+            Ray origins.
+        direction : array_like, shape (N, 3)
+            Ray directions, not necessarily normalised; ``t`` is in units of their length.
+        t_max : None, float or array_like, shape (N,), optional
+            Only hits with ``t < t_max`` count; ``None`` means no limit.
+
+        Returns
+        -------
+        t : ndarray, shape (N,), float64
+            Ray parameter of the closest hit; ``inf`` where the ray hits nothing.
+        index : ndarray, shape (N,), int64
+            Index of the triangle hit; ``-1`` where the ray hits nothing.
+        """
+        if self._brute is not None:
+            return self._brute.intersect(origin, direction, t_max)
+        o, d, tm = check_rays(origin, direction, t_max)
+        n = len(o)
+        t_best = np.full(n, np.inf)
+        i_best = np.full(n, -1, dtype=np.int64)
+        if n == 0 or len(self.node_lo) == 0:
+            return t_best, i_best
+        batch = max(1024, min(_RAY_BATCH, _STACK_BYTES // (16 * (self.depth + 1))))
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            for s in range(0, n, batch):
+                e = min(n, s + batch)
+                t_best[s:e], i_best[s:e] = self._traverse(o[s:e], d[s:e], tm[s:e])
+        return t_best, i_best
+
+    def _traverse(self, o, d, tm):
+        """Depth-first traversal of all rays in step (see the module docstring).
+
+        Per ray we keep ``cur`` (the code of the node it works on next), ``cur_t`` (the
+        distance at which the ray enters that node's box) and a stack of
+        (code, entry distance) pairs still to visit. The arrays ``rid``, ``cur``, ``cur_t``
+        list the active rays only and shrink as rays finish.
+        """
+        n = len(o)
+        # A direction component of exactly zero would give inf * 0 = NaN in the slab test
+        # for a ray starting on a box face. Nudging it to +-1e-300 keeps 1/d finite: the
+        # slab of that axis then spans either nothing or (practically) all t, as it should.
+        inv = 1.0 / np.where(np.abs(d) < 1e-300, np.copysign(1e-300, d), d)
+        o_rows = np.ascontiguousarray(o.T)  # (3, n): row gathers along contiguous memory
+        inv_rows = np.ascontiguousarray(inv.T)
+        od = np.zeros((n, 4, 2))  # per ray the 4 x 2 matrix [[o, d], [1, 0]]
+        od[:, :3, 0] = o
+        od[:, 3, 0] = 1.0
+        od[:, :3, 1] = d
+        best = tm.copy()  # a hit must beat t_max first, then the best hit so far
+        hit = np.full(n, -1, dtype=np.int64)  # leaf slot (leaf * L + j) of the best hit
+
+        S = self.depth + 1  # depth-first with far children pushed: never more than depth
+        stack = np.empty(n * S, dtype=np.int64)  # ray r's stack is stack[r*S : r*S + S]
+        stack_t = np.empty(n * S)
+        sp = np.zeros(n, dtype=np.int64)
+
+        root = np.zeros(1, dtype=np.int64)
+        tn, tf = _slab(o_rows, inv_rows, self.node_lo[root].T[:, None, :], self.node_hi[root].T[:, None, :])
+        tn, tf = np.maximum(tn[0], 0.0), tf[0]
+        rid = np.flatnonzero((tn <= tf) & (tn < best))
+        cur = np.full(len(rid), self._root, dtype=np.int64)
+        cur_t = tn[rid]
+
+        child, box, leaf_m = self._child, self._child_box, self._leaf_m
+        L = self.leaf_size
+        eps, lo_b, hi_b = self.eps, -BARY_TOL, 1.0 + BARY_TOL
+
+        while len(rid):
+            b = best[rid]
+            live = cur_t < b  # a hit closer than the box entry makes the box useless
+            is_leaf = cur < 0
+            pop = ~live | is_leaf  # these rays take their next node from the stack
+
+            # --- leaves: test the L triangles of each ray's leaf
+            li = np.flatnonzero(live & is_leaf)
+            if len(li):
+                r = rid[li]
+                lf = ~cur[li]
+                res = np.matmul(leaf_m[lf], od[r])  # (P, 3L, 2)
+                # (P, 3L, 2) -> (2, 3, L, P): the arithmetic below then runs along rows of
+                # length P instead of NumPy's slow inner loops of length L.
+                res = np.ascontiguousarray(res.transpose(2, 1, 0)).reshape(2, 3, L, len(r))
+                po, pd = res
+                t = np.divide(po[0], pd[0])  # po[0] = n·o - n·v0, so t = -po[0] / pd[0]
+                np.negative(t, out=t)
+                u = pd[1]
+                u *= t
+                u += po[1]
+                v = pd[2]
+                v *= t
+                v += po[2]
+                ok = t > eps
+                ok &= u >= lo_b
+                ok &= v >= lo_b
+                u += v
+                ok &= u <= hi_b
+                key = np.where(ok, t, np.inf)  # (L, P)
+                tk = np.minimum.reduce(key, axis=0)
+                q = np.flatnonzero(tk < b[li])  # strictly closer: keeps earlier equal hits
+                if len(q):
+                    k = key[:, q].argmin(axis=0)
+                    rq = r[q]
+                    best[rq] = tk[q]
+                    hit[rq] = lf[q] * L + k
+
+            # --- interior nodes: slab-test both children, go to the nearer, push the other
+            ii = np.flatnonzero(live & ~is_leaf)
+            if len(ii):
+                P = len(ii)
+                r = rid[ii]
+                nd = cur[ii]
+                bx = np.take(box, nd, axis=3)  # (2, 3, 2, P)
+                tn, tf = _slab(np.take(o_rows, r, axis=1), np.take(inv_rows, r, axis=1), bx[0], bx[1])
+                np.maximum(tn, 0.0, out=tn)  # (2, P): entry and exit of child 0 and child 1
+                np.minimum(tf, b[ii], out=tf)  # beyond the best hit nothing matters
+                h0 = tn[0] <= tf[0]
+                h1 = tn[1] <= tf[1]
+                # Next node: child 1 if it is hit and (nearer, or child 0 is missed).
+                nxt = tn[1] < tn[0]
+                nxt |= ~h0
+                nxt &= h1
+                c = nxt.view(np.int8).astype(np.int64)
+                # Integer gathers, not np.where: with unpredictable masks np.where is several
+                # times slower than indexing a flattened (2, P) array.
+                cur[ii] = child[2 * nd + c]
+                tn_flat = tn.reshape(-1)
+                cur_t[ii] = tn_flat[c * P + np.arange(P)]
+                q = np.flatnonzero(h0 & h1)
+                if len(q):  # both hit: push the farther one
+                    cf = 1 - c[q]
+                    rq = r[q]
+                    s = sp[rq]
+                    at = rq * S + s
+                    stack[at] = child[2 * nd[q] + cf]
+                    stack_t[at] = tn_flat[cf * P + q]
+                    sp[rq] = s + 1
+                pop[ii[np.flatnonzero(~(h0 | h1))]] = True
+
+            # --- pop, and retire rays whose stacks are empty
+            p = np.flatnonzero(pop)
+            if len(p):
+                pr = rid[p]
+                s = sp[pr]
+                q = np.flatnonzero(s > 0)
+                if len(q):
+                    at = pr[q] * S + s[q] - 1
+                    cur[p[q]] = stack[at]
+                    cur_t[p[q]] = stack_t[at]
+                    sp[pr[q]] = s[q] - 1
+                if len(q) < len(p):
+                    keep = np.ones(len(rid), dtype=bool)
+                    keep[p[s == 0]] = False
+                    k = np.flatnonzero(keep)
+                    rid, cur, cur_t = rid[k], cur[k], cur_t[k]
+
+        found = hit >= 0
+        idx = np.full(n, -1, dtype=np.int64)
+        idx[found] = self.leaf_tris.reshape(-1)[hit[found]]
+        best[~found] = np.inf
+        return best, idx
+
+
+def _slab(o, inv, lo, hi):
+    """Ray/box slab test, rays along the last axis.
+
+    Parameters
+    ----------
+    o, inv : ndarray, shape (3, P)
+        Ray origins and reciprocal directions (finite), one column per ray.
+    lo, hi : ndarray, shape (3, C, P)
+        Corners of ``C`` boxes per ray. NaN corners make a box that is never hit.
+
+    Returns
+    -------
+    t_near, t_far : ndarray, shape (C, P)
+        The ray is inside box ``c`` for ``t_near <= t <= t_far`` (empty if
+        ``t_near > t_far``): the intersection of the three axis slabs
+        ``(lo - o) / d .. (hi - o) / d``.
+    """
+    oo = o[:, None, :]
+    ii = inv[:, None, :]
+    t0 = lo - oo
+    t0 *= ii
+    t1 = hi - oo
+    t1 *= ii
+    near = np.minimum(t0, t1)
+    far = np.maximum(t0, t1, out=t0)
+    t_near = np.maximum(near[0], near[1])
+    np.maximum(t_near, near[2], out=t_near)
+    t_far = np.minimum(far[0], far[1])
+    np.minimum(t_far, far[2], out=t_far)
+    return t_near, t_far
+
+
+def _preorder(left):
+    """Depth-first (pre-order) listing of a binary tree given by first-child indices.
+
+    Parameters
+    ----------
+    left : ndarray, shape (K,), int64
+        First child of each node (the second is ``left + 1``), ``-1`` for leaves.
+
+    Returns
+    -------
+    order : ndarray, shape (K,), int64
+        Node ids in pre-order: node, its left subtree, its right subtree.
+    """
+    K = len(left)
+    levels = []  # interior nodes, one array per tree level, top-down
+    frontier = np.array([0])
+    while True:
+        inner = frontier[left[frontier] >= 0]
+        if len(inner) == 0:
+            break
+        levels.append(inner)
+        frontier = np.concatenate([left[inner], left[inner] + 1])
+    size = np.ones(K, dtype=np.int64)  # nodes in each subtree, summed bottom-up
+    for nodes in reversed(levels):
+        size[nodes] += size[left[nodes]] + size[left[nodes] + 1]
+    # A left child comes right after its parent; a right child after the parent and the
+    # whole left subtree.
+    pos = np.zeros(K, dtype=np.int64)
+    for nodes in levels:
+        lc = left[nodes]
+        pos[lc] = pos[nodes] + 1
+        pos[lc + 1] = pos[nodes] + 1 + size[lc]
+    order = np.empty(K, dtype=np.int64)
+    order[pos] = np.arange(K)
+    return order
+
+
+def _build_sah(lo, hi, cen, leaf_size, n_bins):
+    """Top-down binned-SAH build, one tree level per iteration.
+
+    Parameters
+    ----------
+    lo, hi : ndarray, shape (T, 3)
+        Bounding boxes of the triangles.
+    cen : ndarray, shape (T, 3)
+        Their centroids (box centres), the points that are binned.
+    leaf_size : int
+        Nodes with at most this many triangles become leaves.
+    n_bins : int
+        SAH bins per node.
+
+    Returns
+    -------
+    node_lo, node_hi : ndarray, shape (K, 3)
+    node_left, node_leaf : ndarray, shape (K,), int64
+    leaf_start, leaf_count : ndarray, shape (n_leaves,), int64
+        Each leaf owns ``perm[leaf_start : leaf_start + leaf_count]``.
+    perm : ndarray, shape (T,), int64
+        Triangle order in which every node owns a contiguous range.
+    depth : int
+    """
+    T = len(lo)
+    K_max = 2 * T - 1  # a binary tree with T leaves at most
+    node_lo = np.empty((K_max, 3))
+    node_hi = np.empty((K_max, 3))
+    node_left = np.full(K_max, -1, dtype=np.int64)
+    node_leaf = np.full(K_max, -1, dtype=np.int64)
+    leaf_start, leaf_count = [], []
+    n_leaves = 0
+    perm = np.arange(T)
+
+    ids = np.array([0])  # nodes of the current level
+    start = np.array([0])
+    count = np.array([T])
+    n_nodes = 1
+    depth = 0
+    nb = n_bins
+    while len(ids):
+        depth += 1
+        M = len(ids)
+        off = np.cumsum(count) - count
+        total = int(count.sum())
+        seg = np.repeat(np.arange(M), count)  # which node of the level each triangle is in
+        pos = np.repeat(start - off, count) + np.arange(total)  # its position in perm
+        tri = perm[pos]
+        node_lo[ids] = np.minimum.reduceat(lo[tri], off, axis=0)
+        node_hi[ids] = np.maximum.reduceat(hi[tri], off, axis=0)
+
+        is_leaf = count <= leaf_size
+        nl = int(is_leaf.sum())
+        node_leaf[ids[is_leaf]] = np.arange(n_leaves, n_leaves + nl)
+        n_leaves += nl
+        leaf_start.append(start[is_leaf])
+        leaf_count.append(count[is_leaf])
+        split = ~is_leaf
+        if not split.any():
+            break
+
+        # --- bin the centroids along each node's widest centroid axis
+        c = cen[tri]
+        cmin = np.minimum.reduceat(c, off, axis=0)
+        cmax = np.maximum.reduceat(c, off, axis=0)
+        axis = np.argmax(cmax - cmin, axis=1)
+        rows = np.arange(M)
+        base = cmin[rows, axis]
+        ext = cmax[rows, axis] - base
+        scale = np.where(ext > 0, nb / np.where(ext > 0, ext, 1.0), 0.0)
+        b = ((c[np.arange(total), axis[seg]] - base[seg]) * scale[seg]).astype(np.int64)
+        np.clip(b, 0, nb - 1, out=b)
+
+        # --- per (node, bin): triangle count and bounding box
+        key = seg * nb + b
+        order = np.argsort(key, kind="stable")
+        ks = key[order]
+        gstart = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]])
+        gkey = ks[gstart]
+        ts = tri[order]
+        bin_lo = np.full((M * nb, 3), np.inf)
+        bin_hi = np.full((M * nb, 3), -np.inf)
+        bin_lo[gkey] = np.minimum.reduceat(lo[ts], gstart, axis=0)
+        bin_hi[gkey] = np.maximum.reduceat(hi[ts], gstart, axis=0)
+        bin_n = np.bincount(key, minlength=M * nb).reshape(M, nb)
+        bin_lo = bin_lo.reshape(M, nb, 3)
+        bin_hi = bin_hi.reshape(M, nb, 3)
+
+        # --- sweep: boxes/counts of bins [0..k] and [k+1..nb-1] for every boundary k
+        l_lo = np.minimum.accumulate(bin_lo, axis=1)[:, :-1]
+        l_hi = np.maximum.accumulate(bin_hi, axis=1)[:, :-1]
+        r_lo = np.minimum.accumulate(bin_lo[:, ::-1], axis=1)[:, ::-1][:, 1:]
+        r_hi = np.maximum.accumulate(bin_hi[:, ::-1], axis=1)[:, ::-1][:, 1:]
+        l_n = np.cumsum(bin_n, axis=1)[:, :-1]
+        r_n = count[:, None] - l_n
+        with np.errstate(invalid="ignore"):
+            cost = _half_area(l_lo, l_hi) * l_n + _half_area(r_lo, r_hi) * r_n
+        cost[(l_n == 0) | (r_n == 0)] = np.inf
+        k_best = np.argmin(cost, axis=1)
+        sah_ok = np.isfinite(cost[rows, k_best])
+
+        if depth <= _SAH_LEVELS:
+            # All centroids equal (ext = 0): any split is as good as any other; halve.
+            rank = np.arange(total) - off[seg]
+            right = np.where(sah_ok[seg], b > k_best[seg], rank >= count[seg] // 2)
+        else:
+            # Pathological inputs (say, triangles bunched exponentially towards a point)
+            # can make the SAH peel off a few triangles per level. Past _SAH_LEVELS levels
+            # every split is at the median along the widest axis, which halves each node
+            # and bounds the depth by _SAH_LEVELS + log2(T).
+            along = c[np.arange(total), axis[seg]]
+            by_coord = np.lexsort((along, seg))
+            rank = np.empty(total, dtype=np.int64)
+            rank[by_coord] = np.arange(total) - off[seg[by_coord]]
+            right = rank >= count[seg] // 2
+
+        # --- partition: stable sort by (node, side) keeps every node's range contiguous
+        order2 = np.argsort(seg * 2 + right, kind="stable")
+        perm[pos] = tri[order2]
+        n_left = np.bincount(seg, weights=~right, minlength=M).astype(np.int64)
+
+        sid = ids[split]
+        ns = len(sid)
+        first = n_nodes + 2 * np.arange(ns)
+        node_left[sid] = first
+        n_nodes += 2 * ns
+        s_start, s_count, s_left = start[split], count[split], n_left[split]
+        ids = np.stack([first, first + 1], axis=1).reshape(-1)
+        start = np.stack([s_start, s_start + s_left], axis=1).reshape(-1)
+        count = np.stack([s_left, s_count - s_left], axis=1).reshape(-1)
+
+    K = n_nodes
+    return (node_lo[:K].copy(), node_hi[:K].copy(), node_left[:K].copy(), node_leaf[:K].copy(),
+            np.concatenate(leaf_start).astype(np.int64), np.concatenate(leaf_count).astype(np.int64),
+            perm, depth)
+
+
+def _half_area(lo, hi):
+    """Half the surface area of boxes ``(..., 3)``; empty boxes (lo > hi) give 0."""
+    e = np.maximum(hi - lo, 0.0)
+    return e[..., 0] * e[..., 1] + e[..., 1] * e[..., 2] + e[..., 2] * e[..., 0]
+
+
+def make_accelerator(v0, v1, v2):
+    """The faster closest-hit structure for a mesh of this size.
+
+    Parameters
+    ----------
+    v0, v1, v2 : array_like, shape (T, 3)
+        Triangle corners.
+
+    Returns
+    -------
+    TriangleSet or BVH
+        :class:`TriangleSet` (brute force) for at most :data:`SMALL_MESH_TRIANGLES`
+        triangles, a :class:`BVH` otherwise. Both have the same ``intersect``.
+    """
+    n = len(np.asarray(v0))
+    if n <= SMALL_MESH_TRIANGLES:
+        return TriangleSet(v0, v1, v2)
+    return BVH(v0, v1, v2, small=0)

@@ -1,0 +1,92 @@
+"""Regenerate the grader's reference data: ``photonlab/grading/data/reference.npz``.
+
+The pipeline tests compare a student's photons with the reference implementation's in
+the same scene. The reference's statistics (where photons land, how many are stored, how
+much energy) come from many photons -- ``EXPERIMENTS`` in :mod:`photonlab.grading.scenes`
+says how many -- traced once with fixed seeds and stored, so a lesson run traces only the
+student's photons. The two-sample tests of :mod:`photonlab.grading.checks` account for the
+stored sample's own noise.
+
+Run after any change to the reference stages, the tracer or the Box scene (a graded test
+reports stale data by the scene's fingerprint)::
+
+    python -m photonlab.grading.reference_data            # about a minute on 2 cores
+    python -m photonlab.grading.reference_data --check    # only say whether it is current
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+from . import scenes
+
+COMMAND = "python -m photonlab.grading.reference_data"
+
+
+def generate(scale=1.0, seed=20240601, progress=print):
+    """Trace every experiment with the reference pipeline.
+
+    Parameters
+    ----------
+    scale : float
+        Multiplies the photon counts (for a quick trial; the stored data uses 1).
+    seed : int
+
+    Returns
+    -------
+    dict of ndarray
+        ``"{experiment}/{statistic}"`` arrays, plus each experiment's ``fingerprint``.
+    """
+    from ..pipeline import Pipeline
+
+    out = {}
+    for i, (name, (_, _, n)) in enumerate(scenes.EXPERIMENTS.items()):
+        t0 = time.perf_counter()
+        rng = np.random.default_rng([seed, i])
+        stats = scenes.run_experiment(name, Pipeline(), int(n * scale), rng)
+        for key, value in stats.items():
+            out[f"{name}/{key}"] = np.asarray(value)
+        out[f"{name}/fingerprint"] = np.array(scenes.fingerprint(scenes.experiment_scene(name)))
+        progress(f"{name}: {int(n * scale)} photons in {time.perf_counter() - t0:.1f} s")
+    out["command"] = np.array(COMMAND)
+    return out
+
+
+def is_current():
+    """True if the stored data exists and matches the current scenes."""
+    if not scenes.DATA.is_file():
+        return False
+    try:
+        for name in scenes.EXPERIMENTS:
+            scenes.load_reference(name, scenes.experiment_scene(name))
+    except RuntimeError:
+        return False
+    return True
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m photonlab.grading.reference_data",
+                                     description="Regenerate the autograder's reference photon statistics.")
+    parser.add_argument("--check", action="store_true", help="only report whether the stored data is current")
+    parser.add_argument("--scale", type=float, default=1.0, help="photon counts times this (default 1)")
+    parser.add_argument("--out", default=str(scenes.DATA), help=f"output file (default {scenes.DATA})")
+    args = parser.parse_args(argv)
+    if args.check:
+        ok = is_current()
+        print("reference data is current" if ok else f"reference data is missing or stale; run {COMMAND}")
+        return 0 if ok else 1
+    data = generate(args.scale)
+    from pathlib import Path
+
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(args.out, **data)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

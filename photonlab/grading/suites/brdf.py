@@ -1,0 +1,314 @@
+"""Lesson 04, sampling a BRDF: the diffuse lobe, choosing a component by its weight, the
+power of the chosen component, the mirror and the glossy lobe, and reflections in the Box."""
+
+import numpy as np
+
+from .. import scenes
+from ..checks import (CosCDF, bernoulli_pvalue, closest, describe_cos_theta, describe_voxels, direction_pvalue,
+                      homogeneity_pvalue, mean_pvalue, z_pvalue)
+from ..framework import Fail, Suite
+
+SUITE = Suite("04_brdf")
+N = 100_000
+NORMAL = np.array([0.3, 0.9, -0.3]) / np.linalg.norm([0.3, 0.9, -0.3])
+
+
+def _dot(a, b):
+    return np.einsum("ij,ij->i", a, b)
+
+
+def _against(normal, seed, n):
+    """Random directions of travel arriving at a surface of the given normal(s)."""
+    rng = np.random.default_rng(seed)
+    d = rng.standard_normal((n, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    normal = np.broadcast_to(normal, (n, 3))
+    return np.where((_dot(d, normal) > 0)[:, None], -d, d), np.ascontiguousarray(normal)
+
+
+def _surface(n, diffuse, specular, weights, exponent):
+    return (np.tile(diffuse, (n, 1)).astype(float), np.tile(specular, (n, 1)).astype(float),
+            np.tile(weights, (n, 1)).astype(float), np.full(n, float(exponent)))
+
+
+def _call(student, seed, d, normal, a_d, a_s, w, e):
+    return student.sample_brdf(d, normal, a_d, a_s, w, e, np.random.default_rng(seed + 1))
+
+
+# ---------------------------------------------------------------------------- diffuse
+
+def _diffuse_inputs(seed):
+    d, normal = _against(NORMAL, seed, N)
+    return (d, normal) + _surface(N, [0.6, 0.5, 0.4], [0, 0, 0], [1.0, 0.0], np.inf)
+
+
+def _cos(w):
+    return np.maximum(w[:, 2], 0) / np.pi
+
+
+DIFFUSE_MISTAKES = [
+    ("directions are uniform in the hemisphere, not cosine-weighted: a diffuse reflection follows cos θ/π, the "
+     "slide's d = (cos(v)·√u, sin(v)·√u, √(1 − u))", lambda w: np.where(w[:, 2] > 0, 1 / (2 * np.pi), 0.0)),
+    ("the directions lean too far towards the normal: sin θ = u where the slide has √u",
+     CosCDF(lambda z: np.where(z > 0, 1 - np.sqrt(np.maximum(0, 1 - np.clip(z, 0, 1) ** 2)), 0.0))),
+    ("the reflected directions go into the surface: the lobe is about the normal the photon arrives against "
+     "(the normal argument, on the photon's side)", lambda w: np.maximum(-w[:, 2], 0) / np.pi),
+]
+
+
+@SUITE.test("diffuse surface: reflected directions cosine-weighted about the normal", points=3,
+            uses=("sample_brdf",), stats=1)
+def diffuse_directions(student, seed):
+    out, _, _ = _call(student, seed, *_diffuse_inputs(seed))
+    return {"direction": out}
+
+
+@diffuse_directions.judge
+def _(out, seed, ctx):
+    d = out["direction"]
+    p = direction_pvalue(d, _cos, axis=NORMAL)
+
+    def why():
+        hint = closest(d, DIFFUSE_MISTAKES, axis=NORMAL)
+        if hint:
+            return hint
+        incoming, _ = _against(NORMAL, seed, N)
+        if (np.abs(_dot(d, incoming)) > 0.999).mean() > 0.5 or (np.abs(_dot(d, d[:1])) > 0.999).mean() > 0.5:
+            return "most reflected directions are the same direction: a diffuse surface scatters over the hemisphere"
+        return (f"the reflected directions are not cosine-weighted about the normal (chi-square p = {p:.2g}): "
+                f"{describe_cos_theta(d, _cos, NORMAL, 'the normal')}")
+
+    ctx.require(p, why, "diffuse directions")
+    return f"cosine-weighted (chi-square p = {p:.2g})"
+
+
+@SUITE.test("diffuse surface: the photon keeps its power (roulette has scaled it)", points=1,
+            uses=("sample_brdf",))
+def diffuse_power(student, seed):
+    _, scale, spec = _call(student, seed, *_diffuse_inputs(seed))
+    return {"scale": scale[:2000], "specular": spec}
+
+
+@diffuse_power.judge
+def _(out, seed, ctx):
+    if out["specular"].any():
+        raise Fail(f"{int(out['specular'].sum())} photons took the specular component of a surface with w2 = 0")
+    scale = out["scale"]
+    if np.allclose(scale, 1.0, atol=1e-9):
+        return "power_scale = 1"
+    if np.allclose(scale, [0.6, 0.5, 0.4], atol=1e-9):
+        raise Fail("the power was multiplied by the diffuse albedo: Russian roulette has already scaled the photon "
+                   "for the reflectance A_d + A_s, so a single-component surface leaves power_scale = 1")
+    raise Fail(f"a surface with one component must leave the power alone (power_scale = 1); yours is {scale[0]}")
+
+
+# ------------------------------------------------------------------ choosing a component
+
+def _mixed_inputs(seed, n=N):
+    rng = np.random.default_rng(seed + 5)
+    d, normal = _against(NORMAL, seed, n)
+    a_d = rng.uniform(0.1, 0.6, (n, 3))
+    a_s = rng.uniform(0.1, 0.4, (n, 1)) * np.ones((1, 3))
+    # Weights that do not sum to one: r = random()·(w1 + w2) must scale them.
+    w = rng.uniform(0.1, 2.0, (n, 2))
+    return d, normal, a_d, a_s, w, np.full(n, np.inf)
+
+
+@SUITE.test("diffuse + mirror: the specular component is taken with probability w2/(w1 + w2)", points=2,
+            uses=("sample_brdf",), stats=1)
+def choice_frequency(student, seed):
+    _, _, spec = _call(student, seed, *_mixed_inputs(seed))
+    return {"specular": spec}
+
+
+@choice_frequency.judge
+def _(out, seed, ctx):
+    *_, w, _ = _mixed_inputs(seed)
+    spec = out["specular"]
+    prob = w[:, 1] / w.sum(axis=1)
+    p = bernoulli_pvalue(spec, prob)
+
+    def why():
+        if bernoulli_pvalue(spec, np.clip(1 - w[:, 0], 0, 1)) > 1e-6:
+            return ("a mixture not normalised by w1 + w2: the weights need not sum to one, so draw "
+                    "r = random()·(w1 + w2) and take the diffuse component when r < w1")
+        if bernoulli_pvalue(spec, 1 - prob) > 1e-6:
+            return "the components are swapped: take the diffuse one when r < w1, the specular one otherwise"
+        if bernoulli_pvalue(spec, np.clip(w[:, 1], 0, 1)) > 1e-6:
+            return "the specular component is taken with probability w2, not w2/(w1 + w2)"
+        return (f"{100 * spec.mean():.1f}% of photons took the specular component where "
+                f"{100 * prob.mean():.1f}% (w2/(w1 + w2) on average) are expected")
+
+    ctx.require(p, why, "choice frequency")
+    return f"components chosen by weight (p = {p:.2g})"
+
+
+@SUITE.test("diffuse + mirror: the chosen component's power is its share over its probability", points=2,
+            uses=("sample_brdf",), stats=1)
+def choice_power(student, seed):
+    _, scale, spec = _call(student, seed, *_mixed_inputs(seed))
+    return {"scale": scale, "specular": spec}
+
+
+@choice_power.judge
+def _(out, seed, ctx):
+    _, _, a_d, a_s, w, _ = _mixed_inputs(seed)
+    scale, spec = out["scale"], out["specular"]
+    total = a_d + a_s
+    share = np.where(spec[:, None], a_s, a_d) / total
+    prob = (np.where(spec, w[:, 1], w[:, 0]) / w.sum(axis=1))[:, None]
+    p = mean_pvalue((scale - 1).sum(axis=1), 0.0)
+
+    def why():
+        if np.allclose(scale, share, atol=1e-9):
+            return ("the power is not divided by the probability of the chosen component: multiply the share "
+                    "A_i/(A_d + A_s) by (w1 + w2)/w_i, so the expectation over both choices is kept")
+        if np.allclose(scale, 1 / prob, atol=1e-9):
+            return ("the power is divided by the choice's probability but not multiplied by the component's share "
+                    "of the reflectance, A_i/(A_d + A_s)")
+        if np.allclose(scale, np.where(spec[:, None], a_s, a_d) / prob, atol=1e-9):
+            return ("the power is multiplied by the component's albedo A_i, but roulette has already scaled it for "
+                    "A_d + A_s: use the share A_i/(A_d + A_s), divided by w_i/(w1 + w2)")
+        return (f"on average the power is multiplied by {np.round(scale.mean(axis=0), 3)}, but choosing a component "
+                "must keep the expectation (1 per channel)")
+
+    ctx.require(p, why, "choice power")
+    if not np.allclose(scale, share / prob, rtol=1e-6):
+        raise Fail("the expectation is right on average but not photon by photon: a photon that took component i "
+                   "carries (A_i/(A_d + A_s)) / (w_i/(w1 + w2))")
+    return f"expected power kept (p = {p:.2g})"
+
+
+# ---------------------------------------------------------------------------- specular
+
+def _mirror_inputs(seed, n=5000):
+    d, normal = _against(NORMAL, seed, n)
+    rng = np.random.default_rng(seed + 2)
+    normal = rng.standard_normal((n, 3))
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    d = np.where((_dot(d, normal) > 0)[:, None], -d, d)
+    return (d, normal) + _surface(n, [0, 0, 0], [0.9, 0.9, 0.9], [0.0, 1.0], np.inf)
+
+
+@SUITE.test("perfect mirror: the mirror direction, every photon specular", points=1, uses=("sample_brdf",))
+def mirror(student, seed):
+    out, scale, spec = _call(student, seed, *_mirror_inputs(seed))
+    return {"direction": out, "scale": scale, "specular": spec}
+
+
+@mirror.judge
+def _(out, seed, ctx):
+    d, n, *_ = _mirror_inputs(seed)
+    want = d - 2 * _dot(d, n)[:, None] * n
+    if not out["specular"].all():
+        raise Fail("a surface with w1 = 0 must reflect every photon specularly (is_specular all True)")
+    if np.allclose(out["direction"], -want, atol=1e-6):
+        raise Fail("the mirror directions go into the surface: ω_r = ω − 2(ω·n)n for a direction of travel ω")
+    if not np.allclose(out["direction"], want, atol=1e-6):
+        raise Fail("with an infinite exponent the specular component is a perfect mirror: ω_r = ω − 2(ω·n)n")
+    if not np.allclose(out["scale"], 1.0, atol=1e-9):
+        raise Fail("a pure mirror leaves the power alone (power_scale = 1)")
+    return "mirror directions"
+
+
+GLOSSY_N = 40.0
+INCIDENT = np.array([np.sin(np.pi / 4), -np.cos(np.pi / 4), 0.0])   # 45° onto the floor
+MIRROR = np.array([np.sin(np.pi / 4), np.cos(np.pi / 4), 0.0])
+
+
+def _glossy_inputs(seed):
+    d = np.tile(INCIDENT, (N, 1))
+    normal = np.tile([0.0, 1.0, 0.0], (N, 1))
+    return (d, normal) + _surface(N, [0, 0, 0], [0.8, 0.8, 0.8], [0.0, 1.0], GLOSSY_N)
+
+
+def _lobe(n):
+    return lambda w: (n + 1) / (2 * np.pi) * np.maximum(w[:, 2], 0) ** n
+
+
+@SUITE.test("glossy surface: the Phong lobe (n + 1)/(2π)·cos^n α about the mirror direction", points=2,
+            uses=("sample_brdf",), stats=1)
+def glossy_lobe(student, seed):
+    out, _, _ = _call(student, seed, *_glossy_inputs(seed))
+    return {"direction": out}
+
+
+@glossy_lobe.judge
+def _(out, seed, ctx):
+    d = out["direction"]
+    bins = {"cos_range": (float(np.cos(np.radians(35))), 1.0), "n_theta": 12, "n_phi": 16}
+    p = direction_pvalue(d, _lobe(GLOSSY_N), axis=MIRROR, **bins)
+
+    def why():
+        if direction_pvalue(d, _lobe(GLOSSY_N), axis=[0.0, 1.0, 0.0], **bins) > 1e-6:
+            return "the glossy lobe is centred on the normal; it belongs around the mirror direction ω − 2(ω·n)n"
+        if direction_pvalue(d, lambda w: GLOSSY_N / (2 * np.pi) * np.maximum(w[:, 2], 0) ** (GLOSSY_N - 1),
+                            axis=MIRROR, **bins) > 1e-6:
+            return ("the lobe is cos^(n−1) α: cos α = u^(1/n) where u^(1/(n+1)) belongs for the density "
+                    "(n + 1)/(2π)·cos^n α")
+        return (f"the glossy directions do not follow (n + 1)/(2π)·cos^n α about the mirror direction "
+                f"(chi-square p = {p:.2g}): {describe_cos_theta(d, _lobe(GLOSSY_N), MIRROR, 'the mirror direction')}")
+
+    ctx.require(p, why, "glossy lobe")
+    return f"the Phong lobe (chi-square p = {p:.2g})"
+
+
+# ------------------------------------------------------------------------------ the Box
+
+N_BOX = 100_000
+
+
+@SUITE.test("the Box: photons reflected by your BRDF land where the reference's do", points=2,
+            uses=("sample_brdf",), stats=2, timeout=20)
+def box_reflections(student, seed):
+    from ...pipeline import Pipeline
+
+    stats = scenes.run_experiment("box_global", Pipeline(brdf=student.sample_brdf), N_BOX,
+                                  np.random.default_rng(seed))
+    return {k: stats[k] for k in ("second", "energy_sum", "energy_sumsq", "n")}
+
+
+def energy_pvalue(out, ref):
+    n, nr = float(out["n"]), float(ref["n"])
+    m, mr = float(out["energy_sum"]) / n, float(ref["energy_sum"]) / nr
+    v = float(out["energy_sumsq"]) / n - m * m
+    vr = float(ref["energy_sumsq"]) / nr - mr * mr
+    return z_pvalue(m, mr, np.sqrt(max(v, 0) / n + max(vr, 0) / nr)), m / mr
+
+
+@box_reflections.judge
+def _(out, seed, ctx):
+    scene = scenes.box()
+    ref = scenes.load_reference("box_global", scene)
+    p = homogeneity_pvalue(out["second"], ref["second"])
+    ctx.require(p, lambda: (f"in the Box, the photons your BRDF reflects land elsewhere than the reference's "
+                            f"(chi-square p = {p:.2g}): "
+                            f"{describe_voxels(out['second'], ref['second'], scene, 'second stored photons')}"),
+                "box second hits")
+    pe, ratio = energy_pvalue(out, ref)
+    ctx.require(pe, f"the global map holds {100 * ratio:.1f}% of the reference's energy (p = {pe:.2g}): "
+                    "sample_brdf loses or makes power", "box energy")
+    return f"the reference's reflections (p = {p:.2g}) and energy (p = {pe:.2g})"
+
+
+# ------------------------------------------------------------------------ hidden tests
+
+@SUITE.test("coloured components: every channel keeps its expected power", points=1, uses=("sample_brdf",),
+            stats=1, visibility="hidden")
+def colour_channels(student, seed):
+    d, normal, _, _, w, e = _mixed_inputs(seed, 50_000)
+    a_d = np.tile([0.5, 0.0, 0.2], (len(d), 1))
+    a_s = np.tile([0.0, 0.0, 0.6], (len(d), 1))
+    _, scale, spec = student.sample_brdf(d, normal, a_d, a_s, w, e, np.random.default_rng(seed))
+    return {"scale": scale}
+
+
+@colour_channels.judge
+def _(out, seed, ctx):
+    scale = out["scale"]
+    if not np.allclose(scale[:, 1], 0.0):
+        raise Fail("a channel that neither component reflects (A_d + A_s = 0) must get power_scale 0")
+    p = mean_pvalue(scale[:, 0] + scale[:, 2] - 2, 0.0)
+    ctx.require(p, "with coloured components the expected power_scale is not 1 in each channel that reflects",
+                "colour channels")
+    return f"every channel's expectation kept (p = {p:.2g})"

@@ -1,0 +1,251 @@
+"""Lesson 01, photon emission: a point light and a square light, alone and in the Box."""
+
+import numpy as np
+
+from .. import scenes
+from ..checks import CosCDF, closest, describe_cos_theta, describe_voxels, direction_pvalue, homogeneity_pvalue, multinomial_pvalue
+from ..framework import Fail, Suite
+
+SUITE = Suite("01_emission")
+N = 100_000
+
+POINT = np.array([1.5, -2.0, 0.5])
+FLUX = np.array([30.0, 20.0, 10.0])
+CORNER = np.array([1.0, 5.0, 2.0])
+# A tilted parallelogram: an implementation that assumes an axis-aligned square fails.
+EDGE_U = np.array([1.5, 0.2, 0.0])
+EDGE_V = np.array([0.4, -0.3, 1.1])
+NORMAL = np.cross(EDGE_U, EDGE_V) / np.linalg.norm(np.cross(EDGE_U, EDGE_V))
+
+
+def _check_power(p, flux, n, light):
+    if np.allclose(p, flux / n, rtol=1e-9, atol=0):
+        return
+    if np.allclose(p, flux, rtol=1e-9):
+        raise Fail(f"each photon of the {light} carries the light's whole flux Φ: photon power depends on the "
+                   "number of emitted photons, Φ/N")
+    if np.allclose(p.sum(axis=0), flux, rtol=1e-6):
+        raise Fail(f"the photons of the {light} add up to Φ but carry unequal powers: every photon gets Φ/N")
+    if np.allclose(p, flux.mean() / n, rtol=1e-9):
+        raise Fail(f"the photons of the {light} carry the mean of Φ's channels: keep the RGB flux, Φ/N per channel")
+    raise Fail(f"the photons of the {light} carry {p[0]} (first photon), but Φ/N = {flux / n} with Φ = {flux} "
+               f"and N = {n}")
+
+
+# ---------------------------------------------------------------------------- point light
+
+@SUITE.test("point light: photons start at the light, each with power Φ/N", points=2, uses=("point_emission",))
+def point_origin_power(student, seed):
+    o, _, p = student.point_emission(POINT, FLUX, 5000, np.random.default_rng(seed))
+    return {"origin": o, "power": p}
+
+
+@point_origin_power.judge
+def _(out, seed, ctx):
+    if not np.allclose(out["origin"], POINT, rtol=0, atol=1e-9):
+        raise Fail(f"photons must start at the light's position {POINT}; the first starts at {out['origin'][0]}")
+    _check_power(out["power"], FLUX, 5000, "point light")
+    return "origin and power right"
+
+
+def _cube_pdf(w):
+    return 1.0 / (24.0 * np.abs(w).max(axis=1) ** 3)
+
+
+POINT_MISTAKES = [
+    ("the directions are points of the cube normalised without rejection: they bunch towards the cube's "
+     "corners. Keep drawing until x² + y² + z² ≤ 1 (the slide's do-while loop), then normalise", _cube_pdf),
+    ("θ was drawn uniformly in [0, π]: the directions bunch at the poles. Uniform on the sphere means cos θ "
+     "uniform in [−1, 1] -- or use the slide's rejection loop",
+     CosCDF(lambda z: 1 - np.arccos(np.clip(z, -1, 1)) / np.pi)),
+    ("every direction has z > 0: a point light emits into the whole sphere, not a hemisphere",
+     lambda w: np.where(w[:, 2] > 0, 1 / (2 * np.pi), 0.0)),
+]
+
+
+@SUITE.test("point light: directions uniform over the sphere", points=3, uses=("point_emission",), stats=1)
+def point_directions(student, seed):
+    _, d, _ = student.point_emission(POINT, FLUX, N, np.random.default_rng(seed))
+    return {"direction": d}
+
+
+@point_directions.judge
+def _(out, seed, ctx):
+    d = out["direction"]
+    p = direction_pvalue(d, lambda w: np.full(len(w), 1 / (4 * np.pi)))
+
+    def why():
+        hint = closest(d, POINT_MISTAKES)
+        if hint:
+            return hint
+        corner = np.abs(d).max(axis=1) < 0.75
+        return (f"the directions are not uniform over the sphere (chi-square p = {p:.2g}): "
+                f"{describe_cos_theta(d, lambda w: np.full(len(w), 1 / (4 * np.pi)), what='+z')}; "
+                f"{100 * corner.mean():.1f}% point towards the corners of the cube (max |coordinate| < 0.75) "
+                f"where {100 * 0.2064:.1f}% are expected")
+
+    ctx.require(p, why, "point directions")
+    return f"uniform (chi-square p = {p:.2g})"
+
+
+# --------------------------------------------------------------------------- square light
+
+@SUITE.test("square light: photons start uniformly on the square", points=2, uses=("square_emission",), stats=1)
+def square_origin(student, seed):
+    o, _, _ = student.square_emission(CORNER, EDGE_U, EDGE_V, FLUX, N, np.random.default_rng(seed))
+    return {"origin": o}
+
+
+@square_origin.judge
+def _(out, seed, ctx):
+    rel = out["origin"] - CORNER
+    off = np.abs(rel @ NORMAL)
+    if off.max() > 1e-6:
+        raise Fail(f"photons start off the square's plane (up to {off.max():.3g} away): p = corner + s·edge_u + t·edge_v")
+    basis = np.stack([EDGE_U, EDGE_V], axis=1)
+    st, *_ = np.linalg.lstsq(basis, rel.T, rcond=None)
+    s, t = st
+    if (st < -1e-9).any() or (st > 1 + 1e-9).any():
+        if np.allclose(rel, rel[:, :1] * 0 + rel, atol=0) and (st > 1 + 1e-9).any():
+            raise Fail(f"photons start outside the square: s and t range over [{st.min():.3g}, {st.max():.3g}]; "
+                       "both must be uniform in [0, 1)")
+        raise Fail(f"photons start outside the square: s, t from {st.min():.3g} to {st.max():.3g}")
+    cells = 8
+    idx = np.clip((st * cells).astype(int), 0, cells - 1)
+    counts = np.bincount(idx[0] * cells + idx[1], minlength=cells**2)
+    p = multinomial_pvalue(counts, np.full(cells**2, 1 / cells**2))
+
+    def why():
+        if abs(np.corrcoef(s, t)[0, 1]) > 0.5:
+            return ("the two coordinates on the square are correlated (s ≈ t): draw two independent numbers "
+                    "for p = corner + s·edge_u + t·edge_v")
+        worst = int(np.argmax(np.abs(counts - len(s) / cells**2)))
+        return (f"photons do not start uniformly on the square (chi-square p = {p:.2g}): one of the {cells**2} "
+                f"equal cells holds {counts[worst]} where {len(s) / cells**2:.0f} are expected")
+
+    ctx.require(p, why, "square origins")
+    return f"uniform on the square (chi-square p = {p:.2g})"
+
+
+def _cos(w):
+    return np.maximum(w[:, 2], 0) / np.pi
+
+
+SQUARE_MISTAKES = [
+    ("directions are uniform in the hemisphere, not cosine-weighted: use the slide's diffuse direction "
+     "d = (cos(v)·√u, sin(v)·√u, √(1 − u))", lambda w: np.where(w[:, 2] > 0, 1 / (2 * np.pi), 0.0)),
+    ("the directions lean too far towards the normal: sin θ = u where the slide has √u. Use "
+     "d = (cos(v)·√u, sin(v)·√u, √(1 − u))",
+     CosCDF(lambda z: np.where(z > 0, 1 - np.sqrt(np.maximum(0, 1 - np.clip(z, 0, 1) ** 2)), 0.0))),
+    ("every direction points to the back of the light: the square emits to the side of its normal "
+     "edge_u × edge_v", lambda w: np.maximum(-w[:, 2], 0) / np.pi),
+    ("directions go to both sides of the square: the light is one-sided and emits along edge_u × edge_v only",
+     lambda w: np.abs(w[:, 2]) / (2 * np.pi)),
+    ("directions are uniform over the whole sphere: a diffuse square light emits cosine-weighted about its "
+     "normal", lambda w: np.full(len(w), 1 / (4 * np.pi))),
+]
+
+
+@SUITE.test("square light: directions cosine-weighted about the normal edge_u × edge_v", points=3,
+            uses=("square_emission",), stats=1)
+def square_directions(student, seed):
+    _, d, _ = student.square_emission(CORNER, EDGE_U, EDGE_V, FLUX, N, np.random.default_rng(seed))
+    return {"direction": d}
+
+
+@square_directions.judge
+def _(out, seed, ctx):
+    d = out["direction"]
+    p = direction_pvalue(d, _cos, axis=NORMAL)
+
+    def why():
+        hint = closest(d, SQUARE_MISTAKES, axis=NORMAL)
+        if hint:
+            return hint
+        for axis, name in ((np.array([0.0, 0.0, 1.0]), "+z"), (np.array([0.0, -1.0, 0.0]), "-y")):
+            if direction_pvalue(d, _cos, axis=axis) > 1e-6:
+                return (f"the directions are cosine-weighted about {name}, not about the light's normal "
+                        "edge_u × edge_v: rotate them into the frame of the normal")
+        return (f"the directions are not cosine-weighted about the normal (chi-square p = {p:.2g}): "
+                f"{describe_cos_theta(d, _cos, NORMAL, 'the normal')}")
+
+    ctx.require(p, why, "square directions")
+    return f"cosine-weighted (chi-square p = {p:.2g})"
+
+
+@SUITE.test("square light: each photon carries Φ/N", points=1, uses=("square_emission",))
+def square_power(student, seed):
+    _, _, p = student.square_emission(CORNER, EDGE_U, EDGE_V, FLUX, 3000, np.random.default_rng(seed))
+    return {"power": p}
+
+
+@square_power.judge
+def _(out, seed, ctx):
+    _check_power(out["power"], FLUX, 3000, "square light")
+    return "power Φ/N"
+
+
+# -------------------------------------------------------------------------- in the Box
+
+def _box_test(experiment, stage, light):
+    def collect(student, seed):
+        from ...pipeline import Pipeline
+
+        pipeline = Pipeline(**{stage: getattr(student, stage)})
+        stats = scenes.run_experiment(experiment, pipeline, N, np.random.default_rng(seed))
+        return {"first": stats["first"]}
+
+    def judge(out, seed, ctx):
+        scene = scenes.experiment_scene(experiment)
+        ref = scenes.load_reference(experiment, scene)
+        p = homogeneity_pvalue(out["first"], ref["first"])
+        ctx.require(p, lambda: (f"in the Box, your {light}'s photons land elsewhere than the reference's "
+                                f"(chi-square p = {p:.2g}): {describe_voxels(out['first'], ref['first'], scene)}"),
+                    experiment)
+        return f"the same first hits as the reference (p = {p:.2g})"
+
+    return collect, judge
+
+
+def _declare_box(name, title, experiment, stage, light):
+    collect, judge = _box_test(experiment, stage, light)
+    collect.__name__ = name
+    test = SUITE.test(title, points=2, uses=(stage,), stats=1)(collect)
+    test.judge(judge)
+    return test
+
+
+_declare_box("box_square", "the Box: where your square light's photons first land", "box_square_first_hit",
+             "square_emission", "square light")
+_declare_box("box_point", "the Box lit by a point light: where your photons first land", "box_point_first_hit",
+             "point_emission", "point light")
+
+
+# ------------------------------------------------------------------------ hidden tests
+
+@SUITE.test("point and square light: n = 1, n = 0 and another flux", points=1,
+            uses=("point_emission", "square_emission"), visibility="hidden")
+def edge_cases(student, seed):
+    rng = np.random.default_rng(seed)
+    flux = np.array([0.5, 7.0, 2.0])
+    out = {}
+    for n in (0, 1, 7):
+        o, d, p = student.point_emission(np.array([-3.0, 0.0, 9.0]), flux, n, rng)
+        out[f"point_power_{n}"] = p
+        o, d, p = student.square_emission(np.zeros(3), np.array([0.0, 0.0, 2.0]), np.array([2.0, 0, 0]), flux, n, rng)
+        out[f"square_power_{n}"] = p
+        out[f"square_dir_{n}"] = d
+    return out
+
+
+@edge_cases.judge
+def _(out, seed, ctx):
+    flux = np.array([0.5, 7.0, 2.0])
+    for n in (1, 7):
+        _check_power(out[f"point_power_{n}"], flux, n, "point light")
+        _check_power(out[f"square_power_{n}"], flux, n, "square light")
+        # edge_u × edge_v = (0, 0, 2) × (2, 0, 0) = (0, 4, 0): this light emits towards +y.
+        if (out[f"square_dir_{n}"][:, 1] <= 0).any():
+            raise Fail("with edge_u = (0, 0, 2) and edge_v = (2, 0, 0) the square emits towards +y "
+                       "(edge_u × edge_v); some directions do not")
+    return "n = 0, 1 and 7 work"
