@@ -62,6 +62,27 @@ def run(what, quick=False):
               f" ({cornell['bounces_per_s']:.3g})")
         print(f"target: box 250000 photons < 1 s: {'met' if box['median_s'] < 1 else 'NOT met'} ({box['median_s']:.3f} s)")
         return 0
+    if what == "render":
+        from .render.renderer import render, settings_for
+
+        runs = 1 if quick else 3
+        results = []
+        for i in range(runs):
+            r = render("box", settings_for("default", width=512, height=512))
+            results.append(r)
+        s = results[0].settings
+        print(f"box {s.width}x{s.height}, {s.spp} spp ({s.edge_spp} at edges), {s.n_global} global + "
+              f"{s.n_caustic} caustic photons, irradiance cache a = {s.cache_a}, "
+              f"{s.workers or 'auto'} workers; median of {runs} run(s)")
+        keys = list(results[0].timings)
+        print(f"{'phase':24s} {'median s':>9s}   (per-term phases: seconds summed over worker processes)")
+        for k in keys:
+            print(f"{k:24s} {statistics.median(r.timings.get(k, 0.0) for r in results):9.2f}")
+        total = statistics.median(r.timings["total"] for r in results)
+        cache = statistics.median(len(r.cache_points) for r in results)
+        print(f"irradiance cache records: {cache:.0f}")
+        print(f"target: box 512x512, all four terms, under 60 s: {'met' if total < 60 else 'NOT met'} ({total:.1f} s)")
+        return 0
     if what == "accel":
         from .geometry.bench_accel import bench_bvh_scaling, bench_triangle_set
 

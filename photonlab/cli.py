@@ -48,7 +48,9 @@ def _cmd_trace(args):
     from .scenes import load_scene
     from .tracer import trace_photons
 
-    scene = load_scene(args.scene)
+    from .render.cli import scene_options
+
+    scene = load_scene(args.scene, **scene_options(args))
     pipeline = Pipeline.from_uses(args.use)
     out = args.out or f"{scene.name}_photons.npz"
     t0 = time.perf_counter()
@@ -108,6 +110,9 @@ def build_parser():
     p.add_argument("--paths", type=int, default=0, metavar="K",
                    help="record the paths of the first K photons of each map, for 'show --paths'")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    from .render.cli import add_scene_options
+
+    add_scene_options(p)
     p.set_defaults(func=_cmd_trace)
 
     p = sub.add_parser("show", help="3D view of the photons of an .npz in their scene (pyvista)")
@@ -120,7 +125,7 @@ def build_parser():
     p.set_defaults(func=_cmd_show)
 
     p = sub.add_parser("bench", help="benchmarks that print their figures")
-    p.add_argument("what", choices=["trace", "accel", "knn"], help="what to measure")
+    p.add_argument("what", choices=["trace", "render", "accel", "knn"], help="what to measure")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.set_defaults(func=_cmd_bench)
 

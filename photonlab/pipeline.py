@@ -52,6 +52,8 @@ STAGES = {
                            (("origin", "vec"), ("direction", "unit"), ("power", "power")), "n", "emission"),
     "sun_emission": Stage(emission.sun_emission, ("direction", "irradiance", "center", "radius", "n", "rng"),
                           (("origin", "vec"), ("direction", "unit"), ("power", "power")), "n", "emission"),
+    "sky_emission": Stage(emission.sky_emission, ("radiance", "up", "center", "radius", "n", "rng"),
+                          (("origin", "vec"), ("direction", "unit"), ("power", "power")), "n", "emission"),
     "reflect": Stage(scattering.reflect, ("direction", "normal"), (("direction", "unit"),), "direction", "scattering"),
     "refract": Stage(scattering.refract, ("direction", "normal", "eta"),
                      (("direction", "unit"), ("total_internal", "bool")), "direction", "scattering"),

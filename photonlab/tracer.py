@@ -26,7 +26,7 @@ import numpy as np
 
 from .errors import OptionError
 from .pipeline import Pipeline
-from .scenes.model import PointLight, SpotLight, SquareLight, SunLight
+from .scenes.model import PointLight, SkyLight, SpotLight, SquareLight, SunLight
 from .stages.aiming import aim_at_spheres, aim_parallel
 from .stages.roulette import REFLECT, TRANSMIT
 
@@ -90,6 +90,8 @@ class PhotonMaps:
 def _light_flux(scene, light):
     if isinstance(light, SunLight):
         return light.irradiance * np.pi * scene.bounding_sphere[1] ** 2
+    if isinstance(light, SkyLight):
+        return light.radiance * np.pi * scene.bounding_sphere[1] ** 2 * 2 * np.pi
     return np.asarray(light.flux, dtype=float)
 
 
@@ -99,7 +101,11 @@ def _emit(scene, pipeline, n, rng, aimed):
     Returns origin, direction, power (n, 3); with ``aimed`` the directions point at the
     specular objects' bounding spheres and the power carries the ``p / q`` correction.
     """
-    fluxes = np.array([_light_flux(scene, light) for light in scene.lights])
+    lights = [light for light in scene.lights if not (aimed and isinstance(light, SkyLight))]
+    if not lights:
+        z = np.zeros((0, 3))
+        return z, z, z
+    fluxes = np.array([_light_flux(scene, light) for light in lights])
     weight = fluxes @ LUMINANCE
     if weight.sum() <= 0:
         weight = np.ones(len(fluxes))
@@ -107,7 +113,7 @@ def _emit(scene, pipeline, n, rng, aimed):
     counts = rng.multinomial(n, p_light) if len(fluxes) > 1 else np.array([n])
     centers, radii = scene.specular_bounding_spheres
     parts = []
-    for light, flux, p_l, n_l in zip(scene.lights, fluxes, p_light, counts):
+    for light, flux, p_l, n_l in zip(lights, fluxes, p_light, counts):
         if n_l == 0:
             continue
         if not aimed:
@@ -117,6 +123,9 @@ def _emit(scene, pipeline, n, rng, aimed):
                 o, d, pw = pipeline.square_emission(light.corner, light.edge_u, light.edge_v, flux, int(n_l), rng)
             elif isinstance(light, SpotLight):
                 o, d, pw = pipeline.spot_emission(light.position, light.axis, light.cutoff_deg, flux, int(n_l), rng)
+            elif isinstance(light, SkyLight):
+                c, r = scene.bounding_sphere
+                o, d, pw = pipeline.sky_emission(light.radiance, light.up, c, r, int(n_l), rng)
             else:
                 c, r = scene.bounding_sphere
                 o, d, pw = pipeline.sun_emission(light.direction, light.irradiance, c, r, int(n_l), rng)

@@ -21,13 +21,15 @@ Filters weight nearer photons more, sharpening caustic edges:
 - cone (Jensen): ``w_p = 1 − d_p / (k_f r)``, the estimate divided by ``1 − 2 / (3 k_f)``,
   the weight's mean over the disk, so a constant irradiance is returned unchanged for every
   filter constant ``k_f ≥ 1``;
-- Gaussian (Jensen, after Pavicic): ``w_p = α (1 − (1 − exp(−β d_p² / (2 r²))) / (1 − exp(−β)))``
-  with ``α = 0.918``, ``β = 1.953``, which already integrates to one over the disk.
+- Gaussian (Jensen, after Pavicic): ``w_p ∝ 1 − (1 − exp(−β d_p² / (2 r²))) / (1 − exp(−β))``
+  with ``β = 1.953``. Jensen's constant ``α = 0.918`` does not make its mean over the disc
+  one when the sum is divided by ``π r²`` (the mean is 0.531); the weight here is divided by
+  its exact mean, ``1 − (1 − (2/β)(1 − e^{−β/2})) / (1 − e^{−β})``, instead.
 """
 
 import numpy as np
 
-GAUSS_ALPHA, GAUSS_BETA = 0.918, 1.953
+GAUSS_BETA = 1.953
 FILTERS = ("none", "cone", "gaussian")
 
 
@@ -55,8 +57,11 @@ def filter_weights(dist2, r2, kind="none", cone_k=1.0):
         r = np.sqrt(r2)[:, None]
         return np.maximum(0.0, 1.0 - d / (cone_k * r)) / (1.0 - 2.0 / (3.0 * cone_k))
     if kind == "gaussian":
-        e = 1.0 - np.exp(-GAUSS_BETA * dist2 / (2.0 * r2[:, None]))
-        return GAUSS_ALPHA * (1.0 - e / (1.0 - np.exp(-GAUSS_BETA)))
+        b = GAUSS_BETA
+        e = 1.0 - np.exp(-b * dist2 / (2.0 * r2[:, None]))
+        w = 1.0 - e / (1.0 - np.exp(-b))
+        mean = 1.0 - (1.0 - (2.0 / b) * (1.0 - np.exp(-b / 2))) / (1.0 - np.exp(-b))
+        return np.maximum(w, 0.0) / mean
     raise ValueError(f"unknown filter {kind!r}; use one of {', '.join(FILTERS)}")
 
 

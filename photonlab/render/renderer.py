@@ -197,8 +197,10 @@ def _band(task):
                                              (start, stop))
     if s.method == "path":
         from .path import trace_paths
+        from .surfaces import environment_radiance, has_environment
 
-        radiance = timed("path", trace_paths, scene, origin, direction, rng)
+        env = (lambda d: environment_radiance(scene, d)) if has_environment(scene) else None
+        radiance = timed("path", trace_paths, scene, origin, direction, rng, 64, env)
         acc("path", pixel, radiance * weight[:, None])
         return start, stop, images, timings, cache_points
     if s.method == "ao":

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..stages.sampling import phong_lobe, to_world
 from ..stages.scattering import fresnel, reflect, refract
-from .surfaces import emitted_radiance, facing_normal
+from .surfaces import emitted_radiance, environment_radiance, facing_normal, has_environment
 
 
 @dataclass
@@ -87,11 +87,14 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
     em_pix, em_rad, em_depth = [], [], []
     depth = np.zeros(len(origin), dtype=int)
     cutoff = min_weight * throughput.max(initial=0.0)
+    sky = has_environment(scene)
     for level in range(max_depth + 1):
         if len(origin) == 0:
             break
         hit = geom.intersect(origin, direction)
         le = emitted_radiance(scene, origin, direction, hit)
+        if sky and not hit.hit.all():
+            le[~hit.hit] += environment_radiance(scene, direction[~hit.hit])
         seen = le.max(axis=1) > 0
         if seen.any():
             em_pix.append(pixel[seen])

@@ -3,7 +3,7 @@ normal facing the incoming ray; and emission seen along a ray."""
 
 import numpy as np
 
-from ..scenes.model import SquareLight
+from ..scenes.model import SkyLight, SquareLight
 
 
 def facing_normal(normal, direction):
@@ -53,3 +53,23 @@ def emitted_radiance(scene, origin, direction, hit):
         sees &= ~hit.hit | (t <= hit.t * (1 + 1e-6) + 1e-6 * scene.scale)
         out[sees] += light.radiance
     return out
+
+
+def environment_radiance(scene, direction):
+    """Radiance of the sky seen by rays that leave the scene along ``direction`` (N, 3).
+
+    Returns
+    -------
+    ndarray of shape (N, 3)
+        Zero for scenes without a sky light.
+    """
+    out = np.zeros((len(direction), 3))
+    for light in scene.lights:
+        if isinstance(light, SkyLight):
+            out += light.radiance_towards(direction)
+    return out
+
+
+def has_environment(scene):
+    """bool: the scene has a sky that rays leaving it can see."""
+    return any(isinstance(light, SkyLight) for light in scene.lights)

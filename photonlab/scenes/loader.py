@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SceneError
-from .model import Camera, Materials, PointLight, Scene, SpotLight, SquareLight, SunLight
+from .model import Camera, Materials, PointLight, Scene, SkyLight, SpotLight, SquareLight, SunLight
 
 _DATA = "data"
 
@@ -179,7 +179,7 @@ def _material(r, name, spec):
     r.fail(f"{where}.type", f"unknown material type {kind!r}; use one of {', '.join(_MATERIAL_TYPES)}")
 
 
-_LIGHT_TYPES = ("area", "square", "point", "spot", "sun", "directional")
+_LIGHT_TYPES = ("area", "square", "point", "spot", "sun", "directional", "sky")
 
 
 def _light(r, spec, where, materials):
@@ -210,6 +210,9 @@ def _light(r, spec, where, materials):
         d = r.unit(r.get(spec, "direction", where), f"{where}.direction")
         e = r.vector(r.get(spec, "irradiance", where), f"{where}.irradiance", 3, 0)
         return SunLight(d, e, name)
+    if kind == "sky":
+        up = r.unit(r.get(spec, "up", where, [0.0, 1.0, 0.0]), f"{where}.up")
+        return SkyLight(r.vector(r.get(spec, "radiance", where), f"{where}.radiance", 3, 0), up, name)
     r.fail(f"{where}.type", f"unknown light type {kind!r}; use one of {', '.join(_LIGHT_TYPES)}")
 
 

@@ -126,6 +126,40 @@ class SunLight:
 
 
 @dataclass(frozen=True)
+class SkyLight:
+    """A sky dome: constant RGB ``radiance`` arriving from every direction above the horizon.
+
+    ``up`` (3,) is the zenith. Photons enter through a disk of the scene's bounding sphere
+    (radius R) from every downward direction, so the flux the scene receives is
+    ``radiance · π R² · 2π``.
+    """
+
+    radiance: np.ndarray
+    up: np.ndarray
+    name: str = "sky"
+
+    def radiance_towards(self, direction):
+        """Sky radiance seen along rays of travel ``direction`` (N, 3) that leave the scene."""
+        above = direction @ self.up > 0
+        return np.outer(above, self.radiance)
+
+    def irradiance_at(self, scene, point, normal, rng, samples):
+        """Sky irradiance ``∫ L V cos θ dω`` at points, by cosine-weighted shadow rays:
+        ``E ≈ π L · (fraction of rays that escape upwards)``."""
+        from ..render.direct import stratified_square
+        from ..stages.sampling import cosine_hemisphere, to_world
+
+        m = len(point)
+        st = stratified_square(m, samples, rng).reshape(-1, 2)
+        nr = np.repeat(normal, samples, axis=0)
+        d = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), nr)
+        o = scene.geometry.offset_origin(np.repeat(point, samples, axis=0), nr, d)
+        hit = scene.geometry.intersect(o, d)
+        open_sky = (~hit.hit) & (d @ self.up > 0)
+        return np.pi * np.outer(open_sky.reshape(m, samples).mean(axis=1), self.radiance)
+
+
+@dataclass(frozen=True)
 class Camera:
     """A pinhole camera looking along ``direction`` with ``up`` (3,) vectors.
 

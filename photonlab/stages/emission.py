@@ -138,3 +138,40 @@ def sun_emission(direction, irradiance, center, radius, n, rng):
     origin = center - 1.01 * radius * d + to_world(disk, d)
     flux = np.asarray(irradiance, dtype=float) * np.pi * radius**2
     return origin, d, photon_power(flux, n)
+
+
+def sky_emission(radiance, up, center, radius, n, rng):
+    """Emit ``n`` photons from a uniform sky dome.
+
+    Each photon travels in a direction uniform over the downward hemisphere (density
+    ``1 / (2π)``) and starts uniformly on the disk of ``radius`` across that direction,
+    upstream of ``center``. The flux through the disk over all directions is
+    ``Φ = L · π r² · 2π``.
+
+    Parameters
+    ----------
+    radiance : ndarray of shape (3,)
+        RGB sky radiance L.
+    up : ndarray of shape (3,)
+        The zenith (unit).
+    center : ndarray of shape (3,)
+    radius : float
+    n : int
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    origin, direction, power : ndarray of shape (n, 3)
+    """
+    uv = rng.random((n, 2))
+    down = np.broadcast_to(-np.asarray(up, dtype=float), (n, 3))
+    d = to_world(uniform_cone(uv[:, 0], uv[:, 1], 0.0), down)
+    st = rng.random((n, 2))
+    r = radius * np.sqrt(st[:, 0])
+    phi = 2.0 * np.pi * st[:, 1]
+    disk = np.zeros((n, 3))
+    disk[:, 0] = r * np.cos(phi)
+    disk[:, 1] = r * np.sin(phi)
+    origin = center - 1.01 * radius * d + to_world(disk, d)
+    flux = np.asarray(radiance, dtype=float) * np.pi * radius**2 * 2.0 * np.pi
+    return origin, d, photon_power(flux, n)

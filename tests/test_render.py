@@ -1,0 +1,171 @@
+"""The rendering pass against analytic results and against the path tracer.
+
+- the radiance estimate on photons of known density, with every filter;
+- the furnace: inside a closed diffuse sphere lit by a point light at its centre the
+  irradiance is the same everywhere, E = Φ / (4π R² (1 − ρ)), so every pixel of a camera
+  inside sees L = ρ E / π, by photon mapping and by path tracing alike;
+- a point light over a plane: direct light by shadow rays, E = Φ h / (4π (h² + r²)^{3/2});
+- ambient occlusion at the foot of a wall: exactly one half;
+- the four terms add up, and each alone is what the full render holds.
+"""
+
+import numpy as np
+import pytest
+from conftest import plane_with_point_light
+
+from photonlab.photonmap import PhotonMap
+from photonlab.render.estimate import filter_weights, irradiance_estimate
+from photonlab.scenes import parse_scene
+
+
+def furnace(albedo=0.5, radius=100.0, flux=(40.0, 40.0, 40.0)):
+    return parse_scene({
+        "name": "furnace",
+        "materials": {"inside": {"type": "diffuse", "reflectance": [albedo] * 3}},
+        "spheres": [{"center": [0, 0, 0], "radius": radius, "material": "inside"}],
+        "lights": [{"type": "point", "position": [0, 0, 0], "flux": list(flux)}],
+        "camera": {"position": [0, 0, -50], "direction": [0, 0, 1], "up": [0, 1, 0], "fov_deg": 60},
+    })
+
+
+def furnace_radiance(albedo=0.5, radius=100.0, flux=40.0):
+    return albedo / np.pi * flux / (4 * np.pi * radius**2 * (1 - albedo))
+
+
+@pytest.mark.parametrize("kind,cone_k", [("none", 1), ("cone", 1), ("cone", 2), ("cone", 1.5), ("gaussian", 1)])
+def test_estimate_of_a_uniform_photon_density_is_unbiased(rng, kind, cone_k):
+    # Photons uniform on the unit square of z = 0, total power P: irradiance P / area.
+    n, total = 400_000, 2.0
+    pos = np.column_stack([rng.random(n), rng.random(n), np.zeros(n)])
+    direction = np.tile([0.0, 0.0, -1.0], (n, 1))
+    pm = PhotonMap(pos, direction, np.full((n, 3), total / n))
+    q = np.column_stack([0.25 + 0.5 * rng.random(400), 0.25 + 0.5 * rng.random(400), np.zeros(400)])
+    e, r = irradiance_estimate(pm, q, np.tile([0.0, 0.0, 1.0], (400, 1)), k=100, filter=kind, cone_k=cone_k)
+    # Each estimate has relative sd about 1/sqrt(k); the mean of 400 of them is far tighter
+    # (they overlap little), but the k-th-neighbour radius biases the plain estimate by a
+    # factor k/(k-1) at most (the k-th photon sits on the disc's edge).
+    mean = e[:, 0].mean()
+    assert abs(mean / total - 1) < 0.03, mean
+
+
+def test_cone_filter_normalisation_holds_for_every_k():
+    # ∫ w dA / (π r²) over the disc must be 1 for the normalised weights.
+    r = np.linspace(0, 1, 200_001)
+    for k in (1.0, 1.1, 2.0, 5.0):
+        w = filter_weights(r[None] ** 2, np.ones(1), "cone", k)[0]
+        integral = np.trapezoid(w * 2 * r, r)
+        assert abs(integral - 1) < 1e-4, (k, integral)
+    w = filter_weights(r[None] ** 2, np.ones(1), "gaussian")[0]
+    assert abs(np.trapezoid(w * 2 * r, r) - 1) < 0.01
+
+
+def test_estimate_ignores_photons_from_behind(rng):
+    n = 10_000
+    pos = np.column_stack([rng.random(n), rng.random(n), np.zeros(n)])
+    down = np.tile([0.0, 0.0, -1.0], (n, 1))
+    pm = PhotonMap(pos, np.where((np.arange(n) % 2 == 0)[:, None], down, -down), np.full((n, 3), 1.0 / n))
+    q = np.array([[0.5, 0.5, 0.0]])
+    e_up, _ = irradiance_estimate(pm, q, np.array([[0.0, 0.0, 1.0]]), k=2000)
+    e_down, _ = irradiance_estimate(pm, q, np.array([[0.0, 0.0, -1.0]]), k=2000)
+    assert np.isclose(e_up[0, 0], e_down[0, 0], rtol=0.1)
+    assert e_up[0, 0] < 0.6  # half the photons only, not all of them
+
+
+def test_estimate_recovers_the_point_light_irradiance():
+    from photonlab.tracer import trace_photons
+
+    h, flux = 100.0, 4 * np.pi
+    scene = plane_with_point_light(h, [flux] * 3, half_size=2000.0)
+    g = trace_photons(scene, 400_000, rng=9).global_map
+    pm = PhotonMap(g.position, g.direction, g.power)
+    r = np.linspace(0, 120, 7)
+    q = np.column_stack([r, np.zeros_like(r), np.zeros_like(r)])
+    e, radius = irradiance_estimate(pm, q, np.tile([0.0, 1.0, 0.0], (len(r), 1)), k=400)
+    analytic = flux * h / (4 * np.pi * (h**2 + r**2) ** 1.5)
+    # Relative sd of a k-photon estimate is about 1/sqrt(k) = 5 %; the disc (radius ≈ 10 % of
+    # h) adds a bias of under 1 % where the irradiance curves.
+    assert np.all(np.abs(e[:, 0] / analytic - 1) < 4.5 / np.sqrt(400) + 0.01), e[:, 0] / analytic
+
+
+def test_direct_light_of_a_point_light_over_a_plane_is_exact(rng):
+    from photonlab.render.direct import irradiance_direct
+
+    h, flux = 100.0, 4 * np.pi
+    scene = plane_with_point_light(h, [flux] * 3, half_size=2000.0)
+    r = np.linspace(0, 300, 13)
+    p = np.column_stack([r, np.zeros_like(r), np.zeros_like(r)])
+    e = irradiance_direct(scene, p, np.tile([0.0, 1.0, 0.0], (len(r), 1)), rng)
+    assert np.allclose(e[:, 0], flux * h / (4 * np.pi * (h**2 + r**2) ** 1.5), rtol=1e-9)
+
+
+def test_ambient_occlusion_at_the_foot_of_a_wall_is_one_half(rng):
+    from photonlab.render.ao import ambient_occlusion
+
+    scene = parse_scene({
+        "name": "wall",
+        "materials": {"w": {"type": "diffuse", "reflectance": [0.5] * 3}},
+        "quads": [{"vertices": [[-1e4, 0, -1e4], [-1e4, 0, 1e4], [1e4, 0, 1e4], [1e4, 0, -1e4]], "material": "w"},
+                  {"vertices": [[-1e4, 0, 0], [1e4, 0, 0], [1e4, 1e4, 0], [-1e4, 1e4, 0]], "material": "w"}],
+        "lights": [{"type": "point", "position": [0, 1, -1], "flux": [1, 1, 1]}],
+    })
+    n = 50_000
+    ao = ambient_occlusion(scene, np.tile([0.0, 1e-3, -1e-3], (1, 1)), np.array([[0.0, 1.0, 0.0]]), rng,
+                           n_rays=n, max_distance=1e5)
+    assert abs(ao[0] - 0.5) < 4.5 * np.sqrt(0.25 / n)
+    open_ao = ambient_occlusion(scene, np.array([[0.0, 1e-3, -5e3]]), np.array([[0.0, 1.0, 0.0]]), rng,
+                                n_rays=256, max_distance=10.0)
+    assert open_ao[0] == 1.0
+
+
+@pytest.mark.parametrize("method", ["photon", "path"])
+def test_furnace_every_pixel_sees_the_analytic_radiance(method):
+    from photonlab.render.renderer import render, settings_for
+
+    expected = furnace_radiance()
+    settings = settings_for("draft", width=24, height=24, spp=4, method=method, n_global=100_000, n_caustic=0)
+    img = render(furnace(), settings).image
+    # The path tracer is unbiased: its mean over 24·24·4 paths is within a few standard
+    # errors (paths of a grey furnace have relative sd below 1). The photon map is biased
+    # only by the estimate's blur, which a uniform irradiance does not have.
+    assert abs(img[..., 0].mean() / expected - 1) < 0.03, img[..., 0].mean() / expected
+    if method == "photon":
+        assert np.abs(img[..., 0] / expected - 1).max() < 0.1
+
+
+def test_terms_add_up_and_each_alone_matches():
+    from photonlab.render.renderer import render, settings_for
+
+    s = settings_for("draft", width=32, height=32, n_global=20_000, n_caustic=5_000, workers=1)
+    full = render("box", s)
+    assert set(full.terms) == {"direct", "specular", "caustics", "indirect"}
+    assert np.allclose(full.image, sum(full.terms.values()), atol=1e-6)
+    direct = render("box", s, terms=("direct",), maps=full.maps)
+    assert np.allclose(direct.image, full.terms["direct"], rtol=1e-5, atol=1e-7)
+    # The specular term lives on the two balls only: nothing of it on the back wall's pixels.
+    assert full.terms["specular"][:8].max() == 0
+    assert full.terms["caustics"].max() > 0 and full.terms["indirect"].min() >= 0
+
+
+def test_global_method_and_ao_render():
+    from photonlab.render.renderer import render, settings_for
+
+    g = render("cornell", settings_for("draft", width=24, height=24, method="global", n_global=20_000))
+    assert g.image.mean() > 0 and np.isfinite(g.image).all()
+    ao = render("cornell", settings_for("draft", width=24, height=24, method="ao"))
+    assert 0 < ao.image.mean() <= 1
+
+
+def test_black_scene_warns_instead_of_hanging():
+    from photonlab.render.renderer import render, settings_for
+
+    dark = parse_scene({
+        "name": "dark",
+        "materials": {"f": {"type": "diffuse", "reflectance": [0.5] * 3}},
+        "quads": [{"vertices": [[-1, 0, -1], [-1, 0, 1], [1, 0, 1], [1, 0, -1]], "material": "f"}],
+        "lights": [{"type": "spot", "position": [0, 1, 0], "direction": [0, 1, 0], "cutoff_deg": 10,
+                    "flux": [1, 1, 1]}],
+        "camera": {"position": [0, 2, -3], "direction": [0, -0.5, 1], "up": [0, 1, 0], "fov_deg": 50},
+    })
+    with pytest.warns(RuntimeWarning, match="black"):
+        r = render(dark, settings_for("draft", width=16, height=16, n_global=1000, n_caustic=0))
+    assert r.image.max() == 0
