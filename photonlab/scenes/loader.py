@@ -49,15 +49,15 @@ def load_scene(scene, **options):
     if isinstance(scene, Scene):
         return scene
     text = str(scene)
-    from . import generators
-
-    if text in generators.GENERATED:
-        return generators.GENERATED[text](**options)
     if text in builtin_scenes():
         source = resources.files(__package__).joinpath(_DATA, text + ".json")
         return parse_scene(json.loads(source.read_text()), origin=f"built-in scene {text!r}")
     path = Path(text)
     if not path.exists():
+        from . import generators
+
+        if text in generators.GENERATED:
+            return generators.GENERATED[text](**options)
         names = ", ".join(builtin_scenes() + sorted(generators.GENERATED))
         raise SceneError(
             f"unknown scene {text!r}: it is neither a built-in scene ({names}) nor an "
