@@ -194,6 +194,8 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
         bounces += n
 
         a_d = mats.diffuse[material]
+        cos = np.einsum("ij,ij->i", direction, normal)
+        facing = np.where((cos > 0)[:, None], -normal, normal)
         to_global, to_caustic = pipeline.storage(a_d, spec_b, diff_b)
         stored = to_caustic if caustic else to_global
         if stored.any():
@@ -201,9 +203,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             out_dir.append(direction[stored])
             out_pow.append(power[stored])
             out_idx.append(index[stored])
-            n_s = normal[stored]
-            flip = np.einsum("ij,ij->i", n_s, direction[stored]) > 0
-            out_nrm.append(np.where(flip[:, None], -n_s, n_s))
+            out_nrm.append(facing[stored])
             out_bnc.append((spec_b + diff_b)[stored])
 
         a_s = mats.specular[material] if any_specular else np.zeros_like(a_d)
@@ -211,7 +211,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
         transmittance = np.zeros_like(reflectance)
         glass = mats.ior[material] > 0 if any_dielectric else None
         if glass is not None and glass.any():
-            cos_g = np.einsum("ij,ij->i", direction[glass], normal[glass])
+            cos_g = cos[glass]
             ior = mats.ior[material[glass]]
             f = pipeline.fresnel(np.abs(cos_g), np.where(cos_g < 0, 1.0 / ior, ior))
             reflectance[glass] = f[:, None]
@@ -226,14 +226,13 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             live &= a_s.max(axis=1) > 0 if glass is None else (a_s.max(axis=1) > 0) | glass
         if not live.all():
             point, normal, direction, material = point[live], normal[live], direction[live], material[live]
+            cos, facing = cos[live], facing[live]
             power, scale, event = power[live], scale[live], event[live]
             index, spec_b, diff_b = index[live], spec_b[live], diff_b[live]
             a_d, a_s = a_d[live], a_s[live]
             glass = glass[live] if glass is not None else None
         if len(point) == 0:
             break
-        cos = np.einsum("ij,ij->i", direction, normal)
-        facing = np.where((cos > 0)[:, None], -normal, normal)
 
         if glass is None or not glass.any():
             new_dir, s_r, specular = pipeline.brdf(direction, facing, a_d, a_s, mats.weights[material],
@@ -315,10 +314,14 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
                    leave=False)
     while stored < target and emitted < max_emitted:
         o, d, pw = _emit(scene, pipeline, batch, rng, caustic)
-        live = pw.max(axis=1) > 0
-        idx = np.flatnonzero(live)
+        live = (pw[:, 0] > 0) | (pw[:, 1] > 0) | (pw[:, 2] > 0)
+        if live.all():
+            idx = np.arange(len(o))
+        else:
+            idx = np.flatnonzero(live)
+            o, d, pw = o[idx], d[idx], pw[idx]
         (pos, dirs, pow_, pidx, nrm, bnc), nb = _trace_batch(
-            scene, pipeline, o[idx], d[idx], pw[idx], rng, caustic, max_bounces,
+            scene, pipeline, o, d, pw, rng, caustic, max_bounces,
             recorder if (recorder and emitted == 0) else None)
         bounces += nb
         chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch, nrm, bnc))
@@ -344,22 +347,24 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
         warnings.warn(f"scene {scene.name!r}: stopped after {emitted} emitted photons with only {stored} "
                       f"of the {target} photons asked for", RuntimeWarning, stacklevel=3)
 
-    position = np.concatenate([c[0] for c in chunks])
-    direction = np.concatenate([c[1] for c in chunks])
-    power = np.concatenate([c[2] for c in chunks])
-    photon = np.concatenate([c[3] for c in chunks])
-    normal = np.concatenate([c[5] for c in chunks])
-    n_bounces = np.concatenate([c[6] for c in chunks])
-    batch_size = np.concatenate([np.full(len(c[0]), c[4], dtype=float) for c in chunks])
-    # Photons in emission order, then cut after the photon that filled the map: N_emitted
-    # is the number of photons emitted up to and including it.
-    order = np.argsort(photon, kind="stable")[:target]
-    photon = photon[order]
-    n_emitted = int(photon[-1]) + 1 if stored >= target else emitted
+    # Every batch but the last is whole. Cut the last one after the photon that filled the
+    # map: N_emitted counts the photons emitted up to and including it.
+    n_emitted = emitted
+    if stored > target:
+        *whole, last = chunks
+        need = target - sum(len(c[0]) for c in whole)
+        photon = last[3]
+        filler = np.partition(photon, need - 1)[need - 1]
+        keep = photon < filler
+        ties = np.flatnonzero(photon == filler)[: need - int(keep.sum())]
+        keep[ties] = True
+        last = tuple(a[keep] if isinstance(a, np.ndarray) else a for a in last)
+        chunks = whole + [last]
+        n_emitted = int(filler) + 1
     # Each batch's photons carried Φ / N_batch; the estimator wants Φ / N_emitted.
-    rescale = batch_size[order] / n_emitted
-    return (StoredPhotons(position[order], direction[order], power[order] * rescale[:, None], n_emitted,
-                          normal[order], n_bounces[order]),
+    power = np.concatenate([c[2] * (c[4] / n_emitted) for c in chunks])
+    return (StoredPhotons(*(np.concatenate([c[i] for c in chunks]) for i in (0, 1)), power, n_emitted,
+                          *(np.concatenate([c[i] for c in chunks]) for i in (5, 6))),
             bounces, paths)
 
 
