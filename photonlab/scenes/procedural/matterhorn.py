@@ -1,0 +1,202 @@
+"""The "Little Matterhorn": a fractal mountain in daylight (units: metres).
+
+A diamond-square heightfield (:mod:`.fractal`) over a 12 km square is shaped into one
+dominant peak: a radial profile with four faces and four ridges (a rounded pyramid, turned
+so that its ridges run roughly NE, SE, SW, NW like the real one's), concave so that the
+summit is steep and the foot gentle, on a broad massif in low rolling hills. The fractal
+detail grows with the profile, so the rock is rough high up and the valley floors smooth.
+
+The grid is denser near the peak (the coordinate ``u ∈ [−1, 1]`` maps to
+``x = S (u + c u³) / (1 + c)``), so most of the ``resolution²·2`` triangles (259 200 by
+default) are where the camera looks. Materials by height and slope: snow on high, not too
+steep triangles, grey-brown rock, green-brown meadow low down with patches of dark forest.
+
+Lit by the sun of a summer afternoon at Zermatt (:mod:`.solar`: date, time, latitude,
+longitude, UTC offset are options) and, when the scene format has it, a uniform sky dome.
+Scene axes: +y up, +x east, −z north.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import fractal, solar
+from .options import boolean, check_options, date, integer, number, time_of_day
+
+NAME = "matterhorn"
+DEFAULTS = {"resolution": 360, "seed": 4478, "height": 2200.0, "time": "17:00", "date": "2026-08-15",
+            "latitude": 45.98, "longitude": 7.66, "utc_offset": 2.0, "sky": True}
+
+HALF_SIZE = 6000.0   # m, half the side of the square of terrain
+CAMERA_XZ = (2500.0, 4200.0)          # m
+CAMERA_HEIGHT = 200.0                # m above the ground there
+CAMERA_TARGET = (-300.0, 0.42, 0.0)  # x, y as a fraction of the peak's height, z
+WARP = 1.5            # grid density: spacing at the centre is 1/(1 + 3·WARP) of that at the edge
+
+MATERIALS = {
+    "rock": {"type": "diffuse", "reflectance": [0.24, 0.21, 0.18]},
+    "snow": {"type": "diffuse", "reflectance": [0.86, 0.88, 0.92]},
+    "meadow": {"type": "diffuse", "reflectance": [0.13, 0.17, 0.07]},
+    "forest": {"type": "diffuse", "reflectance": [0.05, 0.08, 0.035]},
+}
+
+
+def options(given):
+    o = check_options(NAME, given, DEFAULTS)
+    return {
+        "resolution": integer(NAME, "resolution", o["resolution"], 8, 2048),
+        "seed": integer(NAME, "seed", o["seed"], 0),
+        "height": number(NAME, "height", o["height"], 100.0, 9000.0),
+        "time": time_of_day(NAME, "time", o["time"]),
+        "date": date(NAME, "date", o["date"]),
+        "latitude": number(NAME, "latitude", o["latitude"], -90.0, 90.0),
+        "longitude": number(NAME, "longitude", o["longitude"], -180.0, 180.0),
+        "utc_offset": number(NAME, "utc_offset", o["utc_offset"], -14.0, 14.0),
+        "sky": boolean(NAME, "sky", o["sky"]),
+    }
+
+
+class Terrain:
+    """The heightfield as a function of (x, z), so the camera can be placed above it."""
+
+    #: The peak: summit (x, z), radius of its foot (m), rotation of its four faces (degrees).
+    PEAK = (0.0, 0.0, 3000.0, 40.0)
+    #: Lesser summits around it: (x, z, height as a fraction of the peak's, radius).
+    NEIGHBOURS = ((-4300.0, -2600.0, 0.42, 2600.0), (3900.0, -3400.0, 0.36, 2400.0),
+                  (-4800.0, 2600.0, 0.22, 2000.0), (4600.0, 1200.0, 0.25, 2200.0),
+                  (300.0, -5200.0, 0.3, 2500.0))
+
+    def __init__(self, seed, height):
+        rng = np.random.default_rng(seed)
+        self.detail = fractal.diamond_square(9, 0.64, rng)        # 513² over the whole square
+        self.hills = fractal.fbm((128, 128), 0.9, rng, cutoff=6)  # broad, smooth undulation
+        self.patches = fractal.fbm((256, 256), 0.5, rng)          # where the forest grows (periodic)
+        self.height = height
+
+    @staticmethod
+    def _sample(field, x, z):
+        from scipy.ndimage import map_coordinates
+
+        n = field.shape[0] - 1
+        r = (np.asarray(z) / HALF_SIZE + 1) / 2 * n
+        c = (np.asarray(x) / HALF_SIZE + 1) / 2 * n
+        return map_coordinates(field, [r, c], order=1, mode="nearest")
+
+    def forest_density(self, x, z):
+        """A periodic fBm field repeating every 4 km, high where forest grows."""
+        from scipy.ndimage import map_coordinates
+
+        n = self.patches.shape[0]
+        return map_coordinates(self.patches, [np.asarray(z) / 4000.0 * n, np.asarray(x) / 4000.0 * n],
+                               order=1, mode="grid-wrap")
+
+    @staticmethod
+    def pyramid(x, z, cx, cz, radius, angle_deg, squareness=0.6, power=1.8):
+        """A rounded four-faced pyramid in [0, 1]: 1 at (cx, cz), 0 beyond ``radius``."""
+        a = math.radians(angle_deg)
+        dx, dz = x - cx, z - cz
+        xr, zr = dx * math.cos(a) - dz * math.sin(a), dx * math.sin(a) + dz * math.cos(a)
+        r = ((1 - squareness) * np.hypot(xr, zr) + squareness * 1.2 * np.maximum(np.abs(xr), np.abs(zr))) / radius
+        return np.clip(1 - r, 0, 1) ** power
+
+    def profile(self, x, z):
+        """The main peak's shape in [0, 1]."""
+        cx, cz, radius, angle = self.PEAK
+        return self.pyramid(x, z, cx, cz, radius, angle)
+
+    def __call__(self, x, z):
+        p = self.profile(x, z)
+        d = self._sample(self.detail, x, z)
+        hills = self._sample(self.hills, x, z)
+        ranges = np.zeros_like(p)
+        for cx, cz, frac, radius in self.NEIGHBOURS:
+            ranges = np.maximum(ranges, frac * self.pyramid(x, z, cx, cz, radius, 10.0 + cx / 100, 0.3, 1.6))
+        # A rim of ranges along the square's edge closes the valley, so that the horizon
+        # is a ridge line against the sky wherever the camera looks.
+        edge = np.clip((np.maximum(np.abs(x), np.abs(z)) / HALF_SIZE - 0.62) / 0.38, 0, 1)
+        ranges = np.maximum(ranges, 0.4 * edge * edge * (3 - 2 * edge) * (0.8 + 0.4 * hills))
+        mountain = np.maximum(p, ranges)
+        # Ridged detail (sharp crests) on the mountains, plain fBm in the valleys.
+        ridged = 0.5 - np.abs(d)
+        m = np.clip(mountain / 0.4, 0, 1)
+        rough = (0.04 + 0.26 * m) * ((1 - m) * d + m * ridged)
+        return self.height * (mountain + rough + 0.04 * hills)
+
+
+def _grid_axis(n):
+    u = np.linspace(-1, 1, n + 1)
+    return HALF_SIZE * (u + WARP * u ** 3) / (1 + WARP)
+
+
+def _compact(vertices, faces):
+    used = np.unique(faces)
+    remap = np.full(len(vertices), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    return vertices[used], remap[faces]
+
+
+def build(resolution, seed, height, time, date, latitude, longitude, utc_offset, sky):
+    terrain = Terrain(seed, height)
+    ax = _grid_axis(resolution)
+    # Vertex (i, j) at x = ax[j], z = ax[i]; grid_faces walks i then j.
+    zz, xx = np.meshgrid(ax, ax, indexing="ij")
+    yy = terrain(xx, zz)
+    vertices = np.stack([xx, yy, zz], axis=-1).reshape(-1, 3)
+    faces = fractal.grid_faces(resolution, resolution)
+
+    tri = vertices[faces]
+    centroid_y = tri[:, :, 1].mean(axis=1)
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    up = np.abs(n[:, 1]) / np.linalg.norm(n, axis=1)
+    # The snow line wanders with a second fractal so it is not a contour line.
+    wobble = terrain._sample(terrain.detail.T, tri[:, 0, 0], tri[:, 0, 2])
+    snow_line = height * (0.5 + 0.06 * wobble)
+    snow = (centroid_y > snow_line) & (up > 0.55)
+    snow |= (centroid_y > snow_line + 0.12 * height) & (up > 0.35)
+    meadow = ~snow & (centroid_y < height * (0.22 + 0.04 * wobble)) & (up > 0.8)
+    rock = ~snow & ~meadow
+    # Patches of dark conifer forest on the lower slopes, where a third fractal field is high.
+    patches = terrain.forest_density(tri[:, 0, 0], tri[:, 0, 2])
+    forest = meadow & (patches > 0.1) & (centroid_y > 0.02 * height)
+    meadow &= ~forest
+
+    meshes = []
+    for name, sel in (("rock", rock), ("snow", snow), ("meadow", meadow), ("forest", forest)):
+        if sel.any():
+            v, f = _compact(vertices, faces[sel])
+            meshes.append({"name": name, "material": name, "vertices": v, "faces": f})
+
+    day = solar.daylight(date, time, latitude, longitude, utc_offset, scene=NAME)
+    # Camera: south-east of the peak, a little above the valley floor, looking up at the
+    # summit so that the far terrain's edge (the horizon) is in the frame.
+    cam_xz = np.array(CAMERA_XZ)
+    ground = float(terrain(cam_xz[:1], cam_xz[1:])[0])
+    position = np.array([cam_xz[0], ground + CAMERA_HEIGHT, cam_xz[1]])
+    target = np.array([CAMERA_TARGET[0], CAMERA_TARGET[1] * height, CAMERA_TARGET[2]])
+    direction = target - position
+    direction /= np.linalg.norm(direction)
+    return {
+        "name": NAME,
+        "units": "metres; irradiance in W/m² per RGB channel (the sun model's units)",
+        "source": "generated by photonlab.scenes.procedural.matterhorn: a diamond-square heightfield shaped "
+                  "into a four-faced peak",
+        "generator": {"scene": NAME, "options": {"resolution": resolution, "seed": seed, "height": height,
+                                                 "time": time, "date": date.isoformat(), "latitude": latitude,
+                                                 "longitude": longitude, "utc_offset": utc_offset, "sky": sky}},
+        "sun": {"elevation_deg": day.position.elevation_deg, "azimuth_deg": day.position.azimuth_deg,
+                "air_mass": day.air_mass},
+        "camera": {"position": position.tolist(), "direction": direction.tolist(), "up": [0.0, 1.0, 0.0],
+                   "fov_deg": 55.0},
+        "materials": MATERIALS,
+        "lights": day.lights(sky=sky and sky_supported()),
+        "meshes": meshes,
+    }
+
+
+def sky_supported():
+    """bool: the scene format knows the ``sky`` light (it is being added alongside these scenes)."""
+    from . import sky_supported as check
+
+    return check()

@@ -1,0 +1,260 @@
+"""The "Mies house": a glass pavilion after Mies van der Rohe (units: metres).
+
+Part Farnsworth House, part Barcelona Pavilion: on a travertine podium stand a thin roof
+slab on eight slender white steel columns, a glass room with floor-to-ceiling panes
+(each pane a closed 12 mm slab of glass, ior 1.5, between white mullions), an open porch
+under the same roof, a freestanding golden onyx wall and a dark ebony wall inside, a long
+travertine wall and a dark green marble wall outside, and a shallow reflecting pool, on
+a lawn ringed by woods.
+
+The light is the sun and sky of a date, time and place (:mod:`.solar`): by default Plano,
+Illinois (the Farnsworth House, 41.63° N, 88.54° W, US Central Daylight Time) at the
+September equinox at 15:00. ``time="18:00"`` gives a lower, redder, dimmer sun from the west and
+long shadows. The camera stands on the lawn south-west of the pool at eye height, looking
+at the house across the pool and into the glass room.
+
+Scene axes: +y up, +x east, −z north (so the house's glass front faces south, +z).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import fractal, solar
+from .options import boolean, check_options, date, number, time_of_day
+
+NAME = "mies"
+DEFAULTS = {"time": "15:00", "date": "2026-09-22", "latitude": 41.63, "longitude": -88.54,
+            "utc_offset": -5.0, "aerosol": 0.05, "sky": True}
+
+MATERIALS = {
+    "travertine": {"type": "diffuse", "reflectance": [0.62, 0.58, 0.50]},
+    "white_steel": {"type": "diffuse", "reflectance": [0.80, 0.80, 0.77]},
+    "roof": {"type": "diffuse", "reflectance": [0.78, 0.78, 0.76]},
+    "onyx": {"type": "diffuse", "reflectance": [0.80, 0.56, 0.28]},
+    "ebony": {"type": "diffuse", "reflectance": [0.07, 0.05, 0.04]},
+    "green_marble": {"type": "diffuse", "reflectance": [0.10, 0.19, 0.14]},
+    "lawn": {"type": "diffuse", "reflectance": [0.17, 0.24, 0.09]},
+    "trees": {"type": "diffuse", "reflectance": [0.05, 0.09, 0.04]},
+    "glass": {"type": "dielectric", "ior": 1.5},
+    "water": {"type": "mixture", "diffuse": [0.03, 0.06, 0.07], "specular": [0.5, 0.5, 0.5],
+              "weights": [1.0, 1.0]},
+}
+
+# Heights (m).
+PODIUM_TOP = 0.45
+ROOF_UNDERSIDE = 3.55
+ROOF_TOP = 3.85
+GLASS_THICKNESS = 0.012
+GAP = 0.002  # glass stops this short of what it meets, so no two surfaces touch
+
+# Plan extents (m): x from west to east, z from north to south.
+PODIUM = (-11.0, 11.0, -7.5, 9.5)
+ROOF = (-6.0, 6.5, -4.5, 3.0)
+ROOM = (-5.0, 3.5, -3.0, 1.5)       # the glass room; east of it the open porch
+POOL = (-9.0, -1.5, 4.2, 8.3)
+COLUMNS_X = (-5.6, -1.9, 1.9, 5.6)
+COLUMNS_Z = (-3.9, 2.4)
+CAMERA_POSITION = (-7.0, 1.65, 12.5)  # on the lawn, eye height
+CAMERA_TARGET = (-0.5, 1.9, -1.5)
+
+
+def options(given):
+    o = check_options(NAME, given, DEFAULTS)
+    return {
+        "time": time_of_day(NAME, "time", o["time"]),
+        "date": date(NAME, "date", o["date"]),
+        "latitude": number(NAME, "latitude", o["latitude"], -90.0, 90.0),
+        "longitude": number(NAME, "longitude", o["longitude"], -180.0, 180.0),
+        "utc_offset": number(NAME, "utc_offset", o["utc_offset"], -14.0, 14.0),
+        "aerosol": number(NAME, "aerosol", o["aerosol"], 0.0, 1.0),
+        "sky": boolean(NAME, "sky", o["sky"]),
+    }
+
+
+def _box(name, material, lo, hi):
+    v, f = fractal.box_mesh(lo, hi)
+    return {"name": name, "material": material, "vertices": v, "faces": f}
+
+
+def _glass_panes(x0, x1, z0, z1, y0, y1, n_panes, axis, prefix):
+    """Panes along one side of the room: ``axis`` 'x' (side at z = z0 = z1) or 'z' (at x = x0 = x1).
+
+    Returns the pane meshes and the mullions between them (white steel, 5 cm square).
+    """
+    panes, mullions = [], []
+    t, m = GLASS_THICKNESS / 2, 0.025
+    if axis == "x":
+        edges = np.linspace(x0, x1, n_panes + 1)
+        for i in range(n_panes):
+            a, b = edges[i] + (m + GAP), edges[i + 1] - (m + GAP)
+            panes.append(_box(f"{prefix}_pane{i}", "glass", [a, y0 + GAP, z0 - t], [b, y1 - GAP, z0 + t]))
+        for e in edges:
+            mullions.append(fractal.box_mesh([e - m, y0, z0 - m], [e + m, y1, z0 + m]))
+    else:
+        edges = np.linspace(z0, z1, n_panes + 1)
+        for i in range(n_panes):
+            a, b = edges[i] + (m + GAP), edges[i + 1] - (m + GAP)
+            panes.append(_box(f"{prefix}_pane{i}", "glass", [x0 - t, y0 + GAP, a], [x0 + t, y1 - GAP, b]))
+        for e in edges[1:-1]:
+            mullions.append(fractal.box_mesh([x0 - m, y0, e - m], [x0 + m, y1, e + m]))
+    return panes, mullions
+
+
+def geometry():
+    """The pavilion's quads and meshes (JSON objects; mesh arrays as NumPy arrays)."""
+    px0, px1, pz0, pz1 = PODIUM
+    g = 30.0
+    quads = [
+        {"name": "lawn", "material": "lawn",
+         "vertices": [[-g, 0.0, -g], [-g, 0.0, g], [g, 0.0, g], [g, 0.0, -g]]},
+        {"name": "pool_water", "material": "water",
+         "vertices": [[POOL[0], PODIUM_TOP + 0.005, POOL[2]], [POOL[0], PODIUM_TOP + 0.005, POOL[3]],
+                      [POOL[1], PODIUM_TOP + 0.005, POOL[3]], [POOL[1], PODIUM_TOP + 0.005, POOL[2]]]},
+    ]
+    meshes = [
+        _box("podium", "travertine", [px0, 0.0, pz0], [px1, PODIUM_TOP, pz1]),
+        _box("roof", "roof", [ROOF[0], ROOF_UNDERSIDE, ROOF[2]], [ROOF[1], ROOF_TOP, ROOF[3]]),
+    ]
+    # Eight slender columns, cruciform in plan (two crossed 18 × 4 cm plates).
+    columns = []
+    for x in COLUMNS_X:
+        for z in COLUMNS_Z:
+            a = fractal.box_mesh([x - 0.09, PODIUM_TOP, z - 0.02], [x + 0.09, ROOF_UNDERSIDE, z + 0.02])
+            b = fractal.box_mesh([x - 0.02, PODIUM_TOP, z - 0.09], [x + 0.02, ROOF_UNDERSIDE, z - 0.02])
+            c = fractal.box_mesh([x - 0.02, PODIUM_TOP, z + 0.02], [x + 0.02, ROOF_UNDERSIDE, z + 0.09])
+            columns += [a, b, c]
+    v, f = fractal.merge_meshes(columns)
+    meshes.append({"name": "columns", "material": "white_steel", "vertices": v, "faces": f})
+
+    # The glass room: panes on all four sides, the south and north sides run the full width.
+    x0, x1, z0, z1 = ROOM
+    y0, y1 = PODIUM_TOP, ROOF_UNDERSIDE
+    t = GLASS_THICKNESS / 2 + 0.03
+    glass, mullions = [], []
+    for args in ((x0, x1, z1, z1, y0, y1, 4, "x", "south"), (x0, x1, z0, z0, y0, y1, 4, "x", "north"),
+                 (x1, x1, z0 + t, z1 - t, y0, y1, 2, "z", "east"), (x0, x0, z0 + t, z1 - t, y0, y1, 2, "z", "west")):
+        p, m = _glass_panes(*args)
+        glass += p
+        mullions += m
+    v, f = fractal.merge_meshes(mullions)
+    meshes.append({"name": "mullions", "material": "white_steel", "vertices": v, "faces": f})
+    meshes += glass
+
+    meshes += [
+        # Inside: the freestanding onyx wall (full height) and a lower dark ebony wall.
+        _box("onyx_wall", "onyx", [-2.6, PODIUM_TOP, -1.15], [0.6, ROOF_UNDERSIDE - 0.001, -0.95]),
+        _box("ebony_wall", "ebony", [1.5, PODIUM_TOP, -2.5], [1.7, 2.6, -0.4]),
+        # Outside: a long travertine wall to the north, a green marble wall by the pool.
+        _box("travertine_wall", "travertine", [-10.6, PODIUM_TOP, -7.2], [-3.0, 3.4, -6.9]),
+        _box("marble_wall", "green_marble", [-10.6, PODIUM_TOP, -6.9], [-10.3, 3.0, -2.0]),
+        # A low bench on the porch.
+        _box("bench", "travertine", [4.2, PODIUM_TOP, -3.2], [5.8, PODIUM_TOP + 0.42, -2.6]),
+    ]
+    meshes.append(_tree_line(g))
+    return quads, meshes
+
+
+def _tree_line(g, seed=1951):
+    """A ring of woods around the lawn's edge: boxes 1.5 m deep of varied (seeded) heights.
+
+    It hides the lawn's edge, beyond which eye rays would leave the scene below the
+    horizon and see nothing; on the west it is a low hedge (1.8 to 2.4 m), so the evening
+    sun still reaches the house over it.
+    """
+    rng = np.random.default_rng(seed)
+    parts, depth, seg = [], 1.5, 5.0
+    edges = np.arange(-g, g + 1e-9, seg)
+    for side in ("north", "south", "east", "west"):
+        low, high = {"north": (5.0, 11.0), "east": (4.0, 9.0), "south": (2.0, 4.0), "west": (1.8, 2.4)}[side]
+        heights = rng.uniform(low, high, len(edges) - 1)
+        for a, b, h in zip(edges[:-1], edges[1:], heights):
+            if side == "north":
+                parts.append(fractal.box_mesh([a, 0.0, -g], [b, h, -g + depth]))
+            elif side == "south":
+                parts.append(fractal.box_mesh([a, 0.0, g - depth], [b, h, g]))
+            elif side == "east":
+                parts.append(fractal.box_mesh([g - depth, 0.0, a], [g, h, b]))
+            else:
+                parts.append(fractal.box_mesh([-g, 0.0, a], [-g + depth, h, b]))
+    v, f = fractal.merge_meshes(parts)
+    return {"name": "trees", "material": "trees", "vertices": v, "faces": f}
+
+
+def build(time, date, latitude, longitude, utc_offset, aerosol, sky):
+    day = solar.daylight(date, time, latitude, longitude, utc_offset, aerosol, scene=NAME)
+    quads, meshes = geometry()
+    position = np.array(CAMERA_POSITION)
+    target = np.array(CAMERA_TARGET)
+    direction = (target - position) / np.linalg.norm(target - position)
+    return {
+        "name": NAME,
+        "units": "metres; irradiance in W/m² per RGB channel (the sun model's units)",
+        "source": "generated by photonlab.scenes.procedural.mies: a glass pavilion after Mies van der Rohe",
+        "generator": {"scene": NAME, "options": {"time": time, "date": date.isoformat(), "latitude": latitude,
+                                                 "longitude": longitude, "utc_offset": utc_offset,
+                                                 "aerosol": aerosol, "sky": sky}},
+        "sun": {"elevation_deg": day.position.elevation_deg, "azimuth_deg": day.position.azimuth_deg,
+                "air_mass": day.air_mass},
+        "camera": {"position": position.tolist(), "direction": direction.tolist(), "up": [0.0, 1.0, 0.0],
+                   "fov_deg": 62.0},
+        "materials": MATERIALS,
+        "lights": day.lights(sky=sky and _sky_supported()),
+        "quads": quads,
+        "meshes": meshes,
+    }
+
+
+def _sky_supported():
+    from . import sky_supported
+
+    return sky_supported()
+
+
+def ground_points(spacing=0.5):
+    """Points on the open ground around the house (podium top and lawn), facing up.
+
+    Leaves out the roof's footprint (plus 0.5 m), the walls, the pool and the podium's
+    edge, so every point sees the sky unless something casts a shadow on it.
+
+    Returns
+    -------
+    points, normals : ndarray of shape (n, 3)
+    """
+    xs = np.arange(-16.0, 16.0 + 1e-9, spacing)
+    zs = np.arange(-12.0, 14.0 + 1e-9, spacing)
+    x, z = (a.ravel() for a in np.meshgrid(xs, zs, indexing="ij"))
+    px0, px1, pz0, pz1 = PODIUM
+
+    def inside(box, margin=0.0):
+        return (x > box[0] - margin) & (x < box[1] + margin) & (z > box[2] - margin) & (z < box[3] + margin)
+
+    on_podium = inside(PODIUM, -0.2)
+    near_edge = inside(PODIUM, 0.2) & ~on_podium
+    keep = ~near_edge & ~inside(ROOF, 0.5) & ~inside(POOL, 0.2)
+    keep &= ~inside((-10.8, -2.8, -7.4, -6.7), 0.1) & ~inside((-10.8, -10.1, -7.0, -1.8), 0.1)
+    y = np.where(on_podium, PODIUM_TOP, 0.0) + 1e-3
+    points = np.stack([x, y, z], axis=1)[keep]
+    return points, np.tile([0.0, 1.0, 0.0], (len(points), 1))
+
+
+def shadowed_fraction(scene, spacing=0.5, rng=0, threshold=0.5):
+    """Fraction of the open ground (:func:`ground_points`) in the sun's shadow.
+
+    A point is in shadow when its direct irradiance (shadow rays,
+    :func:`photonlab.render.direct.irradiance_direct`) is below ``threshold`` times that of an
+    unshadowed horizontal surface, ``E_sun · cos θ``. Only the scene's sun is used, so the
+    sky (if any) does not count.
+    """
+    from dataclasses import replace
+
+    from ...render.direct import irradiance_direct
+    from ..model import SunLight
+
+    suns = [light for light in scene.lights if isinstance(light, SunLight)]
+    sun_only = replace(scene, lights=tuple(suns), _cache=scene._cache)
+    points, normals = ground_points(spacing)
+    e = irradiance_direct(sun_only, points, normals, np.random.default_rng(rng), light_samples=1)
+    full = sum(max(-float(s.direction[1]), 0.0) * s.irradiance for s in suns)
+    lum = np.array([0.2126, 0.7152, 0.0722])
+    return float(np.mean(e @ lum < threshold * (full @ lum)))

@@ -1,0 +1,292 @@
+"""The procedural scenes: fractal Box, Little Matterhorn, Mies house, and the solar model."""
+
+import datetime as dt
+import json
+import math
+
+import numpy as np
+import pytest
+
+from photonlab.errors import SceneError
+from photonlab.scenes import load_scene
+from photonlab.scenes import generators
+from photonlab.scenes.procedural import fractal, fractal_box, matterhorn, mies, solar
+from photonlab.tracer import trace_photons
+
+PLANO = dict(latitude=41.63, longitude=-88.54, utc_offset=-5.0)
+
+
+# --- fractal building blocks -------------------------------------------------------------
+
+def test_grid_faces_cover_the_grid_with_the_quad_winding():
+    faces = fractal.grid_faces(3, 2)
+    assert faces.shape == (12, 3)
+    assert faces.min() == 0 and faces.max() == 4 * 3 - 1
+    quad = np.array([[0.0, 0, 0], [3, 0, 0], [3, 0, 2], [0, 0, 2]])
+    v, f = fractal.displaced_patch(quad, 3, 2, np.zeros((4, 3)))
+    tri = v[f]
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    quad_n = np.cross(quad[1] - quad[0], quad[2] - quad[0])
+    assert np.all(n @ quad_n > 0)
+    assert np.isclose(0.5 * np.linalg.norm(n, axis=1).sum(), 6.0)
+
+
+def test_diamond_square_is_seeded_and_normalized():
+    a = fractal.diamond_square(6, 0.55, 3)
+    b = fractal.diamond_square(6, 0.55, 3)
+    c = fractal.diamond_square(6, 0.55, 4)
+    assert a.shape == (65, 65)
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+    assert np.isclose(np.abs(a).max(), 1.0) and abs(a.mean()) < 1e-12
+    # Rougher means more energy in the finest level: larger neighbour differences.
+    smooth = np.abs(np.diff(fractal.diamond_square(6, 0.4, 3), axis=0)).mean()
+    rough = np.abs(np.diff(fractal.diamond_square(6, 0.8, 3), axis=0)).mean()
+    assert rough > smooth
+
+
+def test_box_mesh_is_closed_and_outward():
+    v, f = fractal.box_mesh([0, 0, 0], [1, 2, 3])
+    tri = v[f]
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    out = tri.mean(axis=1) - [0.5, 1, 1.5]
+    assert np.all(np.einsum("ij,ij->i", n, out) > 0)
+    assert _is_closed(f)
+
+
+def _is_closed(faces):
+    edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    return bool(np.all(counts == 2))
+
+
+# --- fractal Box --------------------------------------------------------------------------
+
+def test_fractal_box_is_the_box_with_100k_rough_triangles():
+    scene = load_scene("fractal_box")
+    box = load_scene("box")
+    assert len(scene.triangles) >= 100_000
+    assert len(scene.lights) == len(box.lights) == 1
+    np.testing.assert_array_equal(scene.lights[0].vertices, box.lights[0].vertices)
+    np.testing.assert_array_equal(scene.sphere_center, box.sphere_center)
+    assert scene.materials.names == box.materials.names
+    np.testing.assert_array_equal(scene.camera.position, box.camera.position)
+    np.testing.assert_array_equal(scene.camera.direction, box.camera.direction)
+    assert scene.camera.fov_x_deg == box.camera.fov_x_deg
+    lo, hi = box.bounds
+    size = (hi - lo).max()
+    # Rough, but only a little: displacement within 3 % of the box.
+    assert np.all(scene.triangles.reshape(-1, 3) > lo - 0.03 * size)
+    assert np.all(scene.triangles.reshape(-1, 3) < hi + 0.03 * size)
+    floor = scene.triangles[scene.triangle_object == scene.objects.index("floor")]
+    assert np.ptp(floor[:, :, 1]) > 0.01 * size
+
+
+def test_fractal_box_light_is_not_buried_and_spheres_are_free():
+    tree = generators.scene_tree("fractal_box", resolution=64)
+    mesh = {m["name"]: m for m in tree["meshes"]}
+    light = np.asarray(tree["light"]["quad"])
+    lo, hi = light.min(axis=0) - 1.0, light.max(axis=0) + 1.0
+    v = mesh["ceiling"]["vertices"]
+    over = (v[:, 0] > lo[0]) & (v[:, 0] < hi[0]) & (v[:, 2] > lo[2]) & (v[:, 2] < hi[2])
+    assert over.any() and np.all(v[over, 1] > light[0, 1])
+    floor = mesh["floor"]["vertices"]
+    for s in tree["spheres"]:
+        d = np.linalg.norm(floor - np.asarray(s["center"]), axis=1)
+        assert d.min() >= s["radius"] - 1e-9
+
+
+def test_fractal_box_walls_meet_along_the_box_edges():
+    tree = generators.scene_tree("fractal_box", resolution=32)
+    quads = {q["name"]: np.asarray(q["vertices"], float) for q in fractal_box.box_tree()["quads"]}
+    for m in tree["meshes"]:
+        grid = m["vertices"].reshape(33, 33, 3)
+        border = np.concatenate([grid[0], grid[-1], grid[:, 0], grid[:, -1]])
+        q = quads[m["name"]]
+        # Every border vertex lies on one of the quad's four edges.
+        dist = np.full(len(border), np.inf)
+        for a, b in zip(q, np.roll(q, -1, axis=0)):
+            t = np.clip((border - a) @ (b - a) / ((b - a) @ (b - a)), 0, 1)
+            dist = np.minimum(dist, np.linalg.norm(border - (a + t[:, None] * (b - a)), axis=1))
+        assert dist.max() < 1e-9, m["name"]
+
+
+def test_fractal_box_resolution_option_and_tracing():
+    scene = load_scene("fractal_box", resolution=20)
+    assert len(scene.triangles) == 5 * 2 * 20 * 20 + 2
+    maps = trace_photons(scene, 3000, 500, rng=1)
+    assert len(maps.global_map) == 3000 and len(maps.caustic_map) == 500
+    # Photons land on all five rough walls.
+    idx = scene.intersect(maps.global_map.position - 1e-3 * maps.global_map.direction,
+                          maps.global_map.direction).primitive
+    walls = {scene.objects[o] for o in scene.triangle_object[idx[(idx >= 0) & (idx < len(scene.triangles))]]}
+    assert set(fractal_box.WALLS) <= walls
+
+
+def test_generated_scenes_are_deterministic_and_cached():
+    a = fractal_box.build(**fractal_box.options({"resolution": 24}))
+    b = fractal_box.build(**fractal_box.options({"resolution": 24}))
+    for ma, mb in zip(a["meshes"], b["meshes"]):
+        assert np.array_equal(ma["vertices"], mb["vertices"]) and np.array_equal(ma["faces"], mb["faces"])
+    c = fractal_box.build(**fractal_box.options({"resolution": 24, "seed": 8}))
+    assert not np.array_equal(a["meshes"][0]["vertices"], c["meshes"][0]["vertices"])
+    assert load_scene("fractal_box", resolution=24) is load_scene("fractal_box", resolution=24.0)
+    assert load_scene("mies", time="15:00") is load_scene("mies")
+
+
+def test_photon_cost_benchmark_rows():
+    rows = fractal_box.photon_cost_by_triangles(resolutions=(4,), n_photons=1500, repeats=1)
+    # The Box's 10 wall triangles and the 2 of its light's quad; 10·4² fractal triangles + 2.
+    assert [r["triangles"] for r in rows] == [12, 4 * 4 * 10 + 2]
+    for r in rows:
+        assert r["seconds"] > 0 and r["bounces"] > 1500 and r["bounces_per_s"] > 0
+    assert "triangles" in fractal_box.format_cost_table(rows)
+
+
+# --- Little Matterhorn --------------------------------------------------------------------
+
+def test_matterhorn_is_a_big_sunlit_peak_seen_from_its_foot():
+    scene = load_scene("matterhorn")
+    assert len(scene.triangles) >= 250_000
+    names = scene.materials.names
+    used = {names[m] for m in np.unique(scene.triangle_material)}
+    assert {"rock", "snow"} <= used
+    y = scene.triangles[:, :, 1]
+    peak = scene.triangles.reshape(-1, 3)[np.argmax(y)]
+    assert np.hypot(peak[0], peak[2]) < 1000 and y.max() > 1500
+    snow = scene.triangle_material == names.index("snow")
+    assert y[snow].mean() > y[~snow].mean() + 500
+    sun = [lt for lt in scene.lights if type(lt).__name__ == "SunLight"][0]
+    assert sun.direction[1] < -0.3
+    cam = scene.camera
+    # The camera stands above the ground and looks up at the summit.
+    down = scene.intersect(cam.position[None], np.array([[0.0, -1.0, 0.0]]))
+    assert down.hit[0] and 10 < down.t[0] < 1000
+    to_peak = (peak - cam.position) / np.linalg.norm(peak - cam.position)
+    assert to_peak @ cam.direction > np.cos(np.radians(20)) and cam.direction[1] > 0
+
+
+def test_matterhorn_traces():
+    scene = load_scene("matterhorn")
+    maps = trace_photons(scene, 2000, rng=0)
+    assert len(maps.global_map) == 2000
+
+
+# --- Mies house ---------------------------------------------------------------------------
+
+def test_mies_house_has_closed_glass_panes_and_traces():
+    tree = generators.scene_tree("mies", sky=False)
+    glass = [m for m in tree["meshes"] if m["material"] == "glass"]
+    assert len(glass) >= 8 and tree["materials"]["glass"]["ior"] == 1.5
+    for m in glass:
+        assert _is_closed(m["faces"])
+        ext = np.ptp(m["vertices"], axis=0)
+        assert np.isclose(ext.min(), mies.GLASS_THICKNESS) and ext[1] > 3.0  # floor to ceiling
+    scene = load_scene("mies")
+    assert {"onyx", "ebony", "water", "glass"} <= set(scene.materials.names)
+    maps = trace_photons(scene, 2000, 300, rng=0)
+    assert len(maps.global_map) == 2000
+    # The camera is outside, at eye height, looking at the house.
+    cam = scene.camera
+    assert 1.4 < cam.position[1] < 2.0 and cam.position[2] > mies.PODIUM[3]
+    hit = scene.intersect(cam.position[None], cam.direction[None])
+    assert hit.hit[0] and hit.t[0] < 25
+
+
+def test_mies_evening_sun_is_lower_warmer_and_casts_longer_shadows():
+    afternoon = load_scene("mies", time="15:00", sky=False)
+    evening = load_scene("mies", time="18:00", sky=False)
+    sun_a, sun_e = afternoon.lights[0], evening.lights[0]
+    assert -sun_e.direction[1] < -sun_a.direction[1]            # lower
+    ratio = [s.irradiance[0] / s.irradiance[2] for s in (sun_a, sun_e)]
+    assert ratio[1] > ratio[0] * 1.2                               # redder
+    assert sun_e.irradiance.sum() < sun_a.irradiance.sum()         # dimmer
+    f_a, f_e = mies.shadowed_fraction(afternoon), mies.shadowed_fraction(evening)
+    assert 0.0 < f_a < f_e and f_e > 1.5 * f_a                     # longer shadows
+
+
+# --- solar model --------------------------------------------------------------------------
+
+@pytest.mark.parametrize("latitude", [0.0, 30.0, 41.63, 52.5, -33.9])
+def test_solar_noon_at_equinox(latitude):
+    day = dt.date(2026, 3, 20)
+    _, noon, _ = solar.sunrise_sunset(day, latitude, 10.0, 1.0)
+    pos = solar.solar_position(day, noon, latitude, 10.0, 1.0)
+    assert abs(pos.elevation_deg - (90 - abs(latitude))) < 1.0
+    assert abs(pos.hour_angle_deg) < 0.1
+    if latitude > 1:
+        assert abs(pos.azimuth_deg - 180) < 1.0
+    elif latitude < -1:
+        assert min(pos.azimuth_deg, 360 - pos.azimuth_deg) < 1.0
+
+
+def test_solar_declination_and_equation_of_time():
+    june = solar.solar_position("2026-06-21", 12, 0, 0, 0)
+    december = solar.solar_position("2026-12-21", 12, 0, 0, 0)
+    assert abs(june.declination_deg - 23.44) < 0.15 and abs(december.declination_deg + 23.44) < 0.15
+    # The equation of time's extremes: about -14.2 min in mid-February, +16.4 in early November.
+    assert abs(solar.solar_position("2026-02-11", 12, 0, 0, 0).equation_of_time_min + 14.2) < 0.5
+    assert abs(solar.solar_position("2026-11-03", 12, 0, 0, 0).equation_of_time_min - 16.4) < 0.5
+
+
+def test_sunrise_and_sunset_are_plausible():
+    rise, noon, set_ = solar.sunrise_sunset("2026-06-21", **PLANO)
+    # NOAA's calculator: Plano, IL, on the solstice, sunrise 5:19 and sunset 20:32 CDT.
+    assert abs(rise - (5 + 19 / 60)) < 6 / 60 and abs(set_ - (20 + 32 / 60)) < 6 / 60
+    assert 12.5 < noon < 13.3
+    rise, _, set_ = solar.sunrise_sunset("2026-09-22", **PLANO)
+    assert 12.0 < set_ - rise < 12.4                 # a little over 12 h at the equinox
+    assert solar.solar_position("2026-09-22", rise, **PLANO).elevation_deg == pytest.approx(-0.83, abs=0.2)
+    assert math.isnan(solar.sunrise_sunset("2026-12-21", 80.0, 0.0, 0.0)[0])   # polar night
+
+
+def test_sun_colour_reddens_and_dims_with_air_mass():
+    assert solar.air_mass(90) == pytest.approx(1.0, abs=1e-3)
+    assert solar.air_mass(30) == pytest.approx(1.995, abs=0.01)
+    assert 35 < solar.air_mass(0) < 40
+    high, low = solar.sun_irradiance(60), solar.sun_irradiance(5)
+    assert np.all(low < high)
+    assert low[0] / low[2] > 2 * high[0] / high[2]
+    assert np.all(solar.sun_irradiance(-1) == 0)
+    d = solar.sun_direction(30, 270)                 # sun in the west, 30° up
+    assert np.allclose(d, [np.cos(np.radians(30)), -0.5, 0], atol=1e-12)
+    sky = solar.sky_radiance(50)
+    assert sky[2] > sky[0] > 0
+
+
+# --- files and errors ---------------------------------------------------------------------
+
+@pytest.mark.parametrize("name, opts", [("fractal_box", {"resolution": 12}), ("mies", {"time": "17:30"}),
+                                        ("matterhorn", {"resolution": 24})])
+def test_written_scene_reloads_to_the_same_triangles(tmp_path, name, opts):
+    path = generators.write_scene(name, tmp_path / "out", **opts)
+    assert path.name == f"{name}.json"
+    data = json.loads(path.read_text())
+    files = [m["file"] for m in data["meshes"] if "file" in m]
+    assert files
+    for f in files:
+        assert (path.parent / f).exists() and not f.startswith("/")
+    written = load_scene(str(path))
+    memory = load_scene(name, **opts)
+    assert np.array_equal(written.triangles, memory.triangles)
+    assert np.array_equal(written.triangle_material, memory.triangle_material)
+    assert written.objects == memory.objects
+    assert [type(lt) for lt in written.lights] == [type(lt) for lt in memory.lights]
+    for a, b in zip(written.lights, memory.lights):
+        for k, v in vars(a).items():
+            assert np.array_equal(v, getattr(b, k))
+
+
+@pytest.mark.parametrize("name, opts, fragment", [
+    ("mies", {"time": "25:00"}, "not a time of day"),
+    ("mies", {"time": "noon"}, "HH:MM"),
+    ("mies", {"time": "03:00"}, "below the horizon"),
+    ("mies", {"date": "2026-13-01"}, "YYYY-MM-DD"),
+    ("mies", {"latitude": 100}, "latitude"),
+    ("mies", {"colour": "red"}, "no option 'colour'"),
+    ("fractal_box", {"resolution": 0}, "resolution"),
+    ("fractal_box", {"amplitude": 0.5}, "amplitude"),
+    ("matterhorn", {"resolution": "high"}, "whole number"),
+])
+def test_bad_options_are_scene_errors(name, opts, fragment):
+    with pytest.raises(SceneError, match=fragment):
+        load_scene(name, **opts)
