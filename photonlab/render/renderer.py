@@ -217,10 +217,9 @@ def _band(task):
     from .specular import trace_to_diffuse
 
     throughput = np.repeat(weight[:, None], 3, axis=1)
-    hits, (em_pix, em_rad, em_depth) = timed("specular", trace_to_diffuse, scene, origin, direction,
-                                             throughput, pixel, rng, s.max_specular)
-    em_pix, em_rad, em_depth = timed("specular", _supersample_light_edges, scene, s, rng, pixel, em_pix, em_rad,
-                                     em_depth)
+    hits, emission = timed("specular", trace_to_diffuse, scene, origin, direction, throughput, pixel, rng,
+                           s.max_specular)
+    em_pix, em_rad, em_depth, _ = timed("specular", _supersample_light_edges, scene, s, rng, pixel, emission)
     seen_direct = hits.specular_depth == 0
     if s.method == "global":
         from .estimate import radiance_estimate
@@ -288,25 +287,28 @@ def _band(task):
     return start, stop, images, timings, cache_points
 
 
-def _supersample_light_edges(scene, s, rng, pixel, em_pix, em_rad, em_depth, samples=256):
+def _supersample_light_edges(scene, s, rng, pixel, emission, samples=256):
     """Re-sample the emission of pixels that see a light in only some of their samples.
 
     A light source is hundreds of times brighter than what it lights, so the few pixels on
     its outline (and on its reflections) carry a large share of the image's radiance; with a
     handful of samples per pixel their coverage, and the image's mean, would be noisy.
-    These pixels get ``samples`` eye rays more, for the emission only.
+    These pixels get ``samples`` eye rays more, for the emission only. The sky is as bright
+    as what it lights, so its outline is left to the ordinary edge sampling.
     """
     from .camera import camera_rays
     from .specular import trace_to_diffuse
 
-    if len(em_pix) == 0:
-        return em_pix, em_rad, em_depth
+    em_pix, em_rad, em_depth, em_sky = emission
+    lamp = ~em_sky
+    if not lamp.any():
+        return emission
     from scipy.ndimage import binary_dilation, binary_erosion
 
     # A light pixel is one whose every sample sees the light: weights summing to one.
-    counts = np.bincount(em_pix, weights=np.ones(len(em_pix)), minlength=s.width * s.height)
+    counts = np.bincount(em_pix[lamp], minlength=s.width * s.height)
     samples_in = np.bincount(pixel, minlength=s.width * s.height)
-    covered = np.bincount(em_pix, minlength=s.width * s.height) >= np.maximum(samples_in, 1)
+    covered = counts >= np.maximum(samples_in, 1)
     counts = counts.reshape(s.height, s.width)
     covered = covered.reshape(s.height, s.width)
     # The outline: pixels next to a light pixel that are not deep inside one (a sliver of
@@ -318,12 +320,13 @@ def _supersample_light_edges(scene, s, rng, pixel, em_pix, em_rad, em_depth, sam
     band[np.unique(pixel)] = True
     edge = np.flatnonzero((near & ~inside).ravel() & band)
     if len(edge) == 0:
-        return em_pix, em_rad, em_depth
+        return emission
     o, d, pix = camera_rays(scene.camera, s.width, s.height, samples, rng, pixels=edge)
-    _, (p2, r2, d2) = trace_to_diffuse(scene, o, d, np.full((len(o), 3), 1.0 / samples), pix, rng, s.max_specular)
+    _, (p2, r2, d2, s2) = trace_to_diffuse(scene, o, d, np.full((len(o), 3), 1.0 / samples), pix, rng,
+                                           s.max_specular)
     keep = ~np.isin(em_pix, edge)
     return (np.concatenate([em_pix[keep], p2]), np.concatenate([em_rad[keep], r2]),
-            np.concatenate([em_depth[keep], d2]))
+            np.concatenate([em_depth[keep], d2]), np.concatenate([em_sky[keep], s2]))
 
 
 def _default_workers():

@@ -79,12 +79,13 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
     Returns
     -------
     hits : DiffuseHits
-    emission : tuple (pixel (k,), radiance (k, 3), specular_depth (k,))
-        Light sources seen along the rays, already weighted by throughput.
+    emission : tuple (pixel (k,), radiance (k, 3), specular_depth (k,), sky (k,) bool)
+        Light sources seen along the rays, already weighted by throughput; ``sky`` marks
+        the sky seen by rays that leave the scene.
     """
     geom, mats = scene.geometry, scene.materials
     parts = []
-    em_pix, em_rad, em_depth = [], [], []
+    em_pix, em_rad, em_depth, em_sky = [], [], [], []
     depth = np.zeros(len(origin), dtype=int)
     cutoff = min_weight * throughput.max(initial=0.0)
     sky = has_environment(scene)
@@ -93,13 +94,21 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
             break
         hit = geom.intersect(origin, direction)
         le = emitted_radiance(scene, origin, direction, hit)
-        if sky and not hit.hit.all():
-            le[~hit.hit] += environment_radiance(scene, direction[~hit.hit])
         seen = le.max(axis=1) > 0
         if seen.any():
             em_pix.append(pixel[seen])
             em_rad.append(le[seen] * throughput[seen])
             em_depth.append(depth[seen])
+            em_sky.append(np.zeros(int(seen.sum()), dtype=bool))
+        if sky and not hit.hit.all():
+            miss = np.flatnonzero(~hit.hit)
+            ls = environment_radiance(scene, direction[miss])
+            up = ls.max(axis=1) > 0
+            miss, ls = miss[up], ls[up]
+            em_pix.append(pixel[miss])
+            em_rad.append(ls * throughput[miss])
+            em_depth.append(depth[miss])
+            em_sky.append(np.ones(len(miss), dtype=bool))
         ok = hit.hit
         origin, direction, throughput, pixel, depth = origin[ok], direction[ok], throughput[ok], pixel[ok], depth[ok]
         point, mat = hit.point[ok], hit.material[ok]
@@ -155,5 +164,6 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
 
     emission = (np.concatenate(em_pix) if em_pix else np.zeros(0, int),
                 np.concatenate(em_rad) if em_rad else np.zeros((0, 3)),
-                np.concatenate(em_depth) if em_depth else np.zeros(0, int))
+                np.concatenate(em_depth) if em_depth else np.zeros(0, int),
+                np.concatenate(em_sky) if em_sky else np.zeros(0, bool))
     return DiffuseHits.concatenate(parts), emission

@@ -107,6 +107,13 @@ class _Reader:
         return np.array([self.number(v, f"{where}[{i}]", low, high) for i, v in enumerate(value)])
 
     def points(self, value, where, n=None):
+        if isinstance(value, np.ndarray) and value.ndim == 2 and value.shape[1] == 3 \
+                and (n is None or len(value) == n) and np.issubdtype(value.dtype, np.number):
+            # Scenes built in memory pass arrays straight through.
+            arr = value.astype(float)
+            if not np.isfinite(arr).all():
+                self.fail(where, "contains a value that is not a finite number")
+            return arr
         if not isinstance(value, (list, tuple)) or (n is not None and len(value) != n):
             count = f"{n} " if n is not None else ""
             self.fail(where, f"expected a list of {count}[x, y, z] points, got {_show(value)}")
@@ -117,6 +124,7 @@ class _Reader:
         if arr is None or arr.ndim != 2 or arr.shape[1] != 3:
             for i, p in enumerate(value):
                 self.vector(p, f"{where}[{i}]")
+            self.fail(where, f"expected a list of [x, y, z] points, got {_show(value)}")
         if not np.isfinite(arr).all():
             self.fail(where, "contains a value that is not a finite number")
         return arr

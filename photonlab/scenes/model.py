@@ -150,6 +150,9 @@ class SkyLight:
         from ..stages.sampling import cosine_hemisphere, to_world
 
         m = len(point)
+        # The sky's visibility varies over the whole hemisphere; fewer rays than this leave
+        # salt-and-pepper noise on the ground next to objects.
+        samples = max(samples, 16)
         st = stratified_square(m, samples, rng).reshape(-1, 2)
         nr = np.repeat(normal, samples, axis=0)
         d = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), nr)

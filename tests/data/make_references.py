@@ -29,7 +29,7 @@ SIZE = 64
 def light_mask(scene, size=SIZE, spp=64, seed=0):
     rng = np.random.default_rng(seed)
     o, d, p = camera_rays(scene.camera, size, size, spp, rng)
-    _, (pix, _, _) = trace_to_diffuse(scene, o, d, np.ones((len(o), 3)), p, rng)
+    _, (pix, _, _, _) = trace_to_diffuse(scene, o, d, np.ones((len(o), 3)), p, rng)
     mask = np.zeros(size * size, dtype=bool)
     mask[pix] = True
     return mask.reshape(size, size)
