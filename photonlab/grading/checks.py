@@ -118,7 +118,7 @@ def describe_cos_theta(directions, pdf, axis=(0.0, 0.0, 1.0), what="the axis", n
     edges = np.linspace(-1, 1, 2 * n_bands + 1)
     obs, _ = np.histogram(np.clip(local[:, 2], -1, 1), bins=edges)
     obs = obs / max(len(local), 1)
-    exp = expected_sphere_bins(pdf, 1, 2 * n_bands, 8, 8).sum(axis=1)
+    exp = _expected(pdf, 1, 2 * n_bands, 8, 8, (-1.0, 1.0)).sum(axis=1)
     i = int(np.argmax(np.abs(obs - exp)))
     lo, hi = edges[i], edges[i + 1]
     angles = np.degrees(np.arccos([hi, lo]))

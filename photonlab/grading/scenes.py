@@ -30,11 +30,21 @@ LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 DATA = Path(__file__).resolve().parent / "data" / "reference.npz"
 
 
-def box():
-    """The lecture's Box: the Cornell box shell with a mirror and a glass sphere."""
-    from ..scenes import load_scene
+def _box_json():
+    from ..scenes.loader import __file__ as loader_file
 
-    return load_scene("box")
+    return json.loads((Path(loader_file).parent / "data" / "box.json").read_text())
+
+
+def box():
+    """The lecture's Box: the Cornell box shell with a mirror and a glass sphere.
+
+    Parsed from the built-in ``box.json`` directly (not through the scene registry), so
+    the grader depends on the Box's data alone.
+    """
+    from ..scenes import parse_scene
+
+    return parse_scene(_box_json(), origin="built-in scene 'box'")
 
 
 def box_point_light():
@@ -42,12 +52,10 @@ def box_point_light():
 
     The flux is the square light's, so the energy bookkeeping matches.
     """
-    from ..scenes import load_scene, parse_scene
-    from ..scenes.loader import __file__ as loader_file
+    from ..scenes import parse_scene
 
-    path = Path(loader_file).parent / "data" / "box.json"
-    data = json.loads(path.read_text())
-    flux = load_scene("box").lights[0].flux
+    data = _box_json()
+    flux = box().lights[0].flux
     data.pop("light", None)
     data["name"] = "box_point_light"
     data["lights"] = [{"type": "point", "position": [278.0, 274.0, 279.6], "flux": [float(f) for f in flux]}]

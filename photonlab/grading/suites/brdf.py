@@ -46,6 +46,10 @@ def _cos(w):
     return np.maximum(w[:, 2], 0) / np.pi
 
 
+#: cos θ/π about the axis: P(cos θ ≤ z) = z² for z ≥ 0 -- exact bins, no quadrature.
+COSINE = CosCDF(lambda z: np.clip(z, 0, 1) ** 2)
+
+
 DIFFUSE_MISTAKES = [
     ("directions are uniform in the hemisphere, not cosine-weighted: a diffuse reflection follows cos θ/π, the "
      "slide's d = (cos(v)·√u, sin(v)·√u, √(1 − u))", lambda w: np.where(w[:, 2] > 0, 1 / (2 * np.pi), 0.0)),
@@ -66,7 +70,7 @@ def diffuse_directions(student, seed):
 @diffuse_directions.judge
 def _(out, seed, ctx):
     d = out["direction"]
-    p = direction_pvalue(d, _cos, axis=NORMAL)
+    p = direction_pvalue(d, COSINE, axis=NORMAL)
 
     def why():
         hint = closest(d, DIFFUSE_MISTAKES, axis=NORMAL)
@@ -223,14 +227,26 @@ def _glossy_inputs(seed):
 
 
 def _lobe(n):
-    return lambda w: (n + 1) / (2 * np.pi) * np.maximum(w[:, 2], 0) ** n
+    """The Phong lobe (n + 1)/(2π) cos^n α about the axis: P(cos α ≤ z) = z^(n+1)."""
+    return CosCDF(lambda z: np.clip(z, 0, 1) ** (n + 1))
+
+
+LOW_N = 3.0
+
+
+def _head_on_inputs(seed):
+    d = np.tile([0.0, -1.0, 0.0], (N, 1))
+    normal = np.tile([0.0, 1.0, 0.0], (N, 1))
+    return (d, normal) + _surface(N, [0, 0, 0], [0.8, 0.8, 0.8], [0.0, 1.0], LOW_N)
 
 
 @SUITE.test("glossy surface: the Phong lobe (n + 1)/(2π)·cos^n α about the mirror direction", points=2,
-            uses=("sample_brdf",), stats=1)
+            uses=("sample_brdf",), stats=2)
 def glossy_lobe(student, seed):
-    out, _, _ = _call(student, seed, *_glossy_inputs(seed))
-    return {"direction": out}
+    # A narrow lobe (n = 40) at 45° shows its axis; a wide one (n = 3) head-on, its shape.
+    narrow, _, _ = _call(student, seed, *_glossy_inputs(seed))
+    wide, _, _ = _call(student, seed + 17, *_head_on_inputs(seed))
+    return {"direction": narrow, "wide": wide}
 
 
 @glossy_lobe.judge
@@ -242,15 +258,26 @@ def _(out, seed, ctx):
     def why():
         if direction_pvalue(d, _lobe(GLOSSY_N), axis=[0.0, 1.0, 0.0], **bins) > 1e-6:
             return "the glossy lobe is centred on the normal; it belongs around the mirror direction ω − 2(ω·n)n"
-        if direction_pvalue(d, lambda w: GLOSSY_N / (2 * np.pi) * np.maximum(w[:, 2], 0) ** (GLOSSY_N - 1),
-                            axis=MIRROR, **bins) > 1e-6:
-            return ("the lobe is cos^(n−1) α: cos α = u^(1/n) where u^(1/(n+1)) belongs for the density "
-                    "(n + 1)/(2π)·cos^n α")
         return (f"the glossy directions do not follow (n + 1)/(2π)·cos^n α about the mirror direction "
                 f"(chi-square p = {p:.2g}): {describe_cos_theta(d, _lobe(GLOSSY_N), MIRROR, 'the mirror direction')}")
 
-    ctx.require(p, why, "glossy lobe")
-    return f"the Phong lobe (chi-square p = {p:.2g})"
+    wide = out["wide"]
+    up = [0.0, 1.0, 0.0]
+    p2 = direction_pvalue(wide, _lobe(LOW_N), axis=up)
+
+    def why_shape():
+        if direction_pvalue(wide, _lobe(LOW_N - 1), axis=up) > 1e-6:
+            return ("the lobe is cos^(n−1) α: cos α = u^(1/n) where u^(1/(n+1)) belongs for the density "
+                    "(n + 1)/(2π)·cos^n α")
+        if direction_pvalue(wide, _lobe(LOW_N + 1), axis=up) > 1e-6:
+            return "the lobe is cos^(n+1) α: cos α = u^(1/(n+2)) where u^(1/(n+1)) belongs"
+        return (f"with exponent n = {LOW_N:g} the directions do not follow (n + 1)/(2π)·cos^n α (chi-square "
+                f"p = {p2:.2g}): {describe_cos_theta(wide, _lobe(LOW_N), up, 'the mirror direction')}")
+
+    # The shape first: a wrong exponent would also shift the narrow lobe a little.
+    ctx.require(p2, why_shape, "glossy shape")
+    ctx.require(p, why, "glossy axis")
+    return f"the Phong lobe (chi-square p = {p:.2g} and {p2:.2g})"
 
 
 # ------------------------------------------------------------------------------ the Box

@@ -16,6 +16,7 @@ CORNER = np.array([1.0, 5.0, 2.0])
 EDGE_U = np.array([1.5, 0.2, 0.0])
 EDGE_V = np.array([0.4, -0.3, 1.1])
 NORMAL = np.cross(EDGE_U, EDGE_V) / np.linalg.norm(np.cross(EDGE_U, EDGE_V))
+UNIFORM_SPHERE = CosCDF(lambda z: (np.clip(z, -1, 1) + 1) / 2)
 
 
 def _check_power(p, flux, n, light):
@@ -72,7 +73,8 @@ def point_directions(student, seed):
 @point_directions.judge
 def _(out, seed, ctx):
     d = out["direction"]
-    p = direction_pvalue(d, lambda w: np.full(len(w), 1 / (4 * np.pi)))
+    # Exact bin probabilities from the CDF of cos θ (uniform: (z + 1)/2).
+    p = direction_pvalue(d, UNIFORM_SPHERE)
 
     def why():
         hint = closest(d, POINT_MISTAKES)
@@ -131,6 +133,10 @@ def _cos(w):
     return np.maximum(w[:, 2], 0) / np.pi
 
 
+#: cos θ/π about the axis: P(cos θ ≤ z) = z² for z ≥ 0 -- exact bins, no quadrature.
+COSINE = CosCDF(lambda z: np.clip(z, 0, 1) ** 2)
+
+
 SQUARE_MISTAKES = [
     ("directions are uniform in the hemisphere, not cosine-weighted: use the slide's diffuse direction "
      "d = (cos(v)·√u, sin(v)·√u, √(1 − u))", lambda w: np.where(w[:, 2] > 0, 1 / (2 * np.pi), 0.0)),
@@ -156,14 +162,14 @@ def square_directions(student, seed):
 @square_directions.judge
 def _(out, seed, ctx):
     d = out["direction"]
-    p = direction_pvalue(d, _cos, axis=NORMAL)
+    p = direction_pvalue(d, COSINE, axis=NORMAL)
 
     def why():
         hint = closest(d, SQUARE_MISTAKES, axis=NORMAL)
         if hint:
             return hint
         for axis, name in ((np.array([0.0, 0.0, 1.0]), "+z"), (np.array([0.0, -1.0, 0.0]), "-y")):
-            if direction_pvalue(d, _cos, axis=axis) > 1e-6:
+            if direction_pvalue(d, COSINE, axis=axis) > 1e-6:
                 return (f"the directions are cosine-weighted about {name}, not about the light's normal "
                         "edge_u × edge_v: rotate them into the frame of the normal")
         return (f"the directions are not cosine-weighted about the normal (chi-square p = {p:.2g}): "

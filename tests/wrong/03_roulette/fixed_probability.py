@@ -1,7 +1,7 @@
 """Wrong: keeps the power but survives with the wrong probability (one half, whatever R is)."""
 import numpy as np
 
-EXPECT = {"grey_probability": "probability 1/2", "closed_box": "stored 2.000 times"}
+EXPECT = {"grey_probability": "probability 1/2", "closed_box": "stored 2.0"}
 
 
 def russian_roulette(reflectance, transmittance, xi):

@@ -1,0 +1,366 @@
+"""Lesson 06, the radiance estimate: L = Σ f_r Φ_p / (π r²) against analytic irradiance.
+
+The estimates are taken at query points farther apart than twice the disk radius, so they
+use disjoint photons and are independent. For photons of a Poisson process of density λ,
+``λπr²`` of the k-th nearest photon is Gamma(k, 1); an estimate from the k nearest photons
+(the k-th included) is therefore ``λΦ · k/G`` with ``G ~ Gamma(k)``: mean ``k/(k − 1)``
+and variance ``k²/((k − 1)²(k − 2))`` in units of the true irradiance. The filtered
+estimates have means derived the same way (in the judges below).
+"""
+
+import numpy as np
+
+from ..checks import mean_pvalue, z_pvalue
+from ..framework import Fail, Suite
+
+SUITE = Suite("06_radiance_estimate")
+K = 50
+RHO = np.array([0.8, 0.5, 0.2])
+UNIT_POWER = np.array([1.0, 0.5, 0.25])
+
+
+def _down(rng, n):
+    """Directions of travel arriving at a z = 0 plane from above (z < 0)."""
+    d = rng.standard_normal((n, 3))
+    d[:, 2] = -np.abs(d[:, 2]) - 1e-3
+    return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+def _grid(lo, hi, count, z=0.0):
+    u = np.linspace(lo, hi, count)
+    x, y = np.meshgrid(u, u, indexing="ij")
+    return np.column_stack([x.ravel(), y.ravel(), np.full(x.size, z)])
+
+
+def uniform_plane(seed, n=200_000, behind=False):
+    """Photons uniform on the unit square of the z = 0 plane, irradiance 2·UNIT_POWER.
+
+    With ``behind`` as many again arrive from below (they lit the other side).
+    """
+    rng = np.random.default_rng(seed)
+    position = np.column_stack([rng.random(n), rng.random(n), np.zeros(n)])
+    direction = _down(rng, n)
+    power = np.tile(UNIT_POWER * 2.0 / n, (n, 1))
+    if behind:
+        back = np.column_stack([rng.random(n), rng.random(n), np.zeros(n)])
+        d = _down(rng, n) * [1, 1, -1]
+        position, direction, power = (np.concatenate([a, b]) for a, b in
+                                      ((position, back), (direction, d), (power, power)))
+    return position, direction, power, 2.0 * UNIT_POWER
+
+
+H = 1.0
+N_EMIT = 400_000
+
+
+def point_light(seed):
+    """The direct hits of a point light of flux 4π·UNIT_POWER at height H over z = 0.
+
+    The irradiance is E(x) = Φ H / (4π (H² + |x|²)^{3/2}), UNIT_POWER right below the light.
+    """
+    rng = np.random.default_rng(seed)
+    d = rng.standard_normal((N_EMIT, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    d = d[d[:, 2] < -1e-9]
+    light = np.array([0.0, 0.0, H])
+    t = -H / d[:, 2]
+    position = light + t[:, None] * d
+    position[:, 2] = 0.0
+    keep = np.hypot(position[:, 0], position[:, 1]) < 6.0
+    flux = 4 * np.pi * UNIT_POWER
+    return position[keep], d[keep], np.tile(flux / N_EMIT, (int(keep.sum()), 1))
+
+
+def point_irradiance(points):
+    r2 = points[:, 0] ** 2 + points[:, 1] ** 2
+    return (4 * np.pi * UNIT_POWER)[None, :] * H / (4 * np.pi * (H**2 + r2) ** 1.5)[:, None]
+
+
+def _estimate(student, photons, points, k, max_radius, filt="none", cone_k=1.0):
+    from ...photonmap import PhotonMap
+
+    position, direction, power = photons[:3]
+    pm = PhotonMap(position, direction, power)
+    normal = np.tile([0.0, 0.0, 1.0], (len(points), 1))
+    diffuse = np.tile(RHO, (len(points), 1))
+    return student.radiance_estimate(pm, points, normal, diffuse, k, max_radius, filt, cone_k)
+
+
+def _kth(photons, points, k):
+    """Distance of the k-th nearest photon (any side) to each point."""
+    from scipy.spatial import cKDTree
+
+    d, _ = cKDTree(photons).query(points, k=k)
+    return d[:, -1]
+
+
+def _mean_ratio_p(ratio, k):
+    m = len(ratio)
+    var = k**2 / ((k - 1) ** 2 * (k - 2))
+    return z_pvalue(ratio.mean(), k / (k - 1), np.sqrt(var / m))
+
+
+def _channels(L, truth):
+    """Check the three channels are ρ/π times the irradiance each; return channel 0's ratio."""
+    ratio = L / (RHO / np.pi * truth)
+    if not np.allclose(ratio, ratio[:, :1], rtol=1e-6, atol=1e-12):
+        if np.allclose(L, L[:, :1], rtol=1e-6):
+            raise Fail("the three channels come out equal: the estimate is ρ/π times the irradiance per channel, "
+                       "with the photons' RGB power")
+        raise Fail("the channels are not in the ratio of ρ·Φ: L_c = (ρ_c/π) Σ Φ_p,c / (π r²) per channel")
+    return ratio[:, 0]
+
+
+def _diagnose(L, photons, points, k, truth_unit):
+    """Name the mistake from ``c = L·π r² · π / (ρ Φ_p)``: k for a correct estimate."""
+    r = _kth(photons, points, k)
+    c = L[:, 0] * np.pi * r**2 * np.pi / (RHO[0] * truth_unit)
+    known = [
+        (k - 1, f"the estimate uses k − 1 = {k - 1} photons' power over the disk of the k-th: sum all k photons "
+                "found, the k-th included"),
+        (k * np.pi, "the estimate is π times too large: the disk's area is π r², and the diffuse BRDF is ρ/π"),
+        (k / np.pi, "the estimate is π times too small: divide by the disk's area π r² once, and multiply by the "
+                    "BRDF ρ/π once"),
+        (k * np.pi / RHO[0], "you returned the irradiance E: the radiance is L = (ρ/π)·E"),
+    ]
+    for value, message in known:
+        if np.allclose(c, value, rtol=1e-6):
+            return message
+    if np.allclose(c / r, k, rtol=1e-6):
+        return "the estimate is divided by π r instead of π r², the area of the disk holding the photons"
+    if np.allclose(c / r**2, k, rtol=1e-6) or np.allclose(c / r**2, k * np.pi, rtol=1e-6):
+        return "the estimate does not divide by the area of the disk, π r²"
+    return None
+
+
+# ------------------------------------------------------------------ uniform density
+
+@SUITE.test("uniform photons on a plane: the estimate matches the irradiance", points=3,
+            uses=("radiance_estimate",), stats=1)
+def uniform_density(student, seed):
+    photons = uniform_plane(seed)
+    return {"L": _estimate(student, photons, _grid(0.1, 0.9, 20), K, np.inf)}
+
+
+@uniform_density.judge
+def _(out, seed, ctx):
+    photons = uniform_plane(seed)
+    points = _grid(0.1, 0.9, 20)
+    L = out["L"]
+    truth = np.tile(photons[3], (len(points), 1))
+    hint = _diagnose(L, photons[0], points, K, photons[2][0, 0])
+    if hint:
+        raise Fail(hint)
+    ratio = _channels(L, truth)
+    p = _mean_ratio_p(ratio, K)
+    ctx.require(p, lambda: (f"for photons of uniform density the estimate is {ratio.mean():.4f} times the true "
+                            f"radiance on average, where k/(k − 1) = {K / (K - 1):.4f} is expected (p = {p:.2g}): "
+                            "L = (ρ/π) Σ Φ_p / (π r²) over the k nearest photons, r the distance of the k-th"),
+                "uniform")
+    return f"mean ratio {ratio.mean():.4f}, as expected (p = {p:.2g})"
+
+
+# ---------------------------------------------------------------------- point light
+
+def _point_queries():
+    q = _grid(-1.5, 1.5, 25)
+    return q[np.hypot(q[:, 0], q[:, 1]) <= 1.5]
+
+
+@SUITE.test("a point light over a plane: the estimate matches Φ h / (4π (h² + d²)^{3/2})", points=3,
+            uses=("radiance_estimate",), stats=1)
+def point_light_irradiance(student, seed):
+    photons = point_light(seed)
+    return {"L": _estimate(student, photons, _point_queries(), K, np.inf)}
+
+
+@point_light_irradiance.judge
+def _(out, seed, ctx):
+    photons = point_light(seed)
+    points = _point_queries()
+    L = out["L"]
+    truth = point_irradiance(points)
+    ratio = _channels(L, truth)
+    p = _mean_ratio_p(ratio, K)
+
+    def why():
+        hint = _diagnose(L, photons[0], points, K, photons[2][0, 0])
+        if hint:
+            return hint
+        near = np.hypot(points[:, 0], points[:, 1]) < 0.5
+        return (f"under a point light the estimate is {ratio[near].mean():.3f} times the analytic irradiance near the "
+                f"light and {ratio[~near].mean():.3f} times it far away, where k/(k − 1) = {K / (K - 1):.3f} is "
+                f"expected (p = {p:.2g})")
+
+    ctx.require(p, why, "point light")
+    return f"the analytic irradiance (mean ratio {ratio.mean():.4f}, p = {p:.2g})"
+
+
+# -------------------------------------------------------------------- from behind
+
+@SUITE.test("a thin wall: photons that arrived from behind the surface are left out", points=2,
+            uses=("radiance_estimate",), stats=1)
+def behind(student, seed):
+    photons = uniform_plane(seed, 100_000, behind=True)
+    return {"L": _estimate(student, photons, _grid(0.1, 0.9, 20), K, np.inf)}
+
+
+@behind.judge
+def _(out, seed, ctx):
+    photons = uniform_plane(seed, 100_000, behind=True)
+    points = _grid(0.1, 0.9, 20)
+    truth = np.tile(photons[3], (len(points), 1))
+    ratio = _channels(out["L"], truth)
+    p = mean_pvalue(ratio - K / (K - 1), 0.0)
+
+    def why():
+        if abs(ratio.mean() / (2 * K / (K - 1)) - 1) < 0.05:
+            return ("the photons that arrived from behind the surface were counted (their direction of travel has "
+                    "direction·n > 0): they lit the other side of the wall; leave them out of the sum")
+        return (f"with photons on both sides of a wall the estimate is {ratio.mean():.3f} times the front side's "
+                f"radiance where {K / (K - 1):.3f} is expected (p = {p:.2g})")
+
+    ctx.require(p, why, "behind")
+    return f"back-side photons left out (p = {p:.2g})"
+
+
+# -------------------------------------------------------------------- max radius
+
+R_MAX = 0.02
+
+
+def _sparse(seed):
+    return uniform_plane(seed, 2000)
+
+
+@SUITE.test("sparse photons: with fewer than k inside max_radius, r is max_radius", points=2,
+            uses=("radiance_estimate",), stats=1)
+def max_radius(student, seed):
+    return {"L": _estimate(student, _sparse(seed), _grid(0.05, 0.95, 20), K, R_MAX)}
+
+
+@max_radius.judge
+def _(out, seed, ctx):
+    photons = _sparse(seed)
+    points = _grid(0.05, 0.95, 20)
+    L = out["L"]
+    truth = np.tile(photons[3], (len(points), 1))
+    ratio = _channels(L, truth) if np.abs(L).max() > 0 else np.zeros(len(points))
+    n = len(photons[0])
+    # The estimate of each disk is count·Φ/(πR²).
+    # The n photons are a fixed number, so the counts of the m disjoint disks are multinomial:
+    # their sum has variance n·q(1 − q) with q = m·πR², the disks' share of the square.
+    q = len(points) * np.pi * R_MAX**2
+    p = z_pvalue(ratio.mean(), 1.0, np.sqrt((1 - q) / (n * q)))
+
+    def why():
+        if not np.abs(L).max() > 0:
+            return "every estimate is zero: with fewer than k photons within max_radius, sum the ones found"
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(photons[0])
+        counts = np.array([len(x) for x in tree.query_ball_point(points, R_MAX)])
+        return (f"where fewer than k photons lie within max_radius the estimate is {ratio.mean():.3f} times the "
+                f"irradiance on average, where 1 is expected (p = {p:.2g}): there r is max_radius, the radius of the "
+                f"disk searched, not the distance of the farthest photon found ({counts.mean():.1f} photons per "
+                "disk here)")
+
+    ctx.require(p, why, "max radius")
+    return f"r = max_radius when photons are sparse (mean ratio {ratio.mean():.3f}, p = {p:.2g})"
+
+
+# ------------------------------------------------------------------------- filters
+
+def _filtered_mean(kind, k, cone_k=1.0):
+    """E[estimate]/E for photons of uniform density, the k-th photon on the disk's edge."""
+    B = 1.953                    # the Gaussian filter's β (Jensen, after Pavicic)
+    s = (np.arange(20000) + 0.5) / 20000
+    if kind == "cone":
+        w = np.maximum(0, 1 - s / cone_k) / (1 - 2 / (3 * cone_k))
+        edge = (1 - 1 / cone_k) / (1 - 2 / (3 * cone_k))
+    else:
+        # Normalised by its exact mean over the disk, so a uniform density is unbiased.
+        mean = 1 - (1 - (2 / B) * (1 - np.exp(-B / 2))) / (1 - np.exp(-B))
+        w = (1 - (1 - np.exp(-B * s**2 / 2)) / (1 - np.exp(-B))) / mean
+        # The k-th photon sits on the disk's edge, where the weight is not zero.
+        edge = (1 - (1 - np.exp(-B / 2)) / (1 - np.exp(-B))) / mean
+    mean_w = (w * 2 * s).mean()
+    return ((k - 1) * mean_w + edge) / (k - 1)
+
+
+def _filter_test(kind, cone_k, title, points):
+    def collect(student, seed):
+        photons = uniform_plane(seed)
+        return {"L": _estimate(student, photons, _grid(0.1, 0.9, 20), K, np.inf, kind, cone_k),
+                "plain": _estimate(student, photons, _grid(0.1, 0.9, 20)[:20], K, np.inf)}
+
+    def judge(out, seed, ctx):
+        photons = uniform_plane(seed)
+        pts = _grid(0.1, 0.9, 20)
+        truth = np.tile(photons[3], (len(pts), 1))
+        ratio = _channels(out["L"], truth)
+        want = _filtered_mean(kind, K, cone_k)
+        p = mean_pvalue(ratio - want, 0.0)
+
+        def why():
+            if np.allclose(out["L"][:20], out["plain"], rtol=1e-9):
+                return f"filter={kind!r} gives the unfiltered estimate: weight each photon by the {kind} filter"
+            if kind == "cone":
+                unnorm = want * (1 - 2 / (3 * cone_k))
+                if abs(ratio.mean() / unnorm - 1) < 0.02:
+                    return ("the cone-filtered estimate is not normalised: divide it by 1 − 2/(3 k_f), the filter's "
+                            "mean weight over the disk")
+            return (f"with the {kind} filter the estimate is {ratio.mean():.4f} times the irradiance where "
+                    f"{want:.4f} is expected (p = {p:.2g})")
+
+        ctx.require(p, why, kind)
+        return f"{kind} filter unbiased for a uniform density (p = {p:.2g})"
+
+    collect.__name__ = f"{kind}_filter"
+    test = SUITE.test(title, points=points, uses=("radiance_estimate",), stats=1)(collect)
+    test.judge(judge)
+    return test
+
+
+_filter_test("cone", 1.1, "the cone filter, w = 1 − d/(k_f r), normalised by 1 − 2/(3 k_f)", 2)
+_filter_test("gaussian", 1.0, "the Gaussian filter, normalised by its mean over the disk", 1)
+
+
+# ---------------------------------------------------------------------- hidden test
+
+def _tilted(seed):
+    rng = np.random.default_rng(seed)
+    n = 100_000
+    normal = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
+    from ...stages.sampling import orthonormal_basis
+
+    t, b = orthonormal_basis(normal[None])
+    st = rng.random((n, 2))
+    position = st[:, :1] * t + st[:, 1:] * b
+    d = rng.standard_normal((n, 3))
+    d = np.where((d @ normal > 0)[:, None], -d, d)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    grid = _grid(0.15, 0.85, 12)
+    points = grid[:, :1] * t + grid[:, 1:2] * b
+    return position, d, np.tile(UNIT_POWER / n, (n, 1)), points, normal
+
+
+@SUITE.test("a tilted plane, k = 20", points=1, uses=("radiance_estimate",), stats=1, visibility="hidden")
+def tilted(student, seed):
+    from ...photonmap import PhotonMap
+
+    position, d, power, points, normal = _tilted(seed)
+    pm = PhotonMap(position, d, power)
+    return {"L": student.radiance_estimate(pm, points, np.tile(normal, (len(points), 1)),
+                                           np.tile(RHO, (len(points), 1)), 20, np.inf, "none", 1.0)}
+
+
+@tilted.judge
+def _(out, seed, ctx):
+    *_, points, _ = _tilted(seed)
+    truth = np.tile(UNIT_POWER, (len(points), 1))
+    ratio = _channels(out["L"], truth)
+    p = _mean_ratio_p(ratio, 20)
+    ctx.require(p, f"on a tilted plane with k = 20 the estimate is {ratio.mean():.3f} times the radiance where "
+                   f"{20 / 19:.3f} is expected", "tilted")
+    return f"right on a tilted plane (p = {p:.2g})"

@@ -1,0 +1,3 @@
+"""Lesson 00: an infinite loop at import time."""
+while True:
+    pass
