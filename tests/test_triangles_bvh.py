@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from photonlab.geometry.bench_accel import (
+    bench_batch_sizes,
     bench_bvh_scaling,
     bench_crossover,
     bench_triangle_set,
@@ -435,6 +436,106 @@ def test_large_scale_and_offset_scene():
     check_bvh(v0, v1, v2, o, d)
 
 
+
+def closed_bumpy_box(n_per_wall=2000, seed=0):
+    """Six heightfields on the faces of the unit cube, bumps inwards: a small fractal Box
+    (with cracks along its edges, where the heightfields do not meet)."""
+    v = heightfield_mesh(n_per_wall, seed=seed, amplitude=0.03)
+    walls = []
+    for axis in range(3):
+        for side in (0.0, 1.0):
+            w = []
+            for c in v:
+                c = c.copy()
+                h = np.abs(c[:, 2]) if side == 0.0 else 1.0 - np.abs(c[:, 2])
+                c = np.roll(np.c_[c[:, :2], h], axis + 1, axis=1)
+                w.append(c)
+            walls.append(w)
+    return tuple(np.concatenate([w[i] for w in walls]) for i in range(3))
+
+
+def bounce_rays(v0, v1, v2, n, seed):
+    """Photon-like rays: from just off random points of random triangles, into the box."""
+    rng = np.random.default_rng(seed)
+    i = rng.integers(0, len(v0), n)
+    u, w = rng.uniform(0, 0.5, (2, n, 1))
+    p = v0[i] + u * (v1[i] - v0[i]) + w * (v2[i] - v0[i])
+    nrm = np.cross(v1[i] - v0[i], v2[i] - v0[i])
+    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
+    d = rng.normal(size=(n, 3))
+    d *= np.where(np.einsum("ij,ij->i", d, 0.5 - p) < 0, -1.0, 1.0)[:, None]
+    s = np.where(np.einsum("ij,ij->i", d, nrm) > 0, 1.0, -1.0)[:, None]
+    return p + 1e-7 * s * nrm, d
+
+
+@pytest.mark.parametrize("n", [1, 2, 7, 40, 300])
+def test_bvh_small_batches_of_rays_from_surfaces(n):
+    # The long tail of Russian roulette: few rays per call, each starting on a surface.
+    v0, v1, v2 = closed_bumpy_box(1500, seed=n)
+    o, d = bounce_rays(v0, v1, v2, n, seed=n)
+    _, t, idx = check_bvh(v0, v1, v2, o, d)
+    assert n < 40 or (idx >= 0).mean() > 0.8  # most rays hit a wall (some escape by the edges)
+    # one call with all rays and one call per ray agree
+    bvh = BVH(v0, v1, v2, small=0)
+    one = [bvh.intersect(o[j:j + 1], d[j:j + 1]) for j in range(min(n, 10))]
+    np.testing.assert_array_equal(np.concatenate([x[0] for x in one]), t[:len(one)])
+
+
+def test_bvh_splitting_of_work_items_and_slab_paths(monkeypatch):
+    # Tiny work items force many halvings; both slab code paths must agree with brute force.
+    from photonlab.geometry import bvh as bvh_module
+
+    v0, v1, v2 = closed_bumpy_box(1000, seed=3)
+    o, d = bounce_rays(v0, v1, v2, 2000, seed=5)
+    t_max = np.where(np.arange(2000) % 3 == 0, 0.3, np.inf)
+    ref = BVH(v0, v1, v2, small=0).intersect(o, d, t_max)
+    for pairs, small in ((5, 0), (5, 10 ** 9), (300, 0), (1 << 40, 10 ** 9)):
+        monkeypatch.setattr(bvh_module, "_WORK_PAIRS", pairs)
+        monkeypatch.setattr(bvh_module, "_SLAB_SMALL", small)
+        _, t, idx = check_bvh(v0, v1, v2, o, d, t_max)
+        np.testing.assert_array_equal(t, ref[0])
+    monkeypatch.setattr(bvh_module, "_RAY_BATCH", 333)  # several ray batches
+    _, t, _ = check_bvh(v0, v1, v2, o, d, t_max)
+    np.testing.assert_array_equal(t, ref[0])
+
+
+@pytest.mark.parametrize("leaf", [1, 4])
+def test_bvh_wide_tree_reaches_every_leaf_once_with_its_box(leaf):
+    v0, v1, v2 = heightfield_mesh(3000, seed=1)
+    bvh = BVH(v0, v1, v2, small=0, leaf_size=leaf)
+    child, box = bvh._wide_child, bvh._wide_box
+    W = box.shape[2]
+    assert W == 4 and box.shape[3] * W == len(child)
+    leaf_node = np.full(len(bvh.leaf_tris), -1)
+    leaf_node[bvh.node_leaf[bvh.node_leaf >= 0]] = np.flatnonzero(bvh.node_leaf >= 0)
+    seen, nodes = [], np.array([bvh._root])
+    visits = np.zeros(box.shape[3], dtype=int)
+    while len(nodes):
+        visits[nodes] += 1
+        slots = (nodes[:, None] * W + np.arange(W)).reshape(-1)
+        used = ~np.isnan(box[0, 0].T.reshape(-1)[slots])
+        codes = child[slots[used]]
+        lo = box[0].transpose(2, 1, 0).reshape(-1, 3)[slots[used]]
+        hi = box[1].transpose(2, 1, 0).reshape(-1, 3)[slots[used]]
+        lf = codes < 0
+        np.testing.assert_array_equal(lo[lf], bvh.node_lo[leaf_node[~codes[lf]]])
+        np.testing.assert_array_equal(hi[lf], bvh.node_hi[leaf_node[~codes[lf]]])
+        seen.append(~codes[lf])
+        nodes = codes[~lf]
+    np.testing.assert_array_equal(np.sort(np.concatenate(seen)), np.arange(len(bvh.leaf_tris)))
+    np.testing.assert_array_equal(visits, 1)  # every wide node is some node's child (or the root)
+    # about half the binary levels are left out
+    assert box.shape[3] < 0.6 * np.sum(bvh.node_left >= 0)
+
+
+def test_bvh_root_that_is_a_leaf():
+    rng = np.random.default_rng(12)
+    v0, v1, v2 = random_triangles(rng, 3)
+    o, d = random_rays(rng, 500, aim=(v0, v1, v2))
+    bvh, t, idx = check_bvh(v0, v1, v2, o, d, leaf_size=4)
+    assert bvh.depth == 1 and bvh._root < 0 and (idx >= 0).any()
+
+
 # ---------------------------------------------------------------- benchmarks run
 
 
@@ -446,3 +547,10 @@ def test_benchmarks_return_tables():
     assert all(x["hit_fraction"] > 0.9 for x in rows)
     rows = bench_crossover(sizes=(32, 100), n_rays=2000, repeat=1)
     assert len(rows) == 2 and rows[0]["triangles"] == 32
+
+
+def test_batch_size_benchmark_returns_a_row_per_size():
+    rows = bench_batch_sizes(batch_sizes=(1, 30, 2000), n_triangles=2000, repeat=1)
+    assert [r["rays"] for r in rows] == [1, 30, 2000]
+    assert rows[0]["calls"] == 1000 and rows[2]["calls"] == 1
+    assert all(r["seconds_per_ray"] > 0 for r in rows)

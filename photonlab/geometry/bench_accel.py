@@ -24,6 +24,7 @@ __all__ = [
     "bench_triangle_set",
     "bench_bvh_scaling",
     "bench_crossover",
+    "bench_batch_sizes",
     "sphere_mesh",
 ]
 
@@ -302,6 +303,47 @@ def bench_crossover(sizes=(32, 64, 128, 256, 512, 1024), n_rays=100_000, seed=0,
     return rows
 
 
+def bench_batch_sizes(batch_sizes=(1, 10, 100, 1000, 100_000), n_triangles=100_000, seed=0, repeat=3):
+    """Cost per ray of BVH queries against the number of rays per call.
+
+    A photon tracer calls the accelerator once per bounce with all photons still alive;
+    Russian roulette makes the late calls small. Small calls pay the traversal's fixed
+    cost per step (a few dozen NumPy calls) for few rays, so their cost per ray is higher.
+
+    Parameters
+    ----------
+    batch_sizes : sequence of int, optional
+        Rays per call.
+    n_triangles : int, optional
+        Size of the heightfield (see :func:`heightfield_mesh`).
+    seed : int, optional
+    repeat : int, optional
+        Number of timed runs; the fastest counts.
+
+    Returns
+    -------
+    list of dict
+        One per batch size: ``rays``, ``calls`` (small batches are timed over several
+        calls, about 1000 rays in all), ``seconds_per_ray``.
+    """
+    v0, v1, v2 = heightfield_mesh(n_triangles, seed=seed)
+    bvh = BVH(v0, v1, v2, small=0)
+    n_max = max(max(batch_sizes), 1000)
+    o, d = rays_at_mesh(v0, v1, v2, n_max, seed=seed + 1)
+    bvh.intersect(o[:100], d[:100])
+    rows = []
+    for size in batch_sizes:
+        calls = max(1, 1000 // size)
+
+        def run():
+            for c in range(calls):
+                bvh.intersect(o[c * size:(c + 1) * size], d[c * size:(c + 1) * size])
+
+        seconds, _ = _time(run, repeat)
+        rows.append({"rays": size, "calls": calls, "seconds_per_ray": seconds / (calls * size)})
+    return rows
+
+
 if __name__ == "__main__":  # pragma: no cover - a convenience for people, not for tests
     r = bench_triangle_set()
     print(f"TriangleSet, Cornell box ({r['triangles']} triangles): "
@@ -310,6 +352,9 @@ if __name__ == "__main__":  # pragma: no cover - a convenience for people, not f
     for row in bench_bvh_scaling():
         print(f"{row['triangles']:>10} {row['build_s']:>8.3f} {row['rays_per_s']:>10.0f} "
               f"{row['seconds_per_ray'] * 1e6:>7.2f} {row['depth']:>6}")
+    print(f"{'rays/call':>10} {'us/ray':>7}")
+    for row in bench_batch_sizes():
+        print(f"{row['rays']:>10} {row['seconds_per_ray'] * 1e6:>7.2f}")
     print(f"{'triangles':>10} {'brute rays/s':>13} {'bvh rays/s':>11}")
     for row in bench_crossover():
         print(f"{row['triangles']:>10} {row['triangle_set_rays_per_s']:>13.0f} {row['bvh_rays_per_s']:>11.0f}")

@@ -17,30 +17,47 @@ proportional to the child's surface area, so the SAH estimates the expected numb
 triangle tests below the node; the cheapest boundary is the split. Nodes with at most
 ``leaf_size`` triangles become leaves.
 
-Traversal: one stack per ray, all rays in step
-----------------------------------------------
-A scalar ray tracer walks the tree depth-first, visiting the nearer child first so that a
-hit found early lets it skip boxes farther away, and keeps the farther child on a stack for
-later. Here every ray has such a walk of its own (a current node, the distance at which it
-enters that node's box, and a stack: one row of an array), and all active rays take one
-step together:
+Traversal: a 4-wide tree and a work stack of (ray, node) pairs
+--------------------------------------------------------------
+A scalar ray tracer walks the tree depth-first, one ray at a time. NumPy wants the
+opposite: few calls, each over many values. So the traversal works on *pairs* (ray, node):
+"this ray still has to look into this node". A *work item* is a batch of such pairs (three
+arrays: ray ids, nodes, and the distances at which the rays enter the nodes' boxes); a ray
+may appear in many pairs. The walk starts with one item, every ray paired with the root,
+and repeats until the stack of items is empty:
 
-1. a ray whose current node starts beyond its best hit so far drops it;
-2. rays at a *leaf* test its ``leaf_size`` triangles (all leaves are padded to that size,
-   so the triangles of all these leaves form one rectangular array) and keep the
-   closest hit;
-3. rays at an *interior* node test both child boxes (slab test), move to the nearer child
-   that they hit and push the other one if they hit both;
-4. rays that dropped their node, finished a leaf or missed both children pop their next
-   node from their stack; rays with an empty stack are done and leave the active set.
+1. pop an item; if it holds more than ``_WORK_PAIRS`` pairs, halve it and push the halves
+   (its temporaries would fall out of the cache);
+2. drop the pairs whose box starts beyond the ray's best hit so far;
+3. pairs at a *leaf* test its ``leaf_size`` triangles (all leaves are padded to that size,
+   so the triangles of all these leaves form one rectangular array); when a ray finishes
+   several leaves at once the closest hit wins (``np.minimum.at``);
+4. pairs at an *interior* node slab-test all the node's children in one vectorised step;
+   every child hit before the ray's best hit becomes a pair of a new item, pushed on the
+   stack.
 
-Each step is a fixed number of NumPy calls over all active rays; there are about as many
-steps as the busiest ray visits nodes. The Python overhead is per step, never per ray.
+The item pushed last is taken first, so the walk goes deep early, finds hits early, and the
+hits prune the pairs still waiting on the stack (step 2). All rays advance together, but
+not in lock-step: a ray is never waited for, it is simply in no pair any more. Every step
+costs a fixed number of NumPy calls, whatever its size, and the number of steps for a
+small batch of rays is about the depth of the tree. (A lock-step walk with one stack per
+ray, which this replaced, took as many steps as its busiest ray visits nodes, several
+hundred: a batch of 5 rays cost as much as 5000.)
+
+The tree walked is not the binary tree the SAH builds but a *4-wide* one: every second
+level is left out, so that each node has the four grandchildren as its children (a leaf met
+one level early takes a slot itself; unused slots have NaN boxes, never hit). That halves
+the number of steps and of work items, while the slab tests per ray stay about the same.
+(An 8-wide tree is faster for a handful of rays only. A depth-first walk of the 4-wide
+tree with per-ray stacks and near-first ordering of the children was slower than the
+binary one: sorting four children per ray costs more than it saves.)
 
 Two NumPy lessons shaped the code. Element-wise work runs along long contiguous rows
-(arrays of shape (..., P) for P rays), because NumPy's inner loops over short trailing axes
-of length 2 or 3 are several times slower. And boolean-mask indexing and ``np.where`` with
-unpredictable masks are slow; ``np.flatnonzero`` once, then integer gathers, are fast.
+(arrays of shape (..., P) for P pairs), because NumPy's inner loops over short trailing
+axes of length 2 or 3 are several times slower; and it goes one axis at a time on (W, P)
+arrays rather than on (3, W, P) ones, whose temporaries are three times as large. And
+boolean-mask indexing, ``np.where`` with unpredictable masks and ``np.nonzero`` of 2-d
+masks are slow; ``np.flatnonzero`` once, then integer gathers, are fast.
 """
 
 from __future__ import annotations
@@ -70,12 +87,21 @@ SMALL_MESH_TRIANGLES = 300
 # Tree levels split by the SAH; deeper levels use median splits (see _build_sah).
 _SAH_LEVELS = 48
 
-# Rays traversed together. Bigger batches amortise NumPy's per-call overhead over more
-# rays, but past about 32 K rays the per-step arrays fall out of the cache (measured on
-# heightfields and on a sphere in the Cornell box). The per-ray stacks (16 bytes per tree
-# level) are kept under _STACK_BYTES by using smaller batches for very deep trees.
+# Binary levels per level of the tree the queries walk: 2 collapses the binary tree into a
+# 4-wide one. 3 (8-wide) is faster only for a handful of rays, slower for large batches.
+_WIDE_LEVELS = 2
+
+# Rays traversed together, and the largest work item (ray, node pairs) processed in one
+# step; bigger items are halved. Each step costs a fixed number of NumPy calls, so items
+# should be large, but an item's temporaries (a few dozen values per pair) should stay in
+# the cache. Measured on the fractal Box, the Matterhorn and the Mies house photon rays:
+# 8 K to 32 K pairs, and 16 K to 64 K rays per batch, are within noise of each other; one
+# item for all 32 K rays of a batch (no halving) is 10-20 % slower.
 _RAY_BATCH = 32768
-_STACK_BYTES = 64 << 20
+_WORK_PAIRS = 16384
+
+# Up to this many ray/box tests per call, _slab works on all three axes at once.
+_SLAB_SMALL = 1024
 
 
 class BVH:
@@ -215,21 +241,74 @@ class BVH:
 
         # A "code" names what a child is: c >= 0 an interior node, c < 0 the leaf ~c. The
         # traversal tells leaves from interior nodes by sign, without a lookup.
-        code = np.where(self.node_leaf >= 0, ~self.node_leaf, np.arange(len(order)))
-        self._root = int(code[0])
-        K = len(order)
-        self._child = np.zeros((K, 2), dtype=np.int64)
-        self._child[inner, 0] = code[self.node_left[inner]]
-        self._child[inner, 1] = code[self.node_right[inner]]
-        self._child = self._child.reshape(-1)
-        # Both children's boxes are stored with the parent, as 12 rows (lo/hi, axis,
-        # child) of K columns: one np.take per step fetches everything an interior node
-        # needs, and the slab arithmetic then runs along long contiguous rows.
-        box = np.full((2, 3, 2, K), np.nan)  # columns of leaves are never read
-        for c, kids in enumerate((self.node_left, self.node_right)):
-            box[0, :, c, inner] = self.node_lo[kids[inner]]
-            box[1, :, c, inner] = self.node_hi[kids[inner]]
-        self._child_box = box
+        self._wide_child, self._wide_box, self._root = self._collapse(_WIDE_LEVELS)
+
+    def _collapse(self, levels):
+        """The wide tree the queries walk: the binary tree with every ``levels``-th level kept.
+
+        Each node of the wide tree is an interior node of the binary tree whose depth is a
+        multiple of ``levels``; its ``W = 2**levels`` slots hold its descendants ``levels``
+        levels down. A leaf met higher up takes one slot itself, and the slots it leaves
+        unused get NaN boxes, which are never hit.
+
+        Parameters
+        ----------
+        levels : int
+            Binary levels per wide level (2 gives the 4-wide tree).
+
+        Returns
+        -------
+        child : ndarray, shape (M * W,), int64
+            Codes of the slots of wide node ``m`` in ``child[m*W : m*W + W]``: ``c >= 0``
+            the wide node ``c``, ``c < 0`` the leaf ``~c``.
+        box : ndarray, shape (2, 3, W, M), float64
+            The slots' boxes (lo/hi, axis, slot, node): one ``np.take`` along the last
+            axis fetches all a step needs, and the slab arithmetic then runs along long
+            contiguous rows.
+        root : int
+            Code of the root.
+        """
+        K = len(self.node_lo)
+        is_leaf = self.node_leaf >= 0
+        inner = ~is_leaf
+        code = np.where(is_leaf, ~self.node_leaf, np.arange(K))
+        kids = np.zeros((K, 2), dtype=np.int64)  # binary children, as codes
+        kids[inner, 0] = code[self.node_left[inner]]
+        kids[inner, 1] = code[self.node_right[inner]]
+        codes, valid = kids.copy(), np.repeat(inner[:, None], 2, axis=1)
+        for _ in range(levels - 1):  # replace every interior slot by its two children
+            deeper = valid & (codes >= 0)
+            k2 = kids[np.where(deeper, codes, 0)]  # (K, w, 2)
+            codes = np.stack([np.where(deeper, k2[..., 0], codes),
+                              np.where(deeper, k2[..., 1], codes)], axis=-1).reshape(K, -1)
+            valid = np.stack([valid, deeper], axis=-1).reshape(K, -1)
+        W = codes.shape[1]
+
+        # Keep the nodes the root reaches (binary depths 0, levels, 2 levels, ...), in
+        # their depth-first order, and renumber them 0 .. M-1.
+        reach = np.zeros(K, dtype=bool)
+        frontier = np.zeros(1 if inner[0] else 0, dtype=np.int64)
+        while len(frontier):
+            reach[frontier] = True
+            c = codes[frontier][valid[frontier]]
+            frontier = c[c >= 0]
+        keep = np.flatnonzero(reach)
+        new_id = np.full(K, -1, dtype=np.int64)
+        new_id[keep] = np.arange(len(keep))
+        codes, valid = codes[keep], valid[keep]
+        codes = np.where(codes >= 0, new_id[np.maximum(codes, 0)], codes)
+        codes[~valid] = 0
+
+        leaf_node = np.empty(len(self.leaf_tris), dtype=np.int64)
+        leaf_node[self.node_leaf[is_leaf]] = np.flatnonzero(is_leaf)
+        node = np.where(codes >= 0, keep[np.maximum(codes, 0)], leaf_node[np.where(codes < 0, ~codes, 0)])
+        box = np.empty((2, 3, W, len(keep)))
+        for j, corner in enumerate((self.node_lo, self.node_hi)):
+            c = corner[node]  # (M, W, 3)
+            c[~valid] = np.nan
+            box[j] = c.transpose(2, 1, 0)
+        root = 0 if inner[0] else int(code[0])
+        return codes.reshape(-1), box, root
 
     # ------------------------------------------------------------------ queries
 
@@ -260,20 +339,18 @@ class BVH:
         i_best = np.full(n, -1, dtype=np.int64)
         if n == 0 or len(self.node_lo) == 0:
             return t_best, i_best
-        batch = max(1024, min(_RAY_BATCH, _STACK_BYTES // (16 * (self.depth + 1))))
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            for s in range(0, n, batch):
-                e = min(n, s + batch)
+            for s in range(0, n, _RAY_BATCH):
+                e = min(n, s + _RAY_BATCH)
                 t_best[s:e], i_best[s:e] = self._traverse(o[s:e], d[s:e], tm[s:e])
         return t_best, i_best
 
     def _traverse(self, o, d, tm):
-        """Depth-first traversal of all rays in step (see the module docstring).
+        """Walk the 4-wide tree with a work stack of (ray, node) pairs (module docstring).
 
-        Per ray we keep ``cur`` (the code of the node it works on next), ``cur_t`` (the
-        distance at which the ray enters that node's box) and a stack of
-        (code, entry distance) pairs still to visit. The arrays ``rid``, ``cur``, ``cur_t``
-        list the active rays only and shrink as rays finish.
+        A work item is three arrays of equal length: ray ids ``pr``, node codes ``pn`` and
+        the distances ``pt`` at which the rays enter those nodes' boxes. A ray may appear
+        in many pairs of an item and in many items.
         """
         n = len(o)
         # A direction component of exactly zero would give inf * 0 = NaN in the slab test
@@ -289,109 +366,56 @@ class BVH:
         best = tm.copy()  # a hit must beat t_max first, then the best hit so far
         hit = np.full(n, -1, dtype=np.int64)  # leaf slot (leaf * L + j) of the best hit
 
-        S = self.depth + 1  # depth-first with far children pushed: never more than depth
-        stack = np.empty(n * S, dtype=np.int64)  # ray r's stack is stack[r*S : r*S + S]
-        stack_t = np.empty(n * S)
-        sp = np.zeros(n, dtype=np.int64)
-
         root = np.zeros(1, dtype=np.int64)
-        tn, tf = _slab(o_rows, inv_rows, self.node_lo[root].T[:, None, :], self.node_hi[root].T[:, None, :])
-        tn, tf = np.maximum(tn[0], 0.0), tf[0]
-        rid = np.flatnonzero((tn <= tf) & (tn < best))
-        cur = np.full(len(rid), self._root, dtype=np.int64)
-        cur_t = tn[rid]
+        tn, h = _slab(o_rows, inv_rows, self.node_lo[root].T[:, None, :], self.node_hi[root].T[:, None, :], best)
+        tn = tn[0]
+        rid = np.flatnonzero(h[0] & (tn < best))
+        work = [(rid, np.full(len(rid), self._root, dtype=np.int64), tn[rid])]
 
-        child, box, leaf_m = self._child, self._child_box, self._leaf_m
+        child, box = self._wide_child, self._wide_box
+        W = box.shape[2]
         L = self.leaf_size
-        eps, lo_b, hi_b = self.eps, -BARY_TOL, 1.0 + BARY_TOL
+        cap = _WORK_PAIRS
+        while work:
+            pr, pn, pt = work.pop()
+            if len(pr) > cap:  # too big to stay in the cache: halve it, first half first
+                h = len(pr) // 2
+                work.append((pr[h:], pn[h:], pt[h:]))
+                work.append((pr[:h], pn[:h], pt[:h]))
+                continue
+            # 1. a hit closer than the box entry makes the pair useless
+            keep = np.flatnonzero(pt < best[pr])
+            pr, pn = pr[keep], pn[keep]
+            is_leaf = pn < 0
 
-        while len(rid):
-            b = best[rid]
-            live = cur_t < b  # a hit closer than the box entry makes the box useless
-            is_leaf = cur < 0
-            pop = ~live | is_leaf  # these rays take their next node from the stack
-
-            # --- leaves: test the L triangles of each ray's leaf
-            li = np.flatnonzero(live & is_leaf)
+            # 2. leaves: test their L triangles
+            li = np.flatnonzero(is_leaf)
             if len(li):
-                r = rid[li]
-                lf = ~cur[li]
-                res = np.matmul(leaf_m[lf], od[r])  # (P, 3L, 2)
-                # (P, 3L, 2) -> (2, 3, L, P): the arithmetic below then runs along rows of
-                # length P instead of NumPy's slow inner loops of length L.
-                res = np.ascontiguousarray(res.transpose(2, 1, 0)).reshape(2, 3, L, len(r))
-                po, pd = res
-                t = np.divide(po[0], pd[0])  # po[0] = n·o - n·v0, so t = -po[0] / pd[0]
-                np.negative(t, out=t)
-                u = pd[1]
-                u *= t
-                u += po[1]
-                v = pd[2]
-                v *= t
-                v += po[2]
-                ok = t > eps
-                ok &= u >= lo_b
-                ok &= v >= lo_b
-                u += v
-                ok &= u <= hi_b
-                key = np.where(ok, t, np.inf)  # (L, P)
-                tk = np.minimum.reduce(key, axis=0)
-                q = np.flatnonzero(tk < b[li])  # strictly closer: keeps earlier equal hits
+                r = pr[li]
+                lf = ~pn[li]
+                tk, k = self._leaf_test(od, r, lf)
+                q = np.flatnonzero(tk < best[r])  # strictly closer: keeps earlier equal hits
                 if len(q):
-                    k = key[:, q].argmin(axis=0)
-                    rq = r[q]
-                    best[rq] = tk[q]
-                    hit[rq] = lf[q] * L + k
+                    # A ray may finish several leaves in one step: the smallest t wins (and
+                    # of equal ones the last written, deterministically).
+                    rq, tq = r[q], tk[q]
+                    np.minimum.at(best, rq, tq)
+                    w = q[tq == best[rq]]
+                    hit[r[w]] = lf[w] * L + k[w]
 
-            # --- interior nodes: slab-test both children, go to the nearer, push the other
-            ii = np.flatnonzero(live & ~is_leaf)
-            if len(ii):
-                P = len(ii)
-                r = rid[ii]
-                nd = cur[ii]
-                bx = np.take(box, nd, axis=3)  # (2, 3, 2, P)
-                tn, tf = _slab(np.take(o_rows, r, axis=1), np.take(inv_rows, r, axis=1), bx[0], bx[1])
-                np.maximum(tn, 0.0, out=tn)  # (2, P): entry and exit of child 0 and child 1
-                np.minimum(tf, b[ii], out=tf)  # beyond the best hit nothing matters
-                h0 = tn[0] <= tf[0]
-                h1 = tn[1] <= tf[1]
-                # Next node: child 1 if it is hit and (nearer, or child 0 is missed).
-                nxt = tn[1] < tn[0]
-                nxt |= ~h0
-                nxt &= h1
-                c = nxt.view(np.int8).astype(np.int64)
-                # Integer gathers, not np.where: with unpredictable masks np.where is several
-                # times slower than indexing a flattened (2, P) array.
-                cur[ii] = child[2 * nd + c]
-                tn_flat = tn.reshape(-1)
-                cur_t[ii] = tn_flat[c * P + np.arange(P)]
-                q = np.flatnonzero(h0 & h1)
-                if len(q):  # both hit: push the farther one
-                    cf = 1 - c[q]
-                    rq = r[q]
-                    s = sp[rq]
-                    at = rq * S + s
-                    stack[at] = child[2 * nd[q] + cf]
-                    stack_t[at] = tn_flat[cf * P + q]
-                    sp[rq] = s + 1
-                pop[ii[np.flatnonzero(~(h0 | h1))]] = True
-
-            # --- pop, and retire rays whose stacks are empty
-            p = np.flatnonzero(pop)
-            if len(p):
-                pr = rid[p]
-                s = sp[pr]
-                q = np.flatnonzero(s > 0)
-                if len(q):
-                    at = pr[q] * S + s[q] - 1
-                    cur[p[q]] = stack[at]
-                    cur_t[p[q]] = stack_t[at]
-                    sp[pr[q]] = s[q] - 1
-                if len(q) < len(p):
-                    keep = np.ones(len(rid), dtype=bool)
-                    keep[p[s == 0]] = False
-                    k = np.flatnonzero(keep)
-                    rid, cur, cur_t = rid[k], cur[k], cur_t[k]
+            # 3. interior nodes: slab-test the W slots, hits become the next work item
+            ii = np.flatnonzero(~is_leaf)
+            if len(ii) == 0:
+                continue
+            r = pr[ii]
+            nd = pn[ii]
+            bx = np.take(box, nd, axis=3)  # (2, 3, W, P)
+            # (W, P): entry of every slot, and whether it is hit before the best hit
+            tn, h = _slab(np.take(o_rows, r, axis=1), np.take(inv_rows, r, axis=1), bx[0], bx[1], best[r])
+            f = np.flatnonzero(h)  # much faster than np.nonzero of the 2-d mask
+            if len(f):
+                w = f // len(r)
+                work.append((r[f - w * len(r)], child[nd[f - w * len(r)] * W + w], tn.reshape(-1)[f]))
 
         found = hit >= 0
         idx = np.full(n, -1, dtype=np.int64)
@@ -399,37 +423,97 @@ class BVH:
         best[~found] = np.inf
         return best, idx
 
+    def _leaf_test(self, od, r, lf):
+        """Closest hit of rays ``r`` among the ``leaf_size`` triangles of leaves ``lf``.
 
-def _slab(o, inv, lo, hi):
+        Parameters
+        ----------
+        od : ndarray, shape (n, 4, 2)
+            Per ray the matrix ``[[o, d], [1, 0]]``.
+        r, lf : ndarray, shape (P,), int64
+            Ray and leaf of each pair.
+
+        Returns
+        -------
+        tk : ndarray, shape (P,)
+            Closest ``t > eps`` in the leaf (``inf`` if none).
+        k : ndarray, shape (P,), int64
+            Its slot in the leaf (meaningless where ``tk`` is ``inf``).
+        """
+        L = self.leaf_size
+        res = np.matmul(np.take(self._leaf_m, lf, axis=0), np.take(od, r, axis=0))  # (P, 3L, 2)
+        # (P, 3L, 2) -> (2, 3, L, P): the arithmetic below then runs along rows of
+        # length P instead of NumPy's slow inner loops of length L.
+        res = np.ascontiguousarray(res.transpose(2, 1, 0)).reshape(2, 3, L, len(r))
+        po, pd = res
+        t = np.divide(po[0], pd[0])  # po[0] = n·o - n·v0, so t = -po[0] / pd[0]
+        np.negative(t, out=t)
+        u = pd[1]
+        u *= t
+        u += po[1]
+        v = pd[2]
+        v *= t
+        v += po[2]
+        ok = t > self.eps
+        ok &= u >= -BARY_TOL
+        ok &= v >= -BARY_TOL
+        u += v
+        ok &= u <= 1.0 + BARY_TOL
+        key = np.where(ok, t, np.inf)  # (L, P)
+        k = key.argmin(axis=0)
+        return key[k, np.arange(len(r))], k
+
+
+def _slab(o, inv, lo, hi, t_max):
     """Ray/box slab test, rays along the last axis.
 
     Parameters
     ----------
     o, inv : ndarray, shape (3, P)
         Ray origins and reciprocal directions (finite), one column per ray.
-    lo, hi : ndarray, shape (3, C, P)
-        Corners of ``C`` boxes per ray. NaN corners make a box that is never hit.
+    lo, hi : ndarray, shape (3, C, P) or (3, C, 1)
+        Corners of ``C`` boxes per ray (or the same for all). NaN corners make a box
+        that is never hit.
+    t_max : ndarray, shape (P,)
+        Only the part ``0 <= t <= t_max`` of each ray counts.
 
     Returns
     -------
-    t_near, t_far : ndarray, shape (C, P)
-        The ray is inside box ``c`` for ``t_near <= t <= t_far`` (empty if
-        ``t_near > t_far``): the intersection of the three axis slabs
-        ``(lo - o) / d .. (hi - o) / d``.
+    t_near : ndarray, shape (C, P)
+        Where the ray enters box ``c`` (at least 0).
+    hit : ndarray, shape (C, P), bool
+        Whether it does, before ``t_max``: the intersection of the three axis slabs
+        ``(lo - o) / d .. (hi - o) / d`` and of ``[0, t_max]`` is not empty.
+
+    Notes
+    -----
+    One axis at a time, accumulating into two (C, P) arrays: about three times faster
+    than the same arithmetic on (3, C, P) arrays, whose temporaries are three times larger
+    and fall out of the cache. Only for at most ``_SLAB_SMALL`` boxes in all, where the
+    cost is NumPy's per-call overhead, the three axes go together, in half as many calls.
     """
-    oo = o[:, None, :]
-    ii = inv[:, None, :]
-    t0 = lo - oo
-    t0 *= ii
-    t1 = hi - oo
-    t1 *= ii
-    near = np.minimum(t0, t1)
-    far = np.maximum(t0, t1, out=t0)
-    t_near = np.maximum(near[0], near[1])
-    np.maximum(t_near, near[2], out=t_near)
-    t_far = np.minimum(far[0], far[1])
-    np.minimum(t_far, far[2], out=t_far)
-    return t_near, t_far
+    shape = np.broadcast_shapes(lo.shape[1:], o.shape[1:])
+    if shape[0] * shape[1] <= _SLAB_SMALL:  # few boxes: fewer, larger NumPy calls
+        t0 = (lo - o[:, None, :]) * inv[:, None, :]
+        t1 = (hi - o[:, None, :]) * inv[:, None, :]
+        near = np.minimum(t0, t1)
+        far = np.maximum(t0, t1, out=t0)
+        t_near = np.maximum(np.maximum(near[0], near[1]), np.maximum(near[2], 0.0))
+        t_far = np.minimum(np.minimum(far[0], far[1]), np.minimum(far[2], t_max))
+        return t_near, t_near <= t_far
+    t_near = np.zeros(shape)
+    t_far = np.empty(shape)
+    t_far[...] = t_max
+    a = np.empty(shape)
+    b = np.empty(shape)
+    for k in range(3):
+        np.subtract(lo[k], o[k], out=a)
+        a *= inv[k]
+        np.subtract(hi[k], o[k], out=b)
+        b *= inv[k]
+        np.maximum(t_near, np.minimum(a, b), out=t_near)
+        np.minimum(t_far, np.maximum(a, b, out=a), out=t_far)
+    return t_near, t_near <= t_far
 
 
 def _preorder(left):
