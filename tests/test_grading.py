@@ -249,7 +249,7 @@ def test_check_finds_the_exercise_from_the_current_folder(monkeypatch, capsys):
 def test_bad_input_is_one_line_not_a_traceback():
     for argv, message in ((["check", "nonsense"], "no lesson 'nonsense'"),
                           (["check", "setup", "/nonexistent/x.py"], "no such file"),
-                          (["check", "ambient_occlusion"], "no graded exercise yet"),
+                          (["check", "ambient_occlusion", "/nonexistent/x.py"], "no such file"),
                           (["grade", "/nonexistent"], "no such folder"),
                           (["grade"], "give a submission folder")):
         proc = subprocess.run([sys.executable, "-m", "photonlab", *argv], capture_output=True, text=True, cwd=ROOT)

@@ -70,10 +70,20 @@ LESSONS = (
            "photonlab.grading.suites.storage"),
     Lesson("06_radiance_estimate", "The radiance estimate", ("radiance_estimate",),
            "photonlab.grading.suites.estimate"),
+    Lesson("07_four_terms", "Rendering the four terms", ("direct_irradiance", "final_gather"),
+           "photonlab.grading.suites.four_terms"),
+    Lesson("08_irradiance_caching", "Irradiance caching", ("ward_weight", "interpolate_irradiance"),
+           "photonlab.grading.suites.irradiance_caching"),
+    Lesson("09_ambient_occlusion", "Ambient occlusion", ("ambient_occlusion",),
+           "photonlab.grading.suites.ambient_occlusion"),
+    Lesson("10_two_passes", "The two passes together",
+           ("point_emission", "square_emission", "reflect", "refract", "fresnel", "russian_roulette",
+            "sample_brdf", "store_photon"),
+           "photonlab.grading.suites.two_passes"),
 )
 
-#: The lessons of the course that have no graded exercise yet (they come with the renderer).
-UNGRADED = ("07_four_terms", "08_irradiance_caching", "09_ambient_occlusion", "10_two_passes")
+#: The lessons of the course that have no graded exercise yet.
+UNGRADED = ()
 
 
 def find_lesson(text):

@@ -56,6 +56,19 @@ def _probe_args(name):
 
         pm = PhotonMap(rng.random((30, 3)), np.tile([0, 0, -1.0], (30, 1)), np.full((30, 3), 0.01))
         return (pm, rng.random((2, 3)), np.tile([0, 0, 1.0], (2, 1)), np.full((2, 3), 0.5), 5, np.inf, "none", 1.0)
+    floor, up3 = np.array([[0.1, 0.2, 0.0], [0.3, 0.1, 0.0]]), np.tile([0.0, 0.0, 1.0], (2, 1))
+    if name == "direct_irradiance":
+        return (floor, up3, np.array([-0.5, 0.5, 1.0]), np.array([1.0, 0, 0]), np.array([0, -1.0, 0]), np.ones(3),
+                lambda o, d, t: np.ones(len(o), dtype=bool), 4, rng)
+    if name == "final_gather":
+        return (floor, up3, lambda o, d: np.ones((len(o), 3)), 4, rng)
+    records = (rng.random((3, 3)) * [1, 1, 0], np.tile([0.0, 0.0, 1.0], (3, 1)))
+    if name == "ward_weight":
+        return (floor, up3, *records, np.full(3, 0.5))
+    if name == "interpolate_irradiance":
+        return (floor, up3, *records, np.ones((3, 3)), np.full(3, 0.5), 0.3)
+    if name == "ambient_occlusion":
+        return (floor, up3, lambda o, d: np.full(len(o), np.inf), 4, 1.0, rng)
     raise KeyError(name)
 
 

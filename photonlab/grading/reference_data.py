@@ -12,6 +12,12 @@ reports stale data by the scene's fingerprint)::
 
     python -m photonlab.grading.reference_data            # about a minute on 2 cores
     python -m photonlab.grading.reference_data --check    # only say whether it is current
+    python -m photonlab.grading.reference_data --render   # only lesson 10's renderings
+
+Lesson 10 also compares a small rendering of the Box from the student's maps with
+renderings from the reference's (``data/render_reference.npz``, made by
+:func:`photonlab.grading.suites.two_passes.generate_render_reference`). Regenerate it after
+a change to the renderer, too.
 """
 
 from __future__ import annotations
@@ -58,11 +64,14 @@ def generate(scale=1.0, seed=20240601, progress=print):
 
 def is_current():
     """True if the stored data exists and matches the current scenes."""
+    from .suites.two_passes import load_render_reference
+
     if not scenes.DATA.is_file():
         return False
     try:
         for name in scenes.EXPERIMENTS:
             scenes.load_reference(name, scenes.experiment_scene(name))
+        load_render_reference()
     except RuntimeError:
         return False
     return True
@@ -74,17 +83,23 @@ def main(argv=None):
     parser.add_argument("--check", action="store_true", help="only report whether the stored data is current")
     parser.add_argument("--scale", type=float, default=1.0, help="photon counts times this (default 1)")
     parser.add_argument("--out", default=str(scenes.DATA), help=f"output file (default {scenes.DATA})")
+    parser.add_argument("--render", action="store_true", help="only regenerate lesson 10's reference renderings")
     args = parser.parse_args(argv)
     if args.check:
         ok = is_current()
         print("reference data is current" if ok else f"reference data is missing or stale; run {COMMAND}")
         return 0 if ok else 1
-    data = generate(args.scale)
     from pathlib import Path
 
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(args.out, **data)
-    print(f"wrote {args.out}")
+    from .suites.two_passes import RENDER_DATA, generate_render_reference
+
+    if not args.render:
+        data = generate(args.scale)
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(args.out, **data)
+        print(f"wrote {args.out}")
+    np.savez_compressed(RENDER_DATA, **generate_render_reference())
+    print(f"wrote {RENDER_DATA}")
     return 0
 
 

@@ -36,9 +36,11 @@ class FunctionSpec:
 
     ``outputs`` lists ``(name, kind)`` as in :class:`photonlab.pipeline.Stage`, plus the
     kinds ``"dist2"`` (m, k) squared distances (finite and non-negative, or ``inf`` as
-    padding) and ``"index"`` (m, k) integers, padded with -1. ``size`` names the parameter
-    whose length (or value, for ``"n"``) is the number of rows; ``width`` the parameter
-    that is the number of columns of (m, k) outputs.
+    padding), ``"index"`` (m, k) integers, padded with -1, ``"weight"`` (m, k) non-negative
+    weights (``inf`` allowed, NaN not), ``"fraction"`` (m,) finite values in [0, 1] and
+    ``"bool"`` (m,) booleans. ``size`` names the parameter whose length (or value, for
+    ``"n"``) is the number of rows; ``width`` the parameter that is the number of columns of
+    (m, k) outputs (or whose length is).
     """
 
     params: tuple
@@ -55,7 +57,24 @@ FUNCTIONS = {
     "radiance_estimate": FunctionSpec(
         ("photon_map", "position", "normal", "diffuse", "k", "max_radius", "filter", "cone_k"),
         (("radiance", "power"),), "position"),
+    # The rendering lessons (07-09): estimators given the scene's rays as callables.
+    "direct_irradiance": FunctionSpec(
+        ("point", "normal", "corner", "edge_u", "edge_v", "radiance", "visible", "n_samples", "rng"),
+        (("irradiance", "power"),), "point"),
+    "final_gather": FunctionSpec(("point", "normal", "incoming", "n_rays", "rng"),
+                                 (("irradiance", "power"),), "point"),
+    "ward_weight": FunctionSpec(("point", "normal", "rec_position", "rec_normal", "rec_radius"),
+                                (("weight", "weight"),), "point", "rec_position"),
+    "interpolate_irradiance": FunctionSpec(
+        ("point", "normal", "rec_position", "rec_normal", "rec_irradiance", "rec_radius", "a"),
+        (("irradiance", "power"), ("covered", "bool")), "point"),
+    "ambient_occlusion": FunctionSpec(("point", "normal", "hit_distance", "n_rays", "max_distance", "rng"),
+                                      (("visibility", "fraction"),), "point"),
 }
+
+#: Output kinds of (m, k) shape and of (m,) shape; the others are (m, 3).
+_MATRIX_KINDS = ("dist2", "index", "weight")
+_ROW_KINDS = ("bool", "fraction")
 
 
 def _signature_problem(name, fn, params):
@@ -109,16 +128,23 @@ def check_outputs(name, spec, result, n, width=None):
             arr = np.asarray(value)
         except Exception:  # noqa: BLE001 - any failure to convert is the student's error
             raise StageError(f"{what} that is not an array") from None
-        shape = (n, width) if kind in ("dist2", "index") else (n, 3)
+        shape = (n, width) if kind in _MATRIX_KINDS else (n,) if kind in _ROW_KINDS else (n, 3)
         if arr.shape != shape:
             raise StageError(f"{what} of shape {arr.shape}, but shape {shape} is expected")
-        if kind == "index":
+        if kind == "bool":
+            if arr.dtype != bool:
+                raise StageError(f"{what} of dtype {arr.dtype}; a boolean array is expected")
+        elif kind == "index":
             if not np.issubdtype(arr.dtype, np.integer):
                 raise StageError(f"{what} of dtype {arr.dtype}; an integer array is expected")
             if arr.size and arr.min() < -1:
                 raise StageError(f"{what} with values below -1; pad missing photons with -1")
         elif not np.issubdtype(arr.dtype, np.number) or np.iscomplexobj(arr):
             raise StageError(f"{what} of dtype {arr.dtype}; a real numeric array is expected")
+        elif kind == "weight":
+            if np.isnan(arr).any() or (arr < 0).any():
+                raise StageError(f"{what} with NaN or negative values; weights are >= 0 (clip n · n_i to "
+                                 "[-1, 1] before the square root)")
         elif kind == "dist2":
             if np.isnan(arr).any() or (arr < 0).any():
                 raise StageError(f"{what} with NaN or negative values; squared distances are >= 0 "
@@ -129,6 +155,9 @@ def check_outputs(name, spec, result, n, width=None):
                              "(look for a division by zero)")
         elif kind == "power" and (arr < 0).any():
             raise StageError(f"{what} with negative values (min {arr.min():.3g}); it cannot be negative")
+        elif kind == "fraction" and ((arr < 0) | (arr > 1)).any():
+            raise StageError(f"{what} outside [0, 1] (from {arr.min():.3g} to {arr.max():.3g}); it is a fraction "
+                             "of the rays")
         elif kind == "unit" and n:
             length = np.linalg.norm(arr, axis=1)
             if np.abs(length - 1).max() > 1e-6:
@@ -223,7 +252,10 @@ class _Wrapped:
             spec = self.spec
             size = args[spec.params.index(spec.size)]
             n = int(size) if spec.size == "n" else len(size)
-            width = int(args[spec.params.index(spec.width)]) if spec.width else None
+            width = None
+            if spec.width:
+                w = args[spec.params.index(spec.width)]
+                width = int(w) if np.ndim(w) == 0 else len(w)
             try:
                 result = self.fn(*args)
             except NotImplementedError:

@@ -1,0 +1,366 @@
+"""Lesson 07, rendering the four terms: direct light from a square light by stratified
+shadow rays, and indirect light by final gathering.
+
+The direct estimator is graded against the exact irradiance of a Lambertian polygon
+(Lambert's contour integral, ``E = L/2 Σ_i Θ_i n · Γ_i``), the gather against integrals
+known in closed form and a furnace. Means are z-tested over independent shading points;
+stratification is graded by the estimator's variance against that of independent samples,
+a margin of several times, so it needs no statistical level.
+"""
+
+import numpy as np
+
+from ..checks import direction_pvalue, mean_pvalue
+from ..framework import Fail, Suite
+
+SUITE = Suite("07_four_terms")
+
+# A 0.5 × 0.5 square light at height H facing down (edge_u × edge_v = −z).
+H = 1.0
+CORNER = np.array([-0.25, 0.25, H])
+EDGE_U = np.array([0.5, 0.0, 0.0])
+EDGE_V = np.array([0.0, -0.5, 0.0])
+L_E = np.array([2.0, 1.0, 0.5])
+N_SAMPLES = 16
+
+
+def polygon_irradiance(point, normal, vertices, radiance=1.0):
+    """Exact irradiance at each point from a Lambertian polygon of radiance 1 (Lambert).
+
+    ``E = ½ Σ_i Θ_i (n · Γ_i)``, Θ_i the angle the i-th edge subtends at the point and Γ_i
+    the unit normal of the plane through the point and that edge. Valid while the polygon
+    is wholly above the point's tangent plane.
+    """
+    r = vertices[None, :, :] - point[:, None, :]
+    r /= np.linalg.norm(r, axis=2, keepdims=True)
+    r2 = np.roll(r, -1, axis=1)
+    theta = np.arccos(np.clip(np.einsum("mkj,mkj->mk", r, r2), -1, 1))
+    gamma = np.cross(r, r2)
+    gamma /= np.linalg.norm(gamma, axis=2, keepdims=True)
+    e = 0.5 * np.abs((theta * np.einsum("mkj,mj->mk", gamma, normal)).sum(axis=1))
+    return e[:, None] * np.atleast_1d(radiance)[None, :]
+
+
+def _vertices():
+    return np.array([CORNER, CORNER + EDGE_U, CORNER + EDGE_U + EDGE_V, CORNER + EDGE_V])
+
+
+def quadrature(point, normal, variant="right", n=100):
+    """Σ over a fine midpoint grid of the light: the mean of an estimator variant."""
+    u = (np.arange(n) + 0.5) / n
+    uu, vv = np.meshgrid(u, u, indexing="ij")
+    y = CORNER + uu.reshape(-1, 1) * EDGE_U + vv.reshape(-1, 1) * EDGE_V
+    area = np.linalg.norm(np.cross(EDGE_U, EDGE_V))
+    out = []
+    for x, nx in zip(point, normal):
+        d = y - x
+        dist = np.linalg.norm(d, axis=1)
+        w = d / dist[:, None]
+        cx = np.clip(w @ nx, 0, None)
+        cy = np.clip(w[:, 2], 0, None)
+        g = {"right": cx * cy / dist**2, "no cos_y": cx / dist**2, "no cos_x": cy / dist**2,
+             "over d": cx * cy / dist, "no area": cx * cy / dist**2 / area,
+             "pi": cx * cy / dist**2 / np.pi}[variant]
+        out.append(area * g.mean())
+    return np.array(out)
+
+
+def _points(seed, m=600):
+    """Shading points under the light: on the floor and on tilted planes, light above them."""
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(-0.6, 0.6, (m, 2))
+    z = rng.uniform(0.0, 0.6, m)
+    point = np.column_stack([xy, z])
+    tilt = rng.normal(0, 0.15, (m, 2))
+    normal = np.column_stack([tilt, np.ones(m)])
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    # Keep the light wholly above each tangent plane (the exact formula's domain).
+    above = np.einsum("mkj,mj->mk", _vertices()[None] - point[:, None], normal).min(axis=1) > 0.05
+    return point[above], normal[above]
+
+
+def _open(origin, direction, distance):
+    return np.ones(len(origin), dtype=bool)
+
+
+def _ratio_feedback(ratio, point, normal, what):
+    """Name the mistake whose mean the estimates match, or say how far off they are."""
+    exact = polygon_irradiance(point, normal, _vertices())[:, 0]
+    known = [("no cos_y", "the cosine at the light, cos θ_y = −ω · n_light, is missing: the light's radiance "
+                          "leaves its surface with that cosine, E = (A/N) Σ L_e V cos θ_x cos θ_y / |x − y|²"),
+             ("no cos_x", "the cosine at the shading point, cos θ_x = ω · n, is missing"),
+             ("over d", "the estimate is divided by the distance |x − y| instead of its square |x − y|²"),
+             ("no area", "the estimate is not multiplied by the light's area A: the samples have density 1/A "
+                         "over the light, so E = (A/N) Σ ..."),
+             ("pi", "the estimate is divided by π: the irradiance is E = (A/N) Σ L_e V cos θ_x cos θ_y / d², "
+                    "no π (the BRDF's 1/π comes later, L = ρ/π · E)")]
+    for variant, message in known:
+        want = quadrature(point, normal, variant)
+        if abs(np.mean(ratio * exact / want) - 1) < 0.02:
+            return message
+    return (f"{what} the estimate is {ratio.mean():.4f} times the exact irradiance on average, where 1 is expected "
+            "(E = (A/N) Σ L_e V cos θ_x cos θ_y / |x − y|² over points y on the light)")
+
+
+def _channels(e, point, normal):
+    exact = polygon_irradiance(point, normal, _vertices(), L_E)
+    ratio = e / exact
+    if not np.allclose(ratio, ratio[:, :1], rtol=1e-6):
+        raise Fail("the three channels are not in the ratio of the light's RGB radiance L_e: E_c = L_e,c · (A/N) Σ "
+                   "V cos θ_x cos θ_y / d² per channel")
+    return ratio[:, 0]
+
+
+# --------------------------------------------------------------------- direct light
+
+@SUITE.test("direct light: a square light matches Lambert's exact polygon irradiance", points=3,
+            uses=("direct_irradiance",), stats=1)
+def square_light(student, seed):
+    point, normal = _points(seed)
+    rng = np.random.default_rng(seed)
+    return {"E": student.direct_irradiance(point, normal, CORNER, EDGE_U, EDGE_V, L_E, _open, N_SAMPLES, rng)}
+
+
+@square_light.judge
+def _(out, seed, ctx):
+    point, normal = _points(seed)
+    ratio = _channels(out["E"], point, normal)
+    p = mean_pvalue(ratio, 1.0)
+    ctx.require(p, lambda: _ratio_feedback(ratio, point, normal, f"(p = {p:.2g})"), "square light")
+    return f"the exact irradiance on average (ratio {ratio.mean():.4f}, p = {p:.2g})"
+
+
+R_REPEAT = 3000
+CLOSE = np.array([[0.3, 0.0, 0.7]])     # near the light's edge: the integrand varies much
+
+
+@SUITE.test("direct light: stratified samples, less noise than independent ones", points=2,
+            uses=("direct_irradiance",))
+def stratified(student, seed):
+    rng = np.random.default_rng(seed)
+    point = np.repeat(CLOSE, R_REPEAT, axis=0)
+    normal = np.tile([0.0, 0.0, 1.0], (R_REPEAT, 1))
+    return {"E": student.direct_irradiance(point, normal, CORNER, EDGE_U, EDGE_V, L_E, _open, N_SAMPLES, rng)}
+
+
+def _variances(n=400):
+    """Variance of one-sample-per-stratum (4 × 4) and of independent samples, by quadrature."""
+    s = int(np.sqrt(N_SAMPLES))
+    u = (np.arange(n) + 0.5) / n
+    uu, vv = np.meshgrid(u, u, indexing="ij")
+    y = CORNER + uu.reshape(-1, 1) * EDGE_U + vv.reshape(-1, 1) * EDGE_V
+    d = y - CLOSE[0]
+    dist = np.linalg.norm(d, axis=1)
+    w = d / dist[:, None]
+    area = np.linalg.norm(np.cross(EDGE_U, EDGE_V))
+    f = area * np.clip(w[:, 2], 0, None) ** 2 / dist**2      # A · g, normal +z: cos_x = cos_y = w_z
+    independent = f.var() / N_SAMPLES
+    cell = (np.floor(uu * s) * s + np.floor(vv * s)).astype(int).ravel()
+    within = np.array([f[cell == c].var() for c in range(s * s)])
+    return within.sum() / N_SAMPLES**2, independent
+
+
+@stratified.judge
+def _(out, seed, ctx):
+    e = out["E"][:, 0] / L_E[0]
+    strat, indep = _variances()
+    v = e.var(ddof=1)
+    exact = polygon_irradiance(CLOSE, np.array([[0.0, 0.0, 1.0]]), _vertices())[0, 0]
+    if abs(e.mean() / exact - 1) > 0.05:
+        raise Fail(f"the estimates' mean is {e.mean() / exact:.3f} times the exact irradiance; get the "
+                   "'square light' test right first")
+    # Correct stratified sampling has a variance of about strat (a tenth of indep here).
+    if v > np.sqrt(strat * indep):
+        raise Fail(f"the estimates vary as much as independent samples would (variance {v:.3g}; independent "
+                   f"samples give {indep:.3g}, one jittered sample in each cell of a {int(np.sqrt(N_SAMPLES))} × "
+                   f"{int(np.sqrt(N_SAMPLES))} grid {strat:.3g}): stratify the samples over the light, sample k in "
+                   "cell (k mod s, k div s) of an s × s grid, s = ⌊√N⌋")
+    return f"variance {v:.3g}, {indep / v:.1f} times below independent samples'"
+
+
+def _half_wall(h_wall, extent):
+    """Visibility past the half-plane {z = h_wall, x < 0} (with ``extent``: |y| < extent)."""
+    calls = []
+
+    def visible(origin, direction, distance):
+        o = np.asarray(origin, float)
+        d = np.asarray(direction, float)
+        d = d / np.linalg.norm(d, axis=1, keepdims=True)
+        t = np.asarray(distance, float)
+        calls.append(len(o))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = (h_wall - o[:, 2]) / d[:, 2]
+        q = o + np.nan_to_num(s, nan=-1.0, posinf=-1.0, neginf=-1.0)[:, None] * d
+        blocked = (s > 0) & (s < t) & (q[:, 0] < 0) & (np.abs(q[:, 1]) < extent)
+        return ~blocked
+
+    return visible
+
+
+M_SHADOW = 400
+
+
+@SUITE.test("shadow rays: an occluder over half the light halves the irradiance; one beyond it does not",
+            points=3, uses=("direct_irradiance",), stats=2)
+def shadow(student, seed):
+    rng = np.random.default_rng(seed)
+    point = np.zeros((M_SHADOW, 3))
+    normal = np.tile([0.0, 0.0, 1.0], (M_SHADOW, 1))
+    half = student.direct_irradiance(point, normal, CORNER, EDGE_U, EDGE_V, L_E, _half_wall(0.5 * H, 10.0),
+                                     N_SAMPLES, rng)
+    beyond = student.direct_irradiance(point, normal, CORNER, EDGE_U, EDGE_V, L_E, _half_wall(1.5 * H, 10.0),
+                                       N_SAMPLES, rng)
+    return {"half": half, "beyond": beyond}
+
+
+@shadow.judge
+def _(out, seed, ctx):
+    exact = polygon_irradiance(np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]), _vertices(), L_E)[0, 0]
+    half = out["half"][:, 0] / exact
+    beyond = out["beyond"][:, 0] / exact
+    p_beyond = mean_pvalue(beyond, 1.0)
+
+    def why_beyond():
+        if abs(beyond.mean() - 0.5) < 0.05:
+            return ("an occluder beyond the light shadows it: pass visible(x, ω, |x − y|), the distance to the "
+                    "light's sample, so that only surfaces between the point and the light block it")
+        return (f"with an occluder beyond the light the irradiance is {beyond.mean():.3f} times the unshadowed one, "
+                f"where 1 is expected (p = {p_beyond:.2g})")
+
+    if np.allclose(half, beyond, rtol=1e-9) and abs(half.mean() - 1) < 0.05:
+        raise Fail("an occluder over half the light changes nothing: multiply each shadow ray's contribution by "
+                   "visible(x, ω, |x − y|), 1 if nothing lies between the point and the light's sample")
+    ctx.require(p_beyond, why_beyond, "occluder beyond")
+    p = mean_pvalue(half, 0.5)
+    ctx.require(p, lambda: (f"with half the light hidden the irradiance is {half.mean():.3f} times the unshadowed "
+                            f"one, where 0.5 is expected (p = {p:.2g})"), "half occluded")
+    return f"half the light hidden gives {half.mean():.3f} of it; an occluder beyond it changes nothing"
+
+
+# ------------------------------------------------------------------ final gathering
+
+def _recorder(c=np.array([1.0, 0.5, 0.25])):
+    """Incoming radiance L(ω) = c (1 + 3 ω · n) about NORMAL_G, recording the directions."""
+    rays = []
+
+    def incoming(origin, direction):
+        d = np.asarray(direction, float)
+        rays.append(d)
+        return (1 + 3 * np.clip(d @ NORMAL_G, 0, None))[:, None] * c[None, :]
+
+    return incoming, rays
+
+
+NORMAL_G = np.array([1.0, 2.0, 3.0]) / np.linalg.norm([1.0, 2.0, 3.0])
+M_GATHER = 2000
+N_RAYS = 16
+
+
+@SUITE.test("final gathering: cosine-weighted gather rays, E = π/N Σ L", points=3,
+            uses=("final_gather",), stats=2)
+def gather_cosine(student, seed):
+    rng = np.random.default_rng(seed)
+    incoming, rays = _recorder()
+    point = rng.random((M_GATHER, 3))
+    normal = np.tile(NORMAL_G, (M_GATHER, 1))
+    e = student.final_gather(point, normal, incoming, N_RAYS, rng)
+    d = np.concatenate(rays) if rays else np.zeros((0, 3))
+    return {"E": e, "directions": d[:200_000]}
+
+
+@gather_cosine.judge
+def _(out, seed, ctx):
+    # ∫ (1 + 3 cos θ) cos θ dω = π + 2π = 3π.
+    ratio = out["E"][:, 0] / (3 * np.pi)
+    d = out["directions"]
+    if len(d) == 0:
+        raise Fail("final_gather never called incoming(origin, direction): the radiance arriving along each gather "
+                   "ray comes from that callable")
+    norms = np.linalg.norm(d, axis=1)
+    if np.abs(norms - 1).max() > 1e-6:
+        raise Fail("the gather directions passed to incoming are not unit vectors")
+    cos = d @ NORMAL_G
+    if (cos < -1e-9).any():
+        raise Fail(f"{100 * (cos < 0).mean():.1f}% of the gather rays point below the surface: they leave in the "
+                   "hemisphere about the normal n")
+    p_dir = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0), NORMAL_G)
+
+    def why_dir():
+        uniform = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, 1 / (2 * np.pi), 0.0), NORMAL_G)
+        if uniform > 1e-6:
+            return ("the gather rays are uniform over the hemisphere, not cosine-weighted: E = π/N Σ L needs "
+                    "directions of density cos θ / π (the cosine warp of lesson 01)")
+        return f"the gather directions are not cosine-weighted about the normal (chi-square p = {p_dir:.2g})"
+
+    ctx.require(p_dir, why_dir, "gather directions")
+    p = mean_pvalue(ratio, 1.0)
+
+    def why_mean():
+        if abs(ratio.mean() - 1 / np.pi) < 0.02:
+            return ("the gathered irradiance is π times too small: with cosine-weighted directions (pdf cos θ / π) "
+                    "E = π/N Σ L_i")
+        if abs(ratio.mean() - 2 / 3) < 0.02:
+            return "the gathered irradiance is 2/3 of the truth: is cos θ counted twice, π/N Σ L cos θ?"
+        return (f"the gathered irradiance is {ratio.mean():.4f} times ∫ L cos θ dω on average, where 1 is expected "
+                f"(p = {p:.2g}): E = π/N Σ L_i over cosine-weighted directions")
+
+    ctx.require(p, why_mean, "gather mean")
+    return f"cosine-weighted (p = {p_dir:.2g}), E = ∫ L cos θ dω (ratio {ratio.mean():.4f}, p = {p:.2g})"
+
+
+RHO = 0.6
+FLUX = np.array([30.0, 20.0, 10.0])
+R_SPHERE = 2.0
+
+
+@SUITE.test("the furnace: inside a closed sphere of albedo ρ the four terms add up to Φ / (4πR²(1 − ρ))",
+            points=2, uses=("final_gather",))
+def furnace(student, seed):
+    rng = np.random.default_rng(seed)
+    v = rng.standard_normal((200, 3))
+    normal = -v / np.linalg.norm(v, axis=1, keepdims=True)     # facing the centre
+    point = -R_SPHERE * normal
+    # Every wall point has irradiance E = Φ/(4πR²(1 − ρ)), so radiance ρE/π leaves it.
+    e_total = FLUX / (4 * np.pi * R_SPHERE**2 * (1 - RHO))
+
+    def incoming(origin, direction):
+        return np.tile(RHO * e_total / np.pi, (len(origin), 1))
+
+    return {"E": student.final_gather(point, normal, incoming, 64, rng)}
+
+
+@furnace.judge
+def _(out, seed, ctx):
+    direct = FLUX / (4 * np.pi * R_SPHERE**2)                 # the point light at the centre
+    indirect = RHO * FLUX / (4 * np.pi * R_SPHERE**2 * (1 - RHO))
+    total = direct + out["E"]
+    want = FLUX / (4 * np.pi * R_SPHERE**2 * (1 - RHO))
+    r = total[:, 0] / want[0]
+    if np.allclose(out["E"], indirect, rtol=1e-9):
+        return "direct + indirect = Φ / (4πR²(1 − ρ)) at every point of the sphere"
+    ratio = out["E"][:, 0] / indirect[0]
+    if np.allclose(ratio, 1 / np.pi, rtol=1e-6):
+        raise Fail("in the furnace the gathered irradiance is π times too small: with uniform incoming radiance L "
+                   "the irradiance is π L, so E = π/N Σ L_i")
+    raise Fail(f"in the furnace the direct and gathered irradiance add up to {r.mean():.4f} times Φ / (4πR²(1 − ρ)); "
+               "with the same radiance L from every direction E must be exactly π L")
+
+
+# ---------------------------------------------------------------------- hidden test
+
+@SUITE.test("direct light: 10 samples (not a square number), tilted planes", points=1,
+            uses=("direct_irradiance",), stats=1, visibility="hidden")
+def not_square(student, seed):
+    point, normal = _points(seed, 400)
+    rng = np.random.default_rng(seed)
+    return {"E": student.direct_irradiance(point, normal, CORNER, EDGE_U, EDGE_V, L_E, _open, 10, rng)}
+
+
+@not_square.judge
+def _(out, seed, ctx):
+    point, normal = _points(seed, 400)
+    ratio = _channels(out["E"], point, normal)
+    p = mean_pvalue(ratio, 1.0)
+    ctx.require(p, lambda: (f"with 10 samples the estimate is {ratio.mean():.4f} times the exact irradiance "
+                            f"(p = {p:.2g}): stratify the first ⌊√N⌋² samples, draw the rest uniformly"), "ten samples")
+    return f"right with 10 samples (p = {p:.2g})"

@@ -1,0 +1,263 @@
+"""Lesson 08, irradiance caching (Ward, Rubinstein and Clear 1988): the weight of a record,
+the interpolation between records, and a cache filled with your interpolation.
+
+Every check is exact (tolerances far above round-off) or a deterministic property of the
+cache, so no comparison is statistical: the test data avoid the borderline cases (a weight
+within round-off of 1/a, a record within round-off of the in-front plane).
+"""
+
+import numpy as np
+
+from ..framework import Fail, Suite
+
+SUITE = Suite("08_irradiance_caching")
+
+
+def _reference():
+    import importlib.util
+
+    from ..catalog import find_lesson
+
+    lesson = find_lesson("08_irradiance_caching")
+    spec = importlib.util.spec_from_file_location("photonlab_reference_08", lesson.solution)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _unit(v):
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _records(seed, k=60, spread=1.0):
+    """Records near the z = 0 plane: tilted normals, some above the plane (in front)."""
+    rng = np.random.default_rng(seed)
+    z = rng.uniform(0.005, 0.05, k) * rng.choice([-1, 1], k)
+    pos = np.column_stack([rng.uniform(0, spread, (k, 2)), z])
+    nrm = _unit(np.column_stack([rng.normal(0, 0.15, (k, 2)), np.ones(k)]))
+    nrm[: k // 4] = [0.0, 0.0, 1.0]                          # some exactly along the points' normal
+    radius = rng.uniform(0.2, 0.5, k)
+    irr = rng.uniform(0.5, 2.0, (k, 3))
+    return pos, nrm, radius, irr
+
+
+def _queries(seed, m=400, spread=1.0):
+    rng = np.random.default_rng(seed + 1)
+    point = np.column_stack([rng.uniform(0, spread, (m, 2)), np.zeros(m)])
+    normal = np.tile([0.0, 0.0, 1.0], (m, 1))
+    normal[m // 2:] = _unit(np.column_stack([rng.normal(0, 0.1, (m - m // 2, 2)), np.ones(m - m // 2)]))
+    return point, normal
+
+
+def _weights(point, normal, pos, nrm, radius, sqrt=True, over_r=True):
+    d = np.linalg.norm(point[:, None] - pos[None], axis=2)
+    one = 1 - np.clip(normal @ nrm.T, -1, 1)
+    return 1 / ((d / radius[None] if over_r else d) + (np.sqrt(one) if sqrt else one))
+
+
+A = 0.3
+
+
+def _clean(seed):
+    """Queries and records with no weight near 1/a and no record near the in-front plane."""
+    pos, nrm, radius, irr = _records(seed)
+    point, normal = _queries(seed)
+    w = _weights(point, normal, pos, nrm, radius)
+    front = np.einsum("mkj,mkj->mk", point[:, None] - pos[None], 0.5 * (nrm[None] + normal[:, None]))
+    ok = (np.abs(w * A - 1) > 1e-6).all(axis=1) & (np.abs(front) > 1e-3 * radius[None]).all(axis=1)
+    return point[ok], normal[ok], pos, nrm, radius, irr
+
+
+# --------------------------------------------------------------------------- weights
+
+@SUITE.test("Ward's weight w_i = 1 / (|x − x_i| / R_i + √(1 − n · n_i)) for every point and record",
+            points=3, uses=("ward_weight",))
+def weight(student, seed):
+    point, normal, pos, nrm, radius, _ = _clean(seed)
+    return {"w": student.ward_weight(point, normal, pos, nrm, radius)}
+
+
+@weight.judge
+def _(out, seed, ctx):
+    point, normal, pos, nrm, radius, _ = _clean(seed)
+    w = out["w"]
+    want = _weights(point, normal, pos, nrm, radius)
+    if np.allclose(w, want, rtol=1e-9):
+        return "Ward's weight for every pair"
+    known = [(_weights(point, normal, pos, nrm, radius, sqrt=False),
+              "the normal term lacks its square root: w = 1 / (|x − x_i| / R_i + √(1 − n · n_i))"),
+             (_weights(point, normal, pos, nrm, radius, over_r=False),
+              "the distance is not divided by the record's radius: the distance term is |x − x_i| / R_i, "
+              "R_i the harmonic mean distance of the record's gather rays"),
+             (_weights(point, normal, pos, nrm, 1 / radius),
+              "the distance is multiplied by R_i instead of divided by it: |x − x_i| / R_i"),
+             (1 / want, "you returned 1/w, the error term ε_i: the weight is its inverse"),
+             (_weights(point, normal, pos, nrm, radius).T if w.shape[::-1] == want.shape else None, "")]
+    for candidate, message in known:
+        if candidate is not None and message and candidate.shape == w.shape and np.allclose(w, candidate, rtol=1e-6):
+            raise Fail(message)
+    i, j = np.unravel_index(np.argmax(np.abs(w - want) / want), want.shape)
+    raise Fail(f"the weight of record {j} at point {i} is {w[i, j]:.6g} where {want[i, j]:.6g} is expected: "
+               f"|x − x_i| = {np.linalg.norm(point[i] - pos[j]):.4g}, R_i = {radius[j]:.4g}, "
+               f"n · n_i = {normal[i] @ nrm[j]:.6f}")
+
+
+# --------------------------------------------------------------------- interpolation
+
+def _interp_why(e, covered, point, normal, pos, nrm, radius, irr, a):
+    """Name the mistake from what the interpolation returned, or None."""
+    w = _weights(point, normal, pos, nrm, radius)
+    front = np.einsum("mkj,mkj->mk", point[:, None] - pos[None], 0.5 * (nrm[None] + normal[:, None]))
+    cos = normal @ nrm.T
+    good = (w > 1 / a) & (front >= 0) & (cos > 0)
+    want_cov = good.any(axis=1)
+
+    def mean(mask):
+        ww = np.where(mask, w, 0)
+        t = ww.sum(axis=1)
+        out = ww @ irr
+        c = t > 0
+        out[c] /= t[c, None]
+        return out, c
+
+    candidates = [
+        (mean((front >= 0) & (cos > 0)), "every record in the cache is used, however small its weight: a record is "
+                                         "valid only where w_i > 1/a"),
+        (mean((w > 1 / a) & (cos > 0)), "records in front of the point are used: leave out record i when "
+                                        "(x − x_i) · (n + n_i)/2 < 0, it sees occluders the point may not"),
+        (mean((w > 1 / a) & (front <= 0) & (cos > 0)),
+         "the in-front test has the wrong sign: a record is left out when (x − x_i) · (n + n_i)/2 < 0 (it lies "
+         "in front of the point), kept when it lies behind"),
+        (mean((w > a) & (front >= 0) & (cos > 0)), "the validity threshold is w_i > a; it is w_i > 1/a (the "
+                                                   "error ε = 1/w must stay below a)"),
+    ]
+    for (ce, cc), message in candidates:
+        if np.array_equal(covered, cc) and np.allclose(e[cc], ce[cc], rtol=1e-6):
+            return message
+    ww = np.where(good, w, 0)
+    if np.array_equal(covered, want_cov) and np.allclose(e, ww @ irr, rtol=1e-6):
+        return ("the weighted sum is not normalised: the interpolated irradiance is Σ w_i E_i / Σ w_i over the "
+                "valid records")
+    return None
+
+
+@SUITE.test("interpolation: Σ w_i E_i / Σ w_i over the valid records (w_i > 1/a, none in front)", points=4,
+            uses=("interpolate_irradiance",))
+def interpolate(student, seed):
+    point, normal, pos, nrm, radius, irr = _clean(seed)
+    e, covered = student.interpolate_irradiance(point, normal, pos, nrm, irr, radius, A)
+    return {"E": e, "covered": covered}
+
+
+@interpolate.judge
+def _(out, seed, ctx):
+    point, normal, pos, nrm, radius, irr = _clean(seed)
+    want_e, want_c = _reference().interpolate_irradiance(point, normal, pos, nrm, irr, radius, A)
+    e, c = out["E"], out["covered"]
+    if np.array_equal(c, want_c) and np.allclose(e[c], want_e[c], rtol=1e-9) and not e[~c].any():
+        return f"the interpolation at {len(point)} points ({int(c.sum())} covered)"
+    why = _interp_why(e, c, point, normal, pos, nrm, radius, irr, A)
+    if why:
+        raise Fail(why)
+    if np.array_equal(c, want_c) and np.allclose(e[c], want_e[c], rtol=1e-9):
+        raise Fail("where no record is valid the irradiance must be 0 (and covered False)")
+    if not np.array_equal(c, want_c):
+        i = int(np.flatnonzero(c != want_c)[0])
+        raise Fail(f"covered is {bool(c[i])} at point {i} where {bool(want_c[i])} is expected: a point is covered "
+                   "when at least one record is valid there (w_i > 1/a, not in front)")
+    i = int(np.argmax(np.abs(e - want_e).max(axis=1)))
+    raise Fail(f"the interpolated irradiance at point {i} is {e[i].round(6).tolist()} where "
+               f"{want_e[i].round(6).tolist()} is expected")
+
+
+@SUITE.test("a constant irradiance is reproduced exactly wherever the cache is valid", points=2,
+            uses=("interpolate_irradiance",))
+def constant(student, seed):
+    point, normal, pos, nrm, radius, _ = _clean(seed)
+    irr = np.tile([0.3, 0.6, 0.9], (len(pos), 1))
+    e, covered = student.interpolate_irradiance(point, normal, pos, nrm, irr, radius, A)
+    return {"E": e, "covered": covered}
+
+
+@constant.judge
+def _(out, seed, ctx):
+    e, c = out["E"], out["covered"]
+    if not c.any():
+        raise Fail("no point is covered: a record is valid where its weight w_i exceeds 1/a")
+    if np.allclose(e[c], [0.3, 0.6, 0.9], rtol=1e-9):
+        return f"exact at all {int(c.sum())} covered points"
+    ratio = e[c, 0] / 0.3
+    raise Fail(f"with every record holding the same irradiance the interpolation gives {ratio.min():.3g} to "
+               f"{ratio.max():.3g} times it: a weighted mean Σ w_i E_i / Σ w_i reproduces a constant exactly")
+
+
+# -------------------------------------------------------------------------- the cache
+
+H_LIGHT = 0.5
+SIDE = 2.0
+
+
+def _field(point):
+    """Irradiance of a point light of intensity 1 at height H_LIGHT over the z = 0 floor."""
+    r2 = ((point[:, :2] - SIDE / 2) ** 2).sum(axis=1)
+    e = H_LIGHT / (H_LIGHT**2 + r2) ** 1.5
+    return np.column_stack([e, 0.5 * e, 0.25 * e])
+
+
+def _fill(interpolate_fn, a, seed, m=2500):
+    """Fill a cache over the floor with the renderer's loop and ``interpolate_fn``."""
+    from ...render.irradiance_cache import IrradianceCache, cached_irradiance
+
+    class Cache(IrradianceCache):
+        def interpolate(self, point, normal, neighbours=0):
+            if len(self) == 0:
+                return np.zeros((len(point), 3)), np.zeros(len(point), dtype=bool)
+            return interpolate_fn(point, normal, self.position, self.normal, self.irradiance, self.radius, self.a)
+
+    rng = np.random.default_rng(seed)
+    point = np.column_stack([rng.uniform(0, SIDE, (m, 2)), np.zeros(m)])
+    normal = np.tile([0.0, 0.0, 1.0], (m, 1))
+    cache = Cache(a, 0.05, 1.0)
+    # The records' R: the distance at which the field changes by its own size, about h.
+    e = cached_irradiance(cache, point, normal, lambda p, n: (_field(p), np.full(len(p), H_LIGHT)), rng,
+                          min_round=16)
+    return e, _field(point), len(cache)
+
+
+CACHE_A = (0.4, 0.2, 0.1)
+
+
+@SUITE.test("a cache filled with your interpolation: error within the bound a, more records for smaller a",
+            points=3, uses=("interpolate_irradiance",), timeout=20)
+def cache(student, seed):
+    out = {}
+    for a in CACHE_A:
+        e, truth, n = _fill(student.interpolate_irradiance, a, seed)
+        out[f"E{a}"], out[f"n{a}"] = e, np.array(n)
+    return out
+
+
+@cache.judge
+def _(out, seed, ctx):
+    counts = [int(out[f"n{a}"]) for a in CACHE_A]
+    errors = []
+    ref = _reference()
+    for a in CACHE_A:
+        e, truth, n_ref = _fill(ref.interpolate_irradiance, a, seed)
+        err = np.abs(out[f"E{a}"][:, 0] / truth[:, 0] - 1)
+        ref_err = np.abs(e[:, 0] / truth[:, 0] - 1)
+        errors.append((err, ref_err, n_ref))
+    if not all(x < y for x, y in zip(counts, counts[1:])):
+        raise Fail(f"the cache made {counts[0]}, {counts[1]} and {counts[2]} records for a = "
+                   f"{', '.join(map(str, CACHE_A))}: a smaller error bound must make more records (a record is "
+                   "valid only where w_i > 1/a)")
+    for a, n, (err, ref_err, n_ref) in zip(CACHE_A, counts, errors):
+        bound = max(a, 1.5 * np.quantile(ref_err, 0.99))
+        if np.quantile(err, 0.99) > bound:
+            raise Fail(f"with a = {a} the cache's interpolated irradiance is off by up to "
+                       f"{100 * np.quantile(err, 0.99):.0f}% (99th percentile) of the true one; Ward's bound keeps it "
+                       f"near a = {100 * a:.0f}% ({n} records; the reference makes {n_ref})")
+        if not 0.8 * n_ref <= n <= 1.25 * n_ref:
+            raise Fail(f"with a = {a} the cache made {n} records where the reference makes {n_ref}")
+    worst = [f"{100 * np.quantile(err, 0.99):.1f}%" for err, _, _ in errors]
+    return f"{', '.join(map(str, counts))} records for a = {', '.join(map(str, CACHE_A))}; 99% of errors below {', '.join(worst)}"

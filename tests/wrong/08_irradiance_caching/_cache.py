@@ -1,0 +1,28 @@
+"""Lesson 08's functions with switches for the typical mistakes (not a submission)."""
+import numpy as np
+
+
+def make(sqrt=True, over_r=True, threshold=True, normalise=True, in_front=True):
+    def ward_weight(point, normal, rec_position, rec_normal, rec_radius):
+        d = np.sqrt(((point[:, None, :] - rec_position[None]) ** 2).sum(axis=2))
+        one = 1 - np.clip(np.einsum("mj,kj->mk", normal, rec_normal), -1, 1)
+        with np.errstate(divide="ignore"):
+            return 1 / ((d / rec_radius if over_r else d) + (np.sqrt(one) if sqrt else one))
+
+    def interpolate_irradiance(point, normal, rec_position, rec_normal, rec_irradiance, rec_radius, a):
+        w = np.minimum(ward_weight(point, normal, rec_position, rec_normal, rec_radius), 1e12)
+        valid = (normal @ rec_normal.T) > 0
+        if threshold:
+            valid &= w > 1 / a
+        if in_front:
+            dn = np.einsum("mkj,mkj->mk", point[:, None] - rec_position[None],
+                           (rec_normal[None] + normal[:, None]) / 2)
+            valid &= dn >= -1e-6 * rec_radius
+        w = w * valid
+        covered = valid.any(axis=1)
+        e = w @ rec_irradiance
+        if normalise:
+            e[covered] /= w[covered].sum(axis=1)[:, None]
+        return e, covered
+
+    return ward_weight, interpolate_irradiance
