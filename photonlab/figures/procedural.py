@@ -1,0 +1,212 @@
+"""Figures of the procedural scenes: the Fractal Box (and its photon-cost benchmark), the
+Little Matterhorn and the Mies house at 3 pm and 6 pm.
+
+The scenes are built by :mod:`photonlab.scenes.procedural` and loaded by name through
+:func:`photonlab.scenes.load_scene`; the renders use the real renderer like
+:mod:`.renders`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .common import COLORS, new_figure, preset, save_figure, timer
+from .renders import _save_render, capped_exposure, render_scene
+
+#: Width : height of the outdoor renders. The daylight scenes' cameras are square; a wide
+#: frame crops sky and lawn (the renderer keeps square pixels by narrowing the vertical
+#: field of view) and leaves the house or the mountain.
+MIES_ASPECT = 16 / 9
+MATTERHORN_ASPECT = 4 / 3
+
+
+#: Draft builds of the big meshes: coarser, so the draft run stays within its minutes.
+DRAFT_SCENE = {"fractal_box": {"resolution": 40}, "matterhorn": {"resolution": 120}}
+
+
+def _wide(quality, aspect, final_width):
+    p = preset(quality)
+    width = final_width if quality == "final" else p["size"]
+    return width, int(round(width / aspect))
+
+
+def _load(name, quality, **options):
+    """Load a procedural scene; draft quality builds the big meshes coarser."""
+    from ..scenes import load_scene
+
+    if quality == "draft":
+        options = {**DRAFT_SCENE.get(name, {}), **options}
+    return load_scene(name, **options)
+
+
+def daylight_exposure(hdr):
+    """Exposure for a sunlit scene: :func:`.renders.capped_exposure` with a stricter cap.
+
+    Outdoors whole sunlit walls and pavements, not just a light source, are many times
+    brighter than the median (sky, shade): the 99th percentile is held at 0.9, so the
+    sunlit travertine keeps its texture instead of clipping to white.
+    """
+    return capped_exposure(hdr, percentile=99.0, highlight=0.9)
+
+
+def _render_wide(scene, out_path, quality, aspect, final_width, **counts):
+    width, height = _wide(quality, aspect, final_width)
+    result, photons = render_scene(scene, quality, size=width, height=height, **counts)
+    _save_render(out_path, result.image, daylight_exposure(result.image))
+    return result, photons
+
+
+def make_fractal_box(out_path, quality="final"):
+    """The Box with fractal walls (163 840 triangles), 200 000 global and 50 000 caustic
+    photons.
+
+    Parameters
+    ----------
+    out_path : str or Path
+    quality : {"draft", "final"}
+
+    Returns
+    -------
+    dict
+        ``photons``, ``seconds``, ``size`` and ``triangles``.
+    """
+    with timer() as t:
+        scene = _load("fractal_box", quality)
+        result, photons = render_scene(scene, quality, n_global=200_000, n_caustic=50_000)
+        _save_render(out_path, result.image)
+    return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1],
+            "triangles": int(len(scene.triangles))}
+
+
+def make_fractal_box_cost(out_path, quality="final"):
+    """Photon-tracing cost against triangle count: the Box and fractal Boxes of growing
+    resolution, the same photons traced through each (``photon_cost_by_triangles``).
+
+    Left: trace time of the global pass against triangles. Right: the cost of one photon
+    bounce, which grows only slowly (logarithmically, through the BVH) with the geometry:
+    the illumination representation is decoupled from the geometry.
+
+    Parameters
+    ----------
+    out_path : str or Path
+    quality : {"draft", "final"}
+
+    Returns
+    -------
+    dict
+        ``photons`` (photons per scene), ``seconds`` and ``rows`` (the benchmark's rows).
+    """
+    import os
+
+    from ..scenes.procedural.fractal_box import photon_cost_by_triangles
+
+    if quality == "final":
+        kwargs = dict(resolutions=(10, 32, 100, 200), n_photons=100_000, repeats=3)
+    else:
+        kwargs = dict(resolutions=(4, 16, 48), n_photons=5_000, repeats=1)
+    with timer() as t:
+        rows = photon_cost_by_triangles(**kwargs)
+        tri = np.array([r["triangles"] for r in rows], dtype=float)
+        secs = np.array([r["seconds"] for r in rows])
+        us = np.array([r["us_per_bounce"] for r in rows])
+        fig = new_figure(12.0, 4.6)
+        fig.suptitle(f"Fractal Box: cost of tracing {kwargs['n_photons']:,} global photons against triangle "
+                     f"count (median of {kwargs['repeats']}, {os.cpu_count()} cores, pure NumPy)", fontsize=13)
+        for i, (y, label, title) in enumerate((
+                (secs, "trace time (s)", "photon tracing time"),
+                (us, "µs per photon bounce", "cost per photon-surface interaction"))):
+            ax = fig.add_subplot(1, 2, i + 1)
+            ax.plot(tri, y, "o-", color=COLORS["reflected"] if i == 0 else COLORS["specular"], lw=2, ms=7)
+            for x_, y_, r in zip(tri, y, rows):
+                tag = "Box" if r["scene"] == "box" else r["scene"].split("=")[-1]
+                ax.annotate(tag if r["scene"] == "box" else f"res {tag}", (x_, y_), textcoords="offset points",
+                            xytext=(4, 7), fontsize=9)
+            ax.set_xscale("log")
+            ax.set_xlim(tri.min() / 2, tri.max() * 4)
+            ax.set_ylim(0, y.max() * 1.25)
+            ax.set_xlabel("triangles (log scale)")
+            ax.set_ylabel(label)
+            ax.set_title(title, fontsize=11)
+            ax.grid(True, which="both", alpha=0.3)
+        # supxlabel, not fig.text: the constrained layout makes room for it.
+        fig.supxlabel(f"{tri[0]:,.0f} → {tri[-1]:,.0f} triangles: {secs[-1] / secs[0]:.1f}× the trace time, "
+                      f"{us[-1] / us[0]:.1f}× the cost per bounce", fontsize=11)
+        save_figure(fig, out_path, quality)
+    return {"photons": {"global": kwargs["n_photons"]}, "seconds": t["seconds"],
+            "rows": [{k: r[k] for k in ("scene", "triangles", "seconds", "us_per_bounce")} for r in rows]}
+
+
+def make_matterhorn(out_path, quality="final"):
+    """The Little Matterhorn: a fractal mountain landscape in afternoon sun and sky light.
+
+    Parameters
+    ----------
+    out_path : str or Path
+    quality : {"draft", "final"}
+
+    Returns
+    -------
+    dict
+        ``photons``, ``seconds``, ``size`` and ``triangles``.
+    """
+    with timer() as t:
+        scene = _load("matterhorn", quality)
+        result, photons = _render_wide(scene, out_path, quality, MATTERHORN_ASPECT, 512,
+                                       n_global=200_000, n_caustic=0)
+    return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1],
+            "triangles": int(len(scene.triangles))}
+
+
+def _sun(scene):
+    """Elevation (degrees) and RGB irradiance of the scene's sun."""
+    from ..scenes.model import SunLight
+
+    sun = next(light for light in scene.lights if isinstance(light, SunLight))
+    elevation = float(np.degrees(np.arcsin(-sun.direction[1] / np.linalg.norm(sun.direction))))
+    return elevation, np.asarray(sun.irradiance, dtype=float)
+
+
+def _make_mies(out_path, quality, time_of_day):
+    from ..scenes.procedural.mies import shadowed_fraction
+
+    with timer() as t:
+        scene = _load("mies", quality, time=time_of_day)
+        result, photons = _render_wide(scene, out_path, quality, MIES_ASPECT, 512,
+                                       n_global=200_000, n_caustic=50_000)
+    elevation, rgb = _sun(scene)
+    return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1],
+            "sun_elevation_deg": round(elevation, 1), "sun_rgb": [round(float(c), 1) for c in rgb],
+            "shadowed_fraction": round(float(shadowed_fraction(scene)), 3)}
+
+
+def make_mies_3pm(out_path, quality="final"):
+    """The Mies house, a modernist glass pavilion, in the sun and sky of 3 pm (June).
+
+    Parameters
+    ----------
+    out_path : str or Path
+    quality : {"draft", "final"}
+
+    Returns
+    -------
+    dict
+        ``photons``, ``seconds``, ``size``, the sun's ``sun_elevation_deg`` and ``sun_rgb``,
+        and ``shadowed_fraction`` (of the ground around the house).
+    """
+    return _make_mies(out_path, quality, "15:00")
+
+
+def make_mies_6pm(out_path, quality="final"):
+    """The Mies house at 6 pm: a lower, warmer sun from the west and longer shadows.
+
+    Parameters
+    ----------
+    out_path : str or Path
+    quality : {"draft", "final"}
+
+    Returns
+    -------
+    dict
+        As :func:`make_mies_3pm`.
+    """
+    return _make_mies(out_path, quality, "18:00")

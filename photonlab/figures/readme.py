@@ -1,0 +1,123 @@
+"""``figures/README.md``: for each slide, its figure file, the command that remakes it, its
+photon counts and its render time, written from the records of the runs that made them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from . import FIGURES
+
+
+def format_photons(photons):
+    """The photons a figure traced, as a phrase.
+
+    ``{"global": 200000, "caustic": 50000}`` -> ``200,000 global + 50,000 caustic photons``
+    (the maps of a render); an int -> ``N photons through the stages`` (a diagram's
+    photons, sent through the emission or scattering stages directly); ``{}`` -> ``no
+    photon map`` (ambient occlusion).
+    """
+    if isinstance(photons, dict):
+        parts = [f"{n:,} {kind}" for kind, n in photons.items() if n]
+        return " + ".join(parts) + " photons" if parts else "no photon map"
+    if isinstance(photons, (int, float)) and photons:
+        return f"{int(photons):,} photons through the stages"
+    return "no photons"
+
+
+def format_seconds(seconds):
+    seconds = float(seconds)
+    if seconds < 60:
+        return f"{seconds:.1f} s"
+    return f"{seconds:.0f} s ({seconds / 60:.1f} min)"
+
+
+def _details(record):
+    """Extra facts a record carries (image size, triangles, the sun), as a short phrase."""
+    out = []
+    size = record.get("size")
+    if size:
+        out.append(f"{size[0]}×{size[1]} px")
+    if record.get("triangles"):
+        out.append(f"{record['triangles']:,} triangles")
+    if record.get("records"):
+        out.append(f"{record['records']:,} irradiance-cache records")
+    if "sun_elevation_deg" in record:
+        rgb = record.get("sun_rgb") or [0, 0, 1]
+        out.append(f"sun {record['sun_elevation_deg']}° high, red/blue {rgb[0] / max(rgb[2], 1e-9):.2f}")
+    if "shadowed_fraction" in record:
+        out.append(f"{record['shadowed_fraction']:.0%} of the ground in shadow")
+    if record.get("rows"):
+        rows = record["rows"]
+        out.append(f"{rows[0]['triangles']:,} to {rows[-1]['triangles']:,} triangles: "
+                   f"{rows[-1]['us_per_bounce'] / rows[0]['us_per_bounce']:.1f}× the cost per bounce")
+    return "; ".join(out)
+
+
+def write_readme(out, records, last_run=None):
+    """Write ``out/README.md`` from ``records`` (figure name -> record).
+
+    Parameters
+    ----------
+    out : str or Path
+    records : dict
+        As kept in ``figures.json`` by :func:`photonlab.figures.runner.make_figures`.
+    last_run : dict, optional
+        ``quality``, ``seconds`` and ``figures`` of the run that wrote this file.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    out = Path(out)
+    lines = [
+        "# Figures of the photon-mapping lecture",
+        "",
+        "Every figure of the lecture's figure list, recreated by photonlab from photons it actually traced.",
+        "This file is written by `photonlab figures` from the times it measured; do not edit it by hand.",
+        "",
+        "- remake every figure: `photonlab figures` (final quality) or `photonlab figures --quality draft`;",
+        "- remake one: the command in its row; `photonlab figures --help` lists the options;",
+        "- build the slide deck from these PNGs: `photonlab slides`.",
+        "",
+        "| # | slide | figure | remake with | photons | render time | lesson |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    totals = {}
+    row = 0
+    for fig in FIGURES:
+        rec = records.get(fig.name)
+        for slide, file in fig.slides.items():
+            row += 1
+            if rec is None:
+                lines.append(f"| {row} | {slide} | `{file}` (not made yet) | `photonlab figures --only {fig.name}` "
+                             f"| | | `lessons/{fig.lesson}` |")
+                continue
+            quality = rec.get("quality", "final")
+            time_cell = format_seconds(rec["seconds"]) + ("" if quality == "final" else f" ({quality})")
+            lines.append(f"| {row} | {slide} | [{file}]({file}) | `{rec['command']}` | "
+                         f"{format_photons(rec.get('photons'))} | {time_cell} | `lessons/{fig.lesson}` |")
+        if rec is not None:
+            q = rec.get("quality", "final")
+            totals[q] = totals.get(q, 0.0) + float(rec["seconds"])
+    lines.append("")
+    lines.append("Figures that serve several slides are made once (the four terms come from one render); "
+                 "their time is counted once below.")
+    lines.append("")
+    for q, s in totals.items():
+        lines.append(f"- total render time of the {q}-quality figures: {format_seconds(s)}")
+    if last_run:
+        which = "all figures" if last_run.get("all") else ", ".join(last_run.get("figures", []))
+        lines.append(f"- last run: {which} at {last_run['quality']} quality, {format_seconds(last_run['seconds'])} "
+                     f"wall time")
+    lines += ["", "## What each figure shows", ""]
+    for fig in FIGURES:
+        rec = records.get(fig.name)
+        extra = _details(rec) if rec else ""
+        made = f" Made {rec['made']}." if rec and rec.get("made") else ""
+        files = ", ".join(f"`{f}`" for f in fig.files)
+        lines.append(f"- **{fig.name}** ({files}): {fig.description}." + (f" {extra}." if extra else "") + made)
+    lines.append("")
+    path = out / "README.md"
+    path.write_text("\n".join(lines))
+    return path

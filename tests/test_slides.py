@@ -1,0 +1,183 @@
+"""The slide deck: its source parses into the lecture's slides, and builds into a PDF (one
+page per slide) and a self-contained HTML deck (no external resource, every image and
+equation embedded), each slide with its figures and a footer naming its lesson.
+
+The build tests use small stand-in PNGs, so they run in seconds; test_figures.py makes the
+real figures.
+"""
+
+import re
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from photonlab import cli
+from photonlab.errors import PhotonlabError
+from photonlab.figures import FIGURES
+from photonlab.figures.deck import (LESSONS, build_deck, figure_files, layout, load_deck, parse_deck,
+                                    resolve_figures)
+from photonlab.figures.deck_html import math_svg
+
+#: The lecture's slide titles, in its order (from the lecture's text).
+LECTURE = [
+    "Today's Menu", "Ambient Occlusion", "Practical two-pass photon mapping", "Photon tracing",
+    "Photon emission", "What is a photon?", "Diffuse point light", "Example: Diffuse square light",
+    "Surface interactions", "Photon scattering", "Photon scattering", "Photon scattering", "Russian Roulette",
+    "Russian Roulette", "Russian Roulette Example", "Russian Roulette Intuition", "Russian Roulette",
+    "Sampling a BRDF", "Sampling a BRDF", "Rendering", "Direct Illumination", "Specular Reflection", "Caustics",
+    "Indirect Illumination", "Rendering Equation Solution", "Features", "Box", "Box: Global Photons",
+    "Fractal Box", "Cornell Box", "Indirect Illumination", "Little Matterhorn", "Mies house (3pm)",
+    "Mies house (6pm)", "Box: Indirect Irradiance",
+]
+
+
+@pytest.fixture(scope="module")
+def slides():
+    return load_deck()
+
+
+@pytest.fixture(scope="module")
+def fake_figures(tmp_path_factory, slides):
+    """A stand-in PNG for every figure file the deck shows (noise, in the right aspect)."""
+    folder = tmp_path_factory.mktemp("fake_figures")
+    rng = np.random.default_rng(0)
+    for i, f in enumerate(figure_files(slides)):
+        w, h = (96, 96) if i % 2 else (240, 80)
+        Image.fromarray(rng.integers(0, 255, (h, w, 3), dtype=np.uint8)).save(folder / f)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory, fake_figures):
+    out = tmp_path_factory.mktemp("deck")
+    pdf, html = build_deck(figures=fake_figures, out=out, make_missing=False)
+    return pdf, html
+
+
+def test_deck_follows_the_lecture(slides):
+    assert slides[0].is_title and slides[0].title == "Photon Mapping"
+    assert [s.title for s in slides[1:]] == LECTURE
+    for s in slides:
+        assert s.lesson in LESSONS
+
+
+def test_every_figure_is_on_a_slide(slides):
+    shown = set(figure_files(slides))
+    for fig in FIGURES:
+        for file in fig.slides.values():
+            assert file in shown, file
+    titled = {s.title: s for s in slides}
+    assert titled["Box"].figures == ["box.png"]
+    assert titled["Fractal Box"].figures == ["fractal_box.png", "fractal_box_cost.png"]
+    assert titled["Box: Indirect Irradiance"].figures == ["box_indirect_irradiance.png"]
+
+
+def test_text_slides_and_equations(slides):
+    titled = {s.title: s for s in slides}
+    solution = titled["Rendering Equation Solution"]
+    assert len(solution.equations) == 5
+    assert sum(e.count(r"\int") for e in solution.equations) == 5
+    assert titled["Russian Roulette Example"].blocks[-1][0] == "code"
+    sub = [v for k, v in titled["What is a photon?"].blocks if k == "bullet" and v[0] == 2]
+    assert len(sub) == 2
+    for s in slides:
+        for tex in s.equations:
+            assert math_svg(tex).lstrip().startswith(b"<?xml")
+
+
+def test_pdf_has_one_page_per_slide(built, slides):
+    pdf, _ = built
+    data = pdf.read_bytes()
+    assert data.startswith(b"%PDF")
+    assert len(re.findall(rb"/Type\s*/Page\b", data)) == len(slides)
+
+
+def test_html_is_self_contained(built, slides):
+    _, html = built
+    text = html.read_text(encoding="utf-8")
+    # Nothing fetched from anywhere: no links, external scripts, style sheets or fonts.
+    assert not re.search(r"""(src|href)\s*=\s*["']?(https?:|//)""", text)
+    assert "<link" not in text and "@import" not in text and "url(" not in text
+    assert not re.search(r"<script[^>]+src", text)
+    assert text.count('<section class="slide') == len(slides)
+    n_figures = sum(len(s.figures) for s in slides)
+    assert text.count('src="data:image/png;base64,') == n_figures
+    n_equations = sum(len(s.equations) for s in slides)
+    assert text.count('src="data:image/svg+xml;base64,') == n_equations
+    for s in slides:
+        assert f"lessons/{s.lesson}" in text
+    sections = text.split('<section class="slide')[1:]
+    for s, sec in zip(slides, sections):
+        assert f"lesson: lessons/{s.lesson}" in sec
+        assert sec.count("data:image/png") == len(s.figures)
+
+
+def test_layouts(slides, fake_figures):
+    from photonlab.figures.deck import image_aspects
+
+    paths = {f: fake_figures / f for f in figure_files(slides)}
+    kinds = {layout(s, image_aspects(s.figures, paths)) for s in slides}
+    assert {"title", "text", "figure"} <= kinds
+
+
+def test_missing_figures_say_what_to_run(slides, tmp_path):
+    with pytest.raises(PhotonlabError, match="photonlab figures"):
+        resolve_figures(slides, tmp_path / "nothing", make_missing=False, out=tmp_path)
+
+
+def test_missing_figures_are_made_at_draft_quality(slides, fake_figures, tmp_path, monkeypatch, capsys):
+    """Missing PNGs are made (at draft quality, beside the deck) rather than failing."""
+    import shutil
+
+    from photonlab.figures import runner
+
+    partial = tmp_path / "figs"
+    shutil.copytree(fake_figures, partial)
+    (partial / "box.png").unlink()
+    calls = []
+
+    def fake_make(names, quality, out, progress, readme):
+        calls.append((list(names), quality))
+        out.mkdir(parents=True, exist_ok=True)
+        for n in names:
+            Image.new("RGB", (64, 64), "red").save(out / f"{n}.png")
+        return {}, {}
+
+    monkeypatch.setattr(runner, "make_figures", fake_make)
+    paths, notes = resolve_figures(slides, partial, make_missing=True, out=tmp_path / "build")
+    assert calls == [(["box"], "draft")]
+    assert paths["box.png"] == tmp_path / "build" / "draft_figures" / "box.png"
+    assert "photonlab figures" in capsys.readouterr().out
+
+
+def test_cli_builds_the_deck(fake_figures, tmp_path, capsys):
+    assert cli.main(["slides", "--figures", str(fake_figures), "--out", str(tmp_path), "--format", "html",
+                     "--no-make-missing"]) == 0
+    assert (tmp_path / "photon_mapping.html").exists()
+    assert not (tmp_path / "photon_mapping.pdf").exists()
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_cli_missing_figures_is_a_clear_error(tmp_path, capsys):
+    assert cli.main(["slides", "--figures", str(tmp_path / "none"), "--out", str(tmp_path),
+                     "--no-make-missing"]) == 2
+    err = capsys.readouterr().err
+    assert "photonlab figures" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("text, message", [
+    ("stray text\n## A\nlesson: 00_setup\n", "before the first slide"),
+    ("## A\nlesson: 99_nothing\n", "unknown lesson"),
+    ("## A\n", "names no lesson"),
+    ("## A\nlesson: 00_setup\n```\ncode\n", "never closed"),
+    ("## A\nlesson: 00_setup\n$$ x = 1\n", "equation"),
+])
+def test_parse_errors_name_the_problem(text, message):
+    with pytest.raises(PhotonlabError, match=message):
+        parse_deck(text)
+
+
+def test_bad_equation_is_a_clear_error():
+    with pytest.raises(PhotonlabError, match="cannot render the equation"):
+        math_svg(r"\frac{1}{")
