@@ -141,6 +141,9 @@ class _Checked:
         stage = STAGES[self.name]
         size = args[stage.params.index(stage.size)]
         n = int(size) if stage.size == "n" else len(size)
+        # Copies, so a replacement that writes into its inputs cannot change the tracer's
+        # own arrays (the photons already stored among them).
+        args = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
         try:
             result = self.fn(*args)
         except StageError:

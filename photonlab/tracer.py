@@ -198,7 +198,16 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
         facing = np.where((cos > 0)[:, None], -normal, normal)
         to_global, to_caustic = pipeline.storage(a_d, spec_b, diff_b)
         stored = to_caustic if caustic else to_global
-        if stored.any():
+        if stored.all():
+            # Every hit stored (an all-diffuse scene): no gathers needed. The arrays are
+            # replaced below, never written in place, so keeping them is safe.
+            out_pos.append(point)
+            out_dir.append(direction)
+            out_pow.append(power)
+            out_idx.append(index)
+            out_nrm.append(facing)
+            out_bnc.append(spec_b + diff_b)
+        elif stored.any():
             out_pos.append(point[stored])
             out_dir.append(direction[stored])
             out_pow.append(power[stored])
