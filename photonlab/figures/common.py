@@ -130,18 +130,9 @@ def project(camera, points, width, height):
     visible : ndarray of shape (n,) bool
         In front of the camera and inside the image.
     """
-    forward = np.asarray(camera.direction, dtype=float)
-    forward = forward / np.linalg.norm(forward)
-    right = np.cross(forward, camera.up)
-    right /= np.linalg.norm(right)
-    up = np.cross(right, forward)
-    half_w = np.tan(np.radians(camera.fov_x_deg) / 2)
-    half_h = np.tan(np.radians(camera.fov_y_deg) / 2)
-    aspect = width / height
-    if aspect > half_w / half_h:
-        half_h = half_w / aspect
-    else:
-        half_w = half_h * aspect
+    from ..render.camera import camera_frame
+
+    forward, right, up, half_w, half_h = camera_frame(camera, width, height)
     rel = np.asarray(points, dtype=float).reshape(-1, 3) - np.asarray(camera.position, dtype=float)
     depth = rel @ forward
     with np.errstate(divide="ignore", invalid="ignore"):

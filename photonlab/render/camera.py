@@ -3,6 +3,39 @@
 import numpy as np
 
 
+def camera_frame(camera, width, height):
+    """The camera's orthonormal frame and the image plane's half extents at distance one.
+
+    Parameters
+    ----------
+    camera : photonlab.scenes.Camera
+    width, height : int
+        Image size; the extents keep pixels square when its aspect differs from the film's.
+
+    Returns
+    -------
+    forward, right, up : ndarray of shape (3,)
+        Unit vectors; image right is ``forward × up``.
+    half_w, half_h : float
+        ``tan`` of half the horizontal and vertical fields of view.
+    """
+    forward = np.asarray(camera.direction, dtype=float)
+    forward = forward / np.linalg.norm(forward)
+    # Right-handed: looking along +z with up +y, image right is -x, so the Cornell box's
+    # red wall (x ≈ 550) is on the left of the image.
+    right = np.cross(forward, camera.up)
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    half_w = np.tan(np.radians(camera.fov_x_deg) / 2)
+    half_h = np.tan(np.radians(camera.fov_y_deg) / 2)
+    aspect = width / height
+    if aspect > half_w / half_h:
+        half_h = half_w / aspect
+    else:
+        half_w = half_h * aspect
+    return forward, right, up, half_w, half_h
+
+
 def camera_rays(camera, width, height, spp, rng, rows=None, pixels=None):
     """Primary rays, ``spp`` per pixel, stratified on a jittered grid inside each pixel.
 
@@ -24,21 +57,7 @@ def camera_rays(camera, width, height, spp, rng, rows=None, pixels=None):
     pixel : ndarray of shape (height·width·spp,) int
         Row-major pixel index ``row · width + column``, row 0 at the top of the image.
     """
-    forward = camera.direction / np.linalg.norm(camera.direction)
-    # Right-handed: looking along +z with up +y, image right is -x, so the Cornell box's
-    # red wall (x ≈ 550) is on the left of the image.
-    right = np.cross(forward, camera.up)
-    right /= np.linalg.norm(right)
-    up = np.cross(right, forward)
-    half_w = np.tan(np.radians(camera.fov_x_deg) / 2)
-    half_h = np.tan(np.radians(camera.fov_y_deg) / 2)
-    # Keep square pixels when the image's aspect differs from the film's.
-    aspect = width / height
-    if aspect > half_w / half_h:
-        half_h = half_w / aspect
-    else:
-        half_w = half_h * aspect
-
+    forward, right, up, half_w, half_h = camera_frame(camera, width, height)
     if pixels is None:
         start, stop = rows if rows is not None else (0, height)
         pixels = np.arange(start * width, stop * width)
