@@ -41,13 +41,9 @@ def register(sub):
 
 
 def _positive(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}")
-    return value
+    from ..cli import _positive_int
+
+    return _positive_int(text)
 
 
 def find_exercise(lesson, file=None):

@@ -13,13 +13,9 @@ def _count(text):
 
 
 def _positive(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}")
-    return value
+    from ..cli import _positive_int
+
+    return _positive_int(text)
 
 
 def _positive_float(text):

@@ -108,6 +108,18 @@ def spot_emission(position, axis, cutoff_deg, flux, n, rng):
     return origin, to_world(local, axis), photon_power(flux, n)
 
 
+def _upstream_disk(direction, center, radius, rng):
+    """Points uniform on the disk of ``radius`` across each ``direction`` (N, 3), placed just
+    upstream of the sphere of that radius around ``center``: where parallel light enters."""
+    st = rng.random((len(direction), 2))
+    r = radius * np.sqrt(st[:, 0])
+    phi = 2.0 * np.pi * st[:, 1]
+    disk = np.zeros((len(direction), 3))
+    disk[:, 0] = r * np.cos(phi)
+    disk[:, 1] = r * np.sin(phi)
+    return center - 1.01 * radius * direction + to_world(disk, direction)
+
+
 def sun_emission(direction, irradiance, center, radius, n, rng):
     """Emit ``n`` parallel photons from a directional (sun) light.
 
@@ -131,11 +143,7 @@ def sun_emission(direction, irradiance, center, radius, n, rng):
     origin, direction, power : ndarray of shape (n, 3)
     """
     d = np.broadcast_to(np.asarray(direction, dtype=float), (n, 3)).copy()
-    uv = rng.random((n, 2))
-    r = radius * np.sqrt(uv[:, 0])
-    phi = 2.0 * np.pi * uv[:, 1]
-    disk = np.stack([r * np.cos(phi), r * np.sin(phi), np.zeros(n)], axis=1)
-    origin = center - 1.01 * radius * d + to_world(disk, d)
+    origin = _upstream_disk(d, center, radius, rng)
     flux = np.asarray(irradiance, dtype=float) * np.pi * radius**2
     return origin, d, photon_power(flux, n)
 
@@ -166,12 +174,6 @@ def sky_emission(radiance, up, center, radius, n, rng):
     uv = rng.random((n, 2))
     down = np.broadcast_to(-np.asarray(up, dtype=float), (n, 3))
     d = to_world(uniform_cone(uv[:, 0], uv[:, 1], 0.0), down)
-    st = rng.random((n, 2))
-    r = radius * np.sqrt(st[:, 0])
-    phi = 2.0 * np.pi * st[:, 1]
-    disk = np.zeros((n, 3))
-    disk[:, 0] = r * np.cos(phi)
-    disk[:, 1] = r * np.sin(phi)
-    origin = center - 1.01 * radius * d + to_world(disk, d)
+    origin = _upstream_disk(d, center, radius, rng)
     flux = np.asarray(radiance, dtype=float) * np.pi * radius**2 * 2.0 * np.pi
     return origin, d, photon_power(flux, n)
