@@ -103,6 +103,13 @@ _WORK_PAIRS = 16384
 # Up to this many ray/box tests per call, _slab works on all three axes at once.
 _SLAB_SMALL = 1024
 
+# Padding of the float32 boxes, relative to the scene's size (see BVH._prepare_float32).
+_BOX_PAD_REL = 1e-5
+
+# The float32 copy of a ray's best hit is raised by this factor, so that rounding it can
+# never make the walk skip a box that holds a closer hit.
+_BEST_SLACK = 1.0 + 1e-6
+
 
 class BVH:
     """Bounding volume hierarchy over a triangle mesh, with batched closest-hit queries.
@@ -242,6 +249,33 @@ class BVH:
         # A "code" names what a child is: c >= 0 an interior node, c < 0 the leaf ~c. The
         # traversal tells leaves from interior nodes by sign, without a lookup.
         self._wide_child, self._wide_box, self._root = self._collapse(_WIDE_LEVELS)
+        self._prepare_float32()
+
+    def _prepare_float32(self):
+        """The copy of the wide tree the slab tests read: float32 boxes around the root's centre.
+
+        The slab test only decides *which* nodes a ray looks into; the triangles inside are
+        tested in float64. So the boxes may be rounded, as long as no box ever comes out
+        smaller than it is. Single precision halves the bytes every gather moves and doubles
+        the numbers each vector instruction handles.
+
+        Why the boxes stay conservative: coordinates are taken relative to the centre of the
+        root box (so they are at most about ``scale`` in size whatever the scene's offset),
+        and rays that start outside the root box start the walk at their entry point. Then
+        every rounded quantity in a slab test is off by at most a few ``2**-24 * scale`` (in
+        units of distance along the unit direction), and padding each box by
+        ``_BOX_PAD_REL * scale = 1e-5 * scale``, a hundred times more, keeps every computed
+        slab interval around the exact one.
+        """
+        pad = _BOX_PAD_REL * self.scale
+        self._centre = 0.5 * (self.node_lo[0] + self.node_hi[0])
+        box = self._wide_box - self._centre[None, :, None, None]
+        box[0] -= pad
+        box[1] += pad
+        self._box32 = np.ascontiguousarray(box, dtype=np.float32)
+        self._child32 = self._wide_child.astype(np.int32)
+        self._root_lo = self.node_lo[0] - self._centre - pad
+        self._root_hi = self.node_hi[0] - self._centre + pad
 
     def _collapse(self, levels):
         """The wide tree the queries walk: the binary tree with every ``levels``-th level kept.
@@ -353,26 +387,36 @@ class BVH:
         in many pairs of an item and in many items.
         """
         n = len(o)
+        # The slab tests run in float32 on unit directions (see _prepare_float32), with
+        # distances ``s = t * |d|`` measured from where the ray enters the root box:
+        # ``s_best`` is the best hit ``t`` in those units, ``s = (t |d| - s_in) * slack``.
+        length = np.sqrt(np.einsum("ij,ij->i", d, d))
+        unit = d / length[:, None]  # zero or NaN directions give NaN: never a hit
         # A direction component of exactly zero would give inf * 0 = NaN in the slab test
-        # for a ray starting on a box face. Nudging it to +-1e-300 keeps 1/d finite: the
-        # slab of that axis then spans either nothing or (practically) all t, as it should.
-        inv = 1.0 / np.where(np.abs(d) < 1e-300, np.copysign(1e-300, d), d)
-        o_rows = np.ascontiguousarray(o.T)  # (3, n): row gathers along contiguous memory
-        inv_rows = np.ascontiguousarray(inv.T)
-        od = np.zeros((n, 4, 2))  # per ray the 4 x 2 matrix [[o, d], [1, 0]]
+        # for a ray starting on a box face. Nudging it to +-1e-30 keeps 1/d finite (and
+        # within float32): the slab of that axis then spans nothing or practically all s.
+        inv = 1.0 / np.where(np.abs(unit) < 1e-30, np.copysign(1e-30, unit), unit)
+        rel = o - self._centre
+        t0 = (self._root_lo - rel) * inv
+        t1 = (self._root_hi - rel) * inv
+        s_in = np.maximum(np.minimum(t0, t1).max(axis=1), 0.0)
+        s_out = np.minimum(np.maximum(t0, t1).min(axis=1), tm * length)
+        enters = s_in <= s_out
+        s_in = np.where(enters, s_in, 0.0)
+        rel += unit * s_in[:, None]  # origins outside the root box move to its surface
+        o_rows = np.ascontiguousarray(rel.T, dtype=np.float32)  # (3, n): row gathers
+        inv_rows = np.ascontiguousarray(inv.T, dtype=np.float32)
+        od = np.zeros((n, 4, 2))  # per ray the 4 x 2 matrix [[o, d], [1, 0]] (float64)
         od[:, :3, 0] = o
         od[:, 3, 0] = 1.0
         od[:, :3, 1] = d
         best = tm.copy()  # a hit must beat t_max first, then the best hit so far
+        s_best = ((tm * length - s_in) * _BEST_SLACK).astype(np.float32)
         hit = np.full(n, -1, dtype=np.int64)  # leaf slot (leaf * L + j) of the best hit
 
-        root = np.zeros(1, dtype=np.int64)
-        tn, h = _slab(o_rows, inv_rows, self.node_lo[root].T[:, None, :], self.node_hi[root].T[:, None, :], best)
-        tn = tn[0]
-        rid = np.flatnonzero(h[0] & (tn < best))
-        work = [(rid, np.full(len(rid), self._root, dtype=np.int64), tn[rid])]
-
-        child, box = self._wide_child, self._wide_box
+        rid = np.flatnonzero(enters).astype(np.int32)
+        work = [(rid, np.full(len(rid), self._root, dtype=np.int32), np.zeros(len(rid), np.float32))]
+        child, box = self._child32, self._box32
         W = box.shape[2]
         L = self.leaf_size
         cap = _WORK_PAIRS
@@ -383,16 +427,15 @@ class BVH:
                 work.append((pr[h:], pn[h:], pt[h:]))
                 work.append((pr[:h], pn[:h], pt[:h]))
                 continue
-            # 1. a hit closer than the box entry makes the pair useless
-            keep = np.flatnonzero(pt < best[pr])
-            pr, pn = pr[keep], pn[keep]
             is_leaf = pn < 0
-
-            # 2. leaves: test their L triangles
             li = np.flatnonzero(is_leaf)
             if len(li):
+                # 1. leaves: unless a hit closer than the box entry was found since the
+                #    pair was made, test their L triangles (in float64, with the original
+                #    ray)
                 r = pr[li]
-                lf = ~pn[li]
+                q = np.flatnonzero(pt[li] < s_best[r])
+                r, lf = r[q], ~pn[li[q]]
                 tk, k = self._leaf_test(od, r, lf)
                 q = np.flatnonzero(tk < best[r])  # strictly closer: keeps earlier equal hits
                 if len(q):
@@ -402,20 +445,24 @@ class BVH:
                     np.minimum.at(best, rq, tq)
                     w = q[tq == best[rq]]
                     hit[r[w]] = lf[w] * L + k[w]
+                    s_best[rq] = (best[rq] * length[rq] - s_in[rq]) * _BEST_SLACK
+                if len(li) == len(pr):
+                    continue
+                ii = np.flatnonzero(~is_leaf)
+                pr, pn = pr[ii], pn[ii]
 
-            # 3. interior nodes: slab-test the W slots, hits become the next work item
-            ii = np.flatnonzero(~is_leaf)
-            if len(ii) == 0:
-                continue
-            r = pr[ii]
-            nd = pn[ii]
-            bx = np.take(box, nd, axis=3)  # (2, 3, W, P)
+            # 2. interior nodes: slab-test the W slots, hits become the next work item.
+            #    (Pairs whose box starts beyond a newer best hit are not weeded out first:
+            #    their slab test, which compares with the best hit, drops their children.)
+            bx = np.take(box, pn, axis=3)  # (2, 3, W, P)
             # (W, P): entry of every slot, and whether it is hit before the best hit
-            tn, h = _slab(np.take(o_rows, r, axis=1), np.take(inv_rows, r, axis=1), bx[0], bx[1], best[r])
+            tn, h = _slab(np.take(o_rows, pr, axis=1), np.take(inv_rows, pr, axis=1), bx[0], bx[1], s_best[pr])
             f = np.flatnonzero(h)  # much faster than np.nonzero of the 2-d mask
             if len(f):
-                w = f // len(r)
-                work.append((r[f - w * len(r)], child[nd[f - w * len(r)] * W + w], tn.reshape(-1)[f]))
+                P = len(pr)
+                w = f // P
+                j = f - w * P
+                work.append((pr[j], child[pn[j] * W + w], tn.reshape(-1)[f]))
 
         found = hit >= 0
         idx = np.full(n, -1, dtype=np.int64)
@@ -501,11 +548,12 @@ def _slab(o, inv, lo, hi, t_max):
         t_near = np.maximum(np.maximum(near[0], near[1]), np.maximum(near[2], 0.0))
         t_far = np.minimum(np.minimum(far[0], far[1]), np.minimum(far[2], t_max))
         return t_near, t_near <= t_far
-    t_near = np.zeros(shape)
-    t_far = np.empty(shape)
+    dtype = lo.dtype
+    t_near = np.zeros(shape, dtype)
+    t_far = np.empty(shape, dtype)
     t_far[...] = t_max
-    a = np.empty(shape)
-    b = np.empty(shape)
+    a = np.empty(shape, dtype)
+    b = np.empty(shape, dtype)
     for k in range(3):
         np.subtract(lo[k], o[k], out=a)
         a *= inv[k]
