@@ -1,4 +1,4 @@
-"""Benchmarks: ``photonlab bench trace|accel|knn`` print their figures.
+"""Benchmarks: ``photonlab bench trace|scenes|render|accel|knn`` print their figures.
 
 Speed targets are benchmarks, not timed tests: absolute times drift on shared machines, so
 each figure is the median of several runs made in one process, and ratios are taken within
@@ -49,8 +49,57 @@ def bench_trace(repeats=5):
     return rows
 
 
-def run(what, quick=False):
+#: The lecture's scenes compared per photon ray by ``photonlab bench scenes``.
+LECTURE_SCENES = ("box", "cornell", "fractal_box", "matterhorn", "mies")
+
+
+def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200)):
+    """Cost of one photon ray in each of the lecture's scenes, and in fractal Boxes of growing
+    triangle count.
+
+    Every row is :func:`photonlab.scenes.procedural.fractal_box.trace_cost`: the global pass
+    of ``n_photons`` stored photons, median of ``repeats`` runs with the same seed, the
+    scene and its acceleration structure built outside the timing.
+
+    Returns
+    -------
+    scenes, sweep : list of dict
+        Rows for :data:`LECTURE_SCENES`, and for the Box followed by fractal Boxes of the
+        given ``resolutions``.
+    """
+    from .scenes import load_scene
+    from .scenes.procedural.fractal_box import photon_cost_by_triangles, trace_cost
+
+    scenes = [trace_cost(name, lambda name=name: load_scene(name), n_photons, repeats) for name in LECTURE_SCENES]
+    sweep = photon_cost_by_triangles(resolutions=resolutions, n_photons=n_photons, repeats=repeats)
+    for r in sweep:
+        r.update(photons=n_photons, repeats=repeats)
+    return scenes, sweep
+
+
+def run(what, quick=False, figure=None):
     repeats = 3 if quick else 5
+    if what == "scenes":
+        from .scenes.procedural.fractal_box import format_cost_table
+
+        n_photons = 50_000 if quick else 100_000
+        scenes, sweep = bench_scenes(repeats, n_photons, (10, 32, 100) if quick else (10, 32, 100, 200))
+        print(f"photon tracing per ray, one core, global pass of {n_photons} photons, median of {repeats} runs")
+        print(format_cost_table(scenes))
+        print()
+        print("the Box, then fractal Boxes of growing triangle count")
+        print(format_cost_table(sweep))
+        heavy = [r for r in scenes if r["triangles"] >= 100_000]
+        worst = max(heavy, key=lambda r: r["us_per_ray"])
+        print(f"mesh-heavy scenes (>= 100 000 triangles) per photon ray: "
+              + ", ".join(f"{r['scene']} {r['us_per_ray'] / scenes[0]['us_per_ray']:.2f}x" for r in heavy)
+              + f" the Box's; worst {worst['scene']}")
+        if figure:
+            from .figures.procedural import make_fractal_box_cost
+
+            make_fractal_box_cost(figure, "final", rows=sweep)
+            print(f"wrote {figure}")
+        return 0
     if what == "trace":
         rows = bench_trace(repeats)
         print(f"photon tracing, one core, median of {repeats} runs")

@@ -84,7 +84,7 @@ def _cmd_bench(args):
         os.environ.setdefault(var, "1")
     from . import bench
 
-    return bench.run(args.what, quick=args.quick)
+    return bench.run(args.what, quick=args.quick, figure=args.figure)
 
 
 def build_parser():
@@ -125,8 +125,13 @@ def build_parser():
     p.set_defaults(func=_cmd_show)
 
     p = sub.add_parser("bench", help="benchmarks that print their figures")
-    p.add_argument("what", choices=["trace", "render", "accel", "knn"], help="what to measure")
+    p.add_argument("what", choices=["trace", "scenes", "render", "accel", "knn"],
+                   help="what to measure: trace (photon-bounces/s), scenes (cost per photon ray in every "
+                        "lecture scene and against triangle count), render, accel (BVH), knn")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
+    p.add_argument("--figure", metavar="OUT.png", default=None,
+                   help="scenes: also draw the photon cost against triangle count (the Fractal Box slide's "
+                        "benchmark figure) to this PNG")
     p.set_defaults(func=_cmd_bench)
 
     # Subcommands that live beside the code they drive register themselves; each module

@@ -85,6 +85,8 @@ class PhotonMaps:
     scene_name: str = ""
     bounces: int = 0
     paths: dict = field(default_factory=dict)
+    #: Rays cast: one per bounce plus one per photon that flew out of the scene.
+    rays: int = 0
 
 
 def _light_flux(scene, light):
@@ -162,8 +164,9 @@ def _emit_aimed(scene, light, flux, n, rng, centers, radii):
 def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths=None):
     """Trace one batch of photons to the end of their paths.
 
-    Returns the stored photons' (position, direction, power, photon index) and the number
-    of bounces traced.
+    Returns the stored photons' (position, direction, power, photon index, normal,
+    bounces), the number of bounces traced and the number of rays cast (bounces plus the
+    photons that left the scene).
     """
     geom = scene.geometry
     mats = scene.materials
@@ -171,7 +174,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
     spec_b = np.zeros(len(origin), dtype=np.int32)
     diff_b = np.zeros(len(origin), dtype=np.int32)
     out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc = [], [], [], [], [], []
-    bounces = 0
+    bounces = rays = 0
     any_dielectric = bool(mats.is_dielectric.any())
     any_specular = bool((mats.specular.max(axis=1) > 0).any())
 
@@ -179,6 +182,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
         if len(origin) == 0:
             break
         hit = geom.intersect(origin, direction)
+        rays += len(origin)
         if paths is not None:
             paths.record(index, origin, direction, hit)
         keep = hit.hit
@@ -280,8 +284,9 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
 
     if not out_pos:
         z = np.zeros((0, 3))
-        return (z, z, z, np.zeros(0, dtype=np.int64), z, np.zeros(0, np.int32)), bounces
-    return tuple(np.concatenate(a) for a in (out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc)), bounces
+        return (z, z, z, np.zeros(0, dtype=np.int64), z, np.zeros(0, np.int32)), bounces, rays
+    return (tuple(np.concatenate(a) for a in (out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc)),
+            bounces, rays)
 
 
 class _PathRecorder:
@@ -308,8 +313,9 @@ class _PathRecorder:
 
 
 def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, record_paths):
-    """Emit batches until the map holds ``target`` photons; return (StoredPhotons, bounces, paths)."""
-    chunks, emitted, stored, bounces = [], 0, 0, 0
+    """Emit batches until the map holds ``target`` photons; return (StoredPhotons, bounces,
+    rays, paths)."""
+    chunks, emitted, stored, bounces, rays = [], 0, 0, 0, 0
     # Cap on emitted photons: a light that reaches nothing, or caustic photons that never
     # land, must end in a warning, never a hang.
     max_emitted = 200 * target + 1_000_000
@@ -329,10 +335,11 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
         else:
             idx = np.flatnonzero(live)
             o, d, pw = o[idx], d[idx], pw[idx]
-        (pos, dirs, pow_, pidx, nrm, bnc), nb = _trace_batch(
+        (pos, dirs, pow_, pidx, nrm, bnc), nb, nr = _trace_batch(
             scene, pipeline, o, d, pw, rng, caustic, max_bounces,
             recorder if (recorder and emitted == 0) else None)
         bounces += nb
+        rays += nr
         chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch, nrm, bnc))
         emitted += batch
         stored += len(pos)
@@ -351,7 +358,7 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
                 f"scene {scene.name!r}: no photon reached a {'caustic path' if caustic else 'diffuse surface'} "
                 f"after {emitted} emitted photons; the {'caustic' if caustic else 'global'} map is empty",
                 RuntimeWarning, stacklevel=3)
-        return StoredPhotons.empty(), bounces, paths
+        return StoredPhotons.empty(), bounces, rays, paths
     if stored < target:
         warnings.warn(f"scene {scene.name!r}: stopped after {emitted} emitted photons with only {stored} "
                       f"of the {target} photons asked for", RuntimeWarning, stacklevel=3)
@@ -374,7 +381,7 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     power = np.concatenate([c[2] * (c[4] / n_emitted) for c in chunks])
     return (StoredPhotons(*(np.concatenate([c[i] for c in chunks]) for i in (0, 1)), power, n_emitted,
                           *(np.concatenate([c[i] for c in chunks]) for i in (5, 6))),
-            bounces, paths)
+            bounces, rays, paths)
 
 
 def _check_count(value, name):
@@ -429,16 +436,17 @@ def trace_photons(scene, n_global, n_caustic=0, *, rng=None, pipeline=None, max_
     rng_global, rng_caustic = rng.spawn(2)
     paths = {}
     if n_global:
-        global_map, bounces, p = _fill_map(scene, pipeline, n_global, rng_global, False, max_bounces,
-                                           progress, record_paths)
+        global_map, bounces, rays, p = _fill_map(scene, pipeline, n_global, rng_global, False,
+                                                 max_bounces, progress, record_paths)
         paths["global"] = p
     else:
-        global_map, bounces = StoredPhotons.empty(), 0
+        global_map, bounces, rays = StoredPhotons.empty(), 0, 0
     if n_caustic and len(scene.specular_bounding_spheres[1]):
-        caustic_map, b, p = _fill_map(scene, pipeline, n_caustic, rng_caustic, True, max_bounces,
-                                      progress, record_paths)
+        caustic_map, b, r, p = _fill_map(scene, pipeline, n_caustic, rng_caustic, True, max_bounces,
+                                         progress, record_paths)
         bounces += b
+        rays += r
         paths["caustic"] = p
     else:
         caustic_map = StoredPhotons.empty()
-    return PhotonMaps(global_map, caustic_map, scene.name, bounces, paths)
+    return PhotonMaps(global_map, caustic_map, scene.name, bounces, paths, rays)

@@ -19,6 +19,16 @@ from photonlab.geometry.bvh import BVH, SMALL_MESH_TRIANGLES, make_accelerator
 from photonlab.geometry.triangles import TriangleSet
 
 
+@pytest.fixture(autouse=True)
+def always_walk_the_tree(monkeypatch):
+    """Tiny batches normally skip the tree (brute force is cheaper there); these tests are
+    about the walk, so it is made to run for every batch. Tests of the shortcut itself
+    undo this."""
+    from photonlab.geometry import bvh as bvh_module
+
+    monkeypatch.setattr(bvh_module, "_FEW_RAYS_TRIANGLES", 0)
+
+
 # ---------------------------------------------------------------- reference
 
 
@@ -554,3 +564,24 @@ def test_batch_size_benchmark_returns_a_row_per_size():
     assert [r["rays"] for r in rows] == [1, 30, 2000]
     assert rows[0]["calls"] == 1000 and rows[2]["calls"] == 1
     assert all(r["seconds_per_ray"] > 0 for r in rows)
+
+
+def test_tiny_batches_go_to_brute_force_and_agree_with_the_walk(monkeypatch):
+    from photonlab.geometry import bvh as bvh_module
+
+    v0, v1, v2 = closed_bumpy_box(200, seed=4)
+    o, d = bounce_rays(v0, v1, v2, 3, seed=9)
+    bvh = BVH(v0, v1, v2, small=0)
+    walked = bvh.intersect(o, d)
+    assert bvh._few is None
+    monkeypatch.setattr(bvh_module, "_FEW_RAYS_TRIANGLES", 3 * len(v0))
+    shortcut = bvh.intersect(o, d)
+    assert bvh._few is not None  # the brute-force set was used
+    np.testing.assert_allclose(shortcut[0], walked[0], rtol=1e-12)
+    np.testing.assert_array_equal(shortcut[1], walked[1])
+    # and with a t_max that cuts some hits off
+    t_max = np.array([0.5 * walked[0][0], np.inf, walked[0][2] * 1.01])
+    a = bvh.intersect(o, d, t_max)
+    monkeypatch.setattr(bvh_module, "_FEW_RAYS_TRIANGLES", 0)
+    b = bvh.intersect(o, d, t_max)
+    np.testing.assert_array_equal(a[1], b[1])

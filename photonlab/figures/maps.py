@@ -113,7 +113,8 @@ def make_box_global_photons(out_path, quality="final"):
     with timer() as t:
         scene = load_scene("box")
         traced = trace_photons(scene, n_global, 0, rng=7)
-        maps = PhotonMaps(traced.global_map, StoredPhotons.empty(), traced.scene_name, traced.bounces)
+        maps = PhotonMaps(traced.global_map, StoredPhotons.empty(), traced.scene_name, traced.bounces,
+                          rays=traced.rays)
         plotter = photon_plotter(scene, maps, off_screen=True, window_size=(size, size))
         try:
             # The slide shows the global map only: drop the label of the (empty) caustics

@@ -78,18 +78,21 @@ def make_fractal_box(out_path, quality="final"):
             "triangles": int(len(scene.triangles))}
 
 
-def make_fractal_box_cost(out_path, quality="final"):
+def make_fractal_box_cost(out_path, quality="final", rows=None):
     """Photon-tracing cost against triangle count: the Box and fractal Boxes of growing
     resolution, the same photons traced through each (``photon_cost_by_triangles``).
 
     Left: trace time of the global pass against triangles. Right: the cost of one photon
-    bounce, which grows only slowly (logarithmically, through the BVH) with the geometry:
-    the illumination representation is decoupled from the geometry.
+    ray, which grows only slowly (logarithmically, through the BVH) with the geometry: the
+    illumination representation is decoupled from the geometry.
 
     Parameters
     ----------
     out_path : str or Path
     quality : {"draft", "final"}
+    rows : list of dict, optional
+        Rows already measured by ``photon_cost_by_triangles`` (``photonlab bench scenes``
+        passes its own); measured here otherwise.
 
     Returns
     -------
@@ -105,22 +108,28 @@ def make_fractal_box_cost(out_path, quality="final"):
     else:
         kwargs = dict(resolutions=(4, 16, 48), n_photons=5_000, repeats=1)
     with timer() as t:
-        rows = photon_cost_by_triangles(**kwargs)
+        if rows is None:
+            rows = photon_cost_by_triangles(**kwargs)
+        n_photons = rows[0].get("photons", kwargs["n_photons"])
+        repeats = rows[0].get("repeats", kwargs["repeats"])
         tri = np.array([r["triangles"] for r in rows], dtype=float)
         secs = np.array([r["seconds"] for r in rows])
-        us = np.array([r["us_per_bounce"] for r in rows])
+        us = np.array([r["us_per_ray"] for r in rows])
         fig = new_figure(12.0, 4.6)
-        fig.suptitle(f"Fractal Box: cost of tracing {kwargs['n_photons']:,} global photons against triangle "
-                     f"count (median of {kwargs['repeats']}, {os.cpu_count()} cores, pure NumPy)", fontsize=13)
+        fig.suptitle(f"Fractal Box: tracing {n_photons:,} global photons against triangle count "
+                     f"(median of {repeats}, one core of {os.cpu_count()}, pure NumPy)", fontsize=13)
         for i, (y, label, title) in enumerate((
                 (secs, "trace time (s)", "photon tracing time"),
-                (us, "µs per photon bounce", "cost per photon-surface interaction"))):
+                (us, "µs per photon ray", "cost of one photon ray (cast, hit, scattered)"))):
             ax = fig.add_subplot(1, 2, i + 1)
             ax.plot(tri, y, "o-", color=COLORS["reflected"] if i == 0 else COLORS["specular"], lw=2, ms=7)
             for x_, y_, r in zip(tri, y, rows):
-                tag = "Box" if r["scene"] == "box" else r["scene"].split("=")[-1]
-                ax.annotate(tag if r["scene"] == "box" else f"res {tag}", (x_, y_), textcoords="offset points",
-                            xytext=(4, 7), fontsize=9)
+                tag = "Box" if r["scene"] == "box" else f"res {r['scene'].split('=')[-1]}"
+                ax.annotate(tag, (x_, y_), textcoords="offset points", xytext=(4, 7), fontsize=9)
+            if i == 1 and rows[0]["scene"] == "box":
+                ax.axhline(us[0], color="0.4", ls="--", lw=1)
+                ax.annotate("the Box (brute force, no BVH)", (tri.min() / 1.8, us[0]), textcoords="offset points",
+                            xytext=(0, -13), fontsize=9, color="0.3")
             ax.set_xscale("log")
             ax.set_xlim(tri.min() / 2, tri.max() * 4)
             ax.set_ylim(0, y.max() * 1.25)
@@ -129,11 +138,11 @@ def make_fractal_box_cost(out_path, quality="final"):
             ax.set_title(title, fontsize=11)
             ax.grid(True, which="both", alpha=0.3)
         # supxlabel, not fig.text: the constrained layout makes room for it.
-        fig.supxlabel(f"{tri[0]:,.0f} → {tri[-1]:,.0f} triangles: {secs[-1] / secs[0]:.1f}× the trace time, "
-                      f"{us[-1] / us[0]:.1f}× the cost per bounce", fontsize=11)
+        fig.supxlabel(f"{tri[0]:,.0f} → {tri[-1]:,.0f} triangles (×{tri[-1] / tri[0]:,.0f}): "
+                      f"{us[-1] / us[0]:.1f}× the cost per photon ray", fontsize=11)
         save_figure(fig, out_path, quality)
-    return {"photons": {"global": kwargs["n_photons"]}, "seconds": t["seconds"],
-            "rows": [{k: r[k] for k in ("scene", "triangles", "seconds", "us_per_bounce")} for r in rows]}
+    return {"photons": {"global": n_photons}, "seconds": t["seconds"],
+            "rows": [{k: r[k] for k in ("scene", "triangles", "seconds", "us_per_ray")} for r in rows]}
 
 
 def make_matterhorn(out_path, quality="final"):

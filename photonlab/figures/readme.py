@@ -50,7 +50,7 @@ def _details(record):
     if record.get("rows"):
         rows = record["rows"]
         out.append(f"{rows[0]['triangles']:,} to {rows[-1]['triangles']:,} triangles: "
-                   f"{rows[-1]['us_per_bounce'] / rows[0]['us_per_bounce']:.1f}× the cost per bounce")
+                   f"{rows[-1]['us_per_ray'] / rows[0]['us_per_ray']:.1f}× the cost per photon ray")
     return "; ".join(out)
 
 

@@ -103,6 +103,12 @@ _WORK_PAIRS = 16384
 # Up to this many ray/box tests per call, _slab works on all three axes at once.
 _SLAB_SMALL = 1024
 
+# Batches with at most this many ray-triangle pairs go to brute force. Measured with
+# photon rays on the Mies house (1 240 triangles) and on heightfields of 10 000 and 40 000:
+# a walk costs 150-250 us even for one ray, brute force about 25 ns per ray and triangle,
+# so they break even near 6 000-10 000 pairs.
+_FEW_RAYS_TRIANGLES = 6000
+
 # Padding of the float32 boxes, relative to the scene's size (see BVH._prepare_float32).
 _BOX_PAD_REL = 1e-5
 
@@ -172,6 +178,7 @@ class BVH:
         planes, self.degenerate = triangle_planes(self.v0, self.v1, self.v2)
         small = SMALL_MESH_TRIANGLES if small is None else small
         self._brute = TriangleSet(self.v0, self.v1, self.v2) if len(self.v0) <= small else None
+        self._few = None  # brute force for tiny batches, built on first use
         if self._brute is None:
             self._build(planes)
         else:
@@ -273,7 +280,6 @@ class BVH:
         box[0] -= pad
         box[1] += pad
         self._box32 = np.ascontiguousarray(box, dtype=np.float32)
-        self._child32 = self._wide_child.astype(np.int32)
         self._root_lo = self.node_lo[0] - self._centre - pad
         self._root_hi = self.node_hi[0] - self._centre + pad
 
@@ -369,6 +375,13 @@ class BVH:
             return self._brute.intersect(origin, direction, t_max)
         o, d, tm = check_rays(origin, direction, t_max)
         n = len(o)
+        if 0 < n * len(self.v0) <= _FEW_RAYS_TRIANGLES:
+            # A handful of rays (the last photons of a batch, say one trapped in a glass
+            # pane by total internal reflection): a walk costs its ~depth steps of NumPy
+            # calls whatever the number of rays, testing every triangle costs less.
+            if self._few is None:
+                self._few = TriangleSet(self.v0, self.v1, self.v2)
+            return self._few.intersect(o, d, tm)
         t_best = np.full(n, np.inf)
         i_best = np.full(n, -1, dtype=np.int64)
         if n == 0 or len(self.node_lo) == 0:
@@ -414,9 +427,9 @@ class BVH:
         s_best = ((tm * length - s_in) * _BEST_SLACK).astype(np.float32)
         hit = np.full(n, -1, dtype=np.int64)  # leaf slot (leaf * L + j) of the best hit
 
-        rid = np.flatnonzero(enters).astype(np.int32)
-        work = [(rid, np.full(len(rid), self._root, dtype=np.int32), np.zeros(len(rid), np.float32))]
-        child, box = self._child32, self._box32
+        rid = np.flatnonzero(enters)
+        work = [(rid, np.full(len(rid), self._root, dtype=np.int64), np.zeros(len(rid), np.float32))]
+        child, box = self._wide_child, self._box32
         W = box.shape[2]
         L = self.leaf_size
         cap = _WORK_PAIRS

@@ -143,7 +143,7 @@ def trace_indexed(scene, pipeline, n, rng, caustic=False, max_bounces=1000):
 
     o, d, pw = _emit(scene, pipeline, n, rng, caustic)
     live = np.flatnonzero(pw.max(axis=1) > 0)
-    stored, _ = _trace_batch(scene, pipeline, o[live], d[live], pw[live], rng, caustic, max_bounces)
+    stored, _, _ = _trace_batch(scene, pipeline, o[live], d[live], pw[live], rng, caustic, max_bounces)
     # (position, direction, power, photon index, ...): later versions may append fields.
     pos, power, idx = stored[0], stored[2], stored[3]
     return pos, power, live[idx]

@@ -213,7 +213,20 @@ class Scene:
 
     @property
     def bounds(self):
-        """ndarray of shape (2, 3): the axis-aligned box around every surface and light."""
+        """ndarray of shape (2, 3): the axis-aligned box around every surface and light.
+
+        Computed once: the photon tracer asks for it (through :attr:`scale`) in every batch,
+        and a quarter of a million triangles take a while to scan. Scenes made with
+        ``dataclasses.replace`` may share the cache with other lights, so the answer is
+        kept together with the lights it was computed for.
+        """
+        cached = self._cache.get("bounds")
+        if cached is None or cached[0] is not self.lights:
+            cached = (self.lights, self._compute_bounds())
+            self._cache["bounds"] = cached
+        return cached[1].copy()
+
+    def _compute_bounds(self):
         pts = [self.triangles.reshape(-1, 3)]
         if len(self.sphere_radius):
             r = self.sphere_radius[:, None]

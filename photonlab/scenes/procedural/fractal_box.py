@@ -138,12 +138,9 @@ def photon_cost_by_triangles(resolutions=(10, 32, 100, 200), n_photons=100_000, 
     Returns
     -------
     list of dict
-        One row per scene: ``scene``, ``triangles``, ``build_s`` (scene and BVH),
-        ``seconds`` (median trace time), ``bounces`` (photon-surface interactions),
-        ``bounces_per_s``, ``us_per_bounce``.
+        One row per scene, see :func:`trace_cost`.
     """
     from ..loader import load_scene, parse_scene
-    from ...tracer import trace_photons
     from ..generators import _to_json_lists
 
     scenes = []
@@ -153,39 +150,58 @@ def photon_cost_by_triangles(resolutions=(10, 32, 100, 200), n_photons=100_000, 
         opts = options({"resolution": int(res)})
         scenes.append((f"fractal_box resolution={res}",
                        lambda opts=opts: parse_scene(_to_json_lists(build(**opts)), origin=NAME)))
-    rows = []
-    for label, make in scenes:
+    return [trace_cost(label, make, n_photons, repeats, seed) for label, make in scenes]
+
+
+def trace_cost(label, make_scene, n_photons, repeats, seed=1):
+    """Time the global photon pass of one scene: the benchmark row behind the cost figures.
+
+    Parameters
+    ----------
+    label : str
+    make_scene : callable
+        Returns the :class:`~photonlab.scenes.Scene`; its loading and acceleration
+        structure are timed apart (``build_s``).
+    n_photons, repeats, seed : int
+        Photons stored per run, runs (the median is kept) and the seed of every run.
+
+    Returns
+    -------
+    dict
+        ``scene``, ``triangles``, ``build_s``, ``seconds`` (median trace time),
+        ``bounces`` (photon-surface interactions), ``rays`` (rays cast: the bounces plus
+        the photons that left the scene), ``bounces_per_s``, ``us_per_bounce``,
+        ``us_per_ray``.
+    """
+    from ...tracer import trace_photons
+
+    t0 = time.perf_counter()
+    scene = make_scene()
+    scene.geometry
+    build_s = time.perf_counter() - t0
+    trace_photons(scene, min(2000, n_photons), rng=0)
+    times, maps = [], None
+    for _ in range(repeats):
         t0 = time.perf_counter()
-        scene = make()
-        scene.geometry
-        build_s = time.perf_counter() - t0
-        trace_photons(scene, min(2000, n_photons), rng=0)
-        times, maps = [], None
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            maps = trace_photons(scene, n_photons, 0, rng=seed)
-            times.append(time.perf_counter() - t0)
-        med = statistics.median(times)
-        rows.append({"scene": label, "triangles": int(len(scene.triangles)), "build_s": build_s,
-                     "seconds": med, "bounces": int(maps.bounces), "bounces_per_s": maps.bounces / med,
-                     "us_per_bounce": 1e6 * med / maps.bounces})
-        del scene
-    return rows
+        maps = trace_photons(scene, n_photons, 0, rng=seed)
+        times.append(time.perf_counter() - t0)
+    med = statistics.median(times)
+    return {"scene": label, "triangles": int(len(scene.triangles)), "build_s": build_s,
+            "seconds": med, "bounces": int(maps.bounces), "rays": int(maps.rays),
+            "bounces_per_s": maps.bounces / med, "us_per_bounce": 1e6 * med / maps.bounces,
+            "us_per_ray": 1e6 * med / maps.rays}
 
 
 def format_cost_table(rows):
-    """The benchmark rows as a plain-text table."""
-    lines = [f"{'scene':32s} {'triangles':>10s} {'build s':>8s} {'trace s':>8s} {'bounces':>9s} "
-             f"{'bounces/s':>10s} {'us/bounce':>9s}"]
+    """The benchmark rows as a plain-text table; ratios are to the first row."""
+    base = rows[0]
+    lines = [f"{'scene':32s} {'triangles':>10s} {'build s':>8s} {'trace s':>8s} {'rays':>8s} "
+             f"{'bounces':>8s} {'us/ray':>7s} {'x ' + base['scene'][:8]:>10s}"]
     for r in rows:
         lines.append(f"{r['scene']:32s} {r['triangles']:10d} {r['build_s']:8.2f} {r['seconds']:8.3f} "
-                     f"{r['bounces']:9d} {r['bounces_per_s']:10.3g} {r['us_per_bounce']:9.2f}")
-    base = rows[0]
+                     f"{r['rays']:8d} {r['bounces']:8d} {r['us_per_ray']:7.2f} "
+                     f"{r['us_per_ray'] / base['us_per_ray']:10.2f}")
     last = rows[-1]
-    lines.append(f"cost per bounce: x{last['us_per_bounce'] / base['us_per_bounce']:.2f} for "
+    lines.append(f"cost per photon ray: x{last['us_per_ray'] / base['us_per_ray']:.2f} for "
                  f"x{last['triangles'] / max(base['triangles'], 1):.0f} triangles")
     return "\n".join(lines)
-
-
-__all__ = ["DEFAULTS", "NAME", "build", "options", "photon_cost_by_triangles", "format_cost_table",
-           "box_tree"]
