@@ -139,7 +139,11 @@ def test_photon_cost_benchmark_rows():
     assert [r["triangles"] for r in rows] == [12, 4 * 4 * 10 + 2]
     for r in rows:
         assert r["seconds"] > 0 and r["bounces"] > 1500 and r["bounces_per_s"] > 0
-    assert "triangles" in fractal_box.format_cost_table(rows)
+        # the Box is open at the front: some photons leave it, so rays outnumber bounces
+        assert r["rays"] > r["bounces"]
+        assert r["us_per_ray"] == pytest.approx(1e6 * r["seconds"] / r["rays"])
+    table = fractal_box.format_cost_table(rows)
+    assert "triangles" in table and "us/ray" in table
 
 
 # --- Little Matterhorn --------------------------------------------------------------------

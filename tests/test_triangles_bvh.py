@@ -447,6 +447,67 @@ def test_large_scale_and_offset_scene():
 
 
 
+
+@pytest.mark.parametrize("shift,size,far", [(0.0, 1.0, 1.0), (1e6, 1.0, 1e3), (-3e4, 5e3, 1e5)])
+def test_float32_slabs_never_lose_a_hit(shift, size, far):
+    # The tree's slab tests run in float32: aim every ray at a point inside a triangle (a
+    # sure hit) from near and from far away (up to `far` scene sizes), in a scene of size
+    # `size` shifted `shift` away from the origin, with direction lengths from 1e-6 to 1e3
+    # times the distance.
+    # The closest hit must be exactly brute force's, i.e. no box holding it was skipped.
+    rng = np.random.default_rng(17)
+    v0, v1, v2 = closed_bumpy_box(600, seed=2)
+    v0, v1, v2 = (v * size + shift for v in (v0, v1, v2))
+    n = 3000
+    tri = rng.integers(0, len(v0), n)
+    # inside, away from the edges: the float64 triangle test itself loses about
+    # 1e-16 * distance / triangle size of barycentric precision, 1e-8 from 1e5 sizes away
+    a, b = rng.uniform(0.05, 0.9, n), rng.uniform(0.05, 0.9, n)
+    flip = a + b > 0.95
+    a[flip], b[flip] = 0.95 - a[flip], 0.95 - b[flip]
+    # and a third exactly at corners, which lie on the faces of their leaves' boxes
+    corner = rng.random(n) < 1 / 3
+    a[corner], b[corner] = rng.integers(0, 2, (2, int(corner.sum())))
+    target = v0[tri] + a[:, None] * (v1[tri] - v0[tri]) + b[:, None] * (v2[tri] - v0[tri])
+    away = rng.standard_normal((n, 3))
+    away /= np.linalg.norm(away, axis=1, keepdims=True)
+    dist = size * np.exp(rng.uniform(np.log(1e-3), np.log(far), n))
+    o = target + away * dist[:, None]
+    # (t of the hit is 1 / length, which must stay above eps = 1e-9 * scale: t counts in
+    # units of the direction's length)
+    d = (target - o) * np.exp(rng.uniform(np.log(1e-6), np.log(1e3), n))[:, None]
+    t, idx = BVH(v0, v1, v2, small=0).intersect(o, d)
+    t_ref, idx_ref = TriangleSet(v0, v1, v2).intersect(o, d)
+    assert np.all(idx[~corner] >= 0)  # every ray was aimed at a triangle
+    assert np.mean(idx[corner] >= 0) > 0.9  # (a corner may be in a crack between walls)
+    # At a corner several triangles tie: the same distance is all that can be asked.
+    np.testing.assert_array_equal(idx >= 0, idx_ref >= 0)
+    np.testing.assert_allclose(t, t_ref, rtol=1e-9)
+
+
+def test_rays_grazing_axis_aligned_walls_and_box_faces():
+    # Flat walls make boxes of zero thickness (padded); rays skimming along them, or
+    # starting exactly on them, are the slab test's worst case.
+    m = 40
+    x = np.linspace(0.0, 1.0, m + 1)
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    P = np.stack([X, Y, np.zeros_like(X)], axis=-1)
+    a, b = P[:-1, :-1].reshape(-1, 3), P[1:, :-1].reshape(-1, 3)
+    c, d_ = P[1:, 1:].reshape(-1, 3), P[:-1, 1:].reshape(-1, 3)
+    floor = (np.concatenate([a, a]), np.concatenate([b, c]), np.concatenate([c, d_]))
+    wall = tuple(np.roll(v, 1, axis=1) for v in floor)  # the same grid in the plane x = 0
+    v0, v1, v2 = (np.concatenate([f, w]) for f, w in zip(floor, wall))
+    rng = np.random.default_rng(3)
+    n = 4000
+    o = rng.random((n, 3))
+    o[: n // 2, 2] = 0.0  # starting on the floor
+    o[n // 2:, 0] = rng.choice([0.0, 1e-12, -1e-12], n - n // 2)  # on or a hair off the wall
+    d = rng.standard_normal((n, 3))
+    d[: n // 4, 2] = rng.choice([0.0, 1e-9, -1e-9], n // 4)  # skimming the floor
+    d[n // 2: 3 * n // 4, 0] = 0.0  # parallel to the wall
+    check_bvh(v0, v1, v2, o, d)
+
+
 def closed_bumpy_box(n_per_wall=2000, seed=0):
     """Six heightfields on the faces of the unit cube, bumps inwards: a small fractal Box
     (with cracks along its edges, where the heightfields do not meet)."""
