@@ -53,7 +53,7 @@ def bench_trace(repeats=5):
 LECTURE_SCENES = ("box", "cornell", "fractal_box", "matterhorn", "mies")
 
 
-def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200)):
+def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200), scenes=LECTURE_SCENES):
     """Cost of one photon ray in each of the lecture's scenes, and in fractal Boxes of growing
     triangle count.
 
@@ -61,20 +61,28 @@ def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200)):
     of ``n_photons`` stored photons, median of ``repeats`` runs with the same seed, the
     scene and its acceleration structure built outside the timing.
 
+    Parameters
+    ----------
+    repeats, n_photons : int
+    resolutions : sequence of int
+        Fractal Box resolutions of the sweep (``10 · resolution²`` triangles).
+    scenes : sequence of str
+        Built-in scenes to compare; the first is the reference of the ratios.
+
     Returns
     -------
     scenes, sweep : list of dict
-        Rows for :data:`LECTURE_SCENES`, and for the Box followed by fractal Boxes of the
-        given ``resolutions``.
+        Rows for ``scenes``, and for the Box followed by fractal Boxes of the given
+        ``resolutions``.
     """
     from .scenes import load_scene
     from .scenes.procedural.fractal_box import photon_cost_by_triangles, trace_cost
 
-    scenes = [trace_cost(name, lambda name=name: load_scene(name), n_photons, repeats) for name in LECTURE_SCENES]
+    rows = [trace_cost(name, lambda name=name: load_scene(name), n_photons, repeats) for name in scenes]
     sweep = photon_cost_by_triangles(resolutions=resolutions, n_photons=n_photons, repeats=repeats)
     for r in sweep:
         r.update(photons=n_photons, repeats=repeats)
-    return scenes, sweep
+    return rows, sweep
 
 
 def run(what, quick=False, figure=None):
@@ -90,10 +98,11 @@ def run(what, quick=False, figure=None):
         print("the Box, then fractal Boxes of growing triangle count")
         print(format_cost_table(sweep))
         heavy = [r for r in scenes if r["triangles"] >= 100_000]
-        worst = max(heavy, key=lambda r: r["us_per_ray"])
-        print(f"mesh-heavy scenes (>= 100 000 triangles) per photon ray: "
-              + ", ".join(f"{r['scene']} {r['us_per_ray'] / scenes[0]['us_per_ray']:.2f}x" for r in heavy)
-              + f" the Box's; worst {worst['scene']}")
+        print("mesh-heavy scenes (>= 100 000 triangles), cost per photon ray against the Box's: "
+              + ", ".join(f"{r['scene']} x{r['us_per_ray'] / scenes[0]['us_per_ray']:.2f}" for r in heavy))
+        first, last = sweep[1], sweep[-1]
+        print(f"within the BVH ({first['triangles']:,} -> {last['triangles']:,} triangles, "
+              f"x{last['triangles'] / first['triangles']:.0f}): x{last['us_per_ray'] / first['us_per_ray']:.2f} per ray")
         if figure:
             from .figures.procedural import make_fractal_box_cost
 

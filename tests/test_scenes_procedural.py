@@ -146,6 +146,21 @@ def test_photon_cost_benchmark_rows():
     assert "triangles" in table and "us/ray" in table
 
 
+def test_bench_scenes_rows_and_figure(tmp_path):
+    from photonlab.bench import bench_scenes
+    from photonlab.figures.procedural import make_fractal_box_cost
+
+    scenes, sweep = bench_scenes(repeats=1, n_photons=1500, resolutions=(4, 8), scenes=("box", "cornell"))
+    assert [r["scene"] for r in scenes] == ["box", "cornell"]
+    assert [r["triangles"] for r in sweep] == [12, 162, 642]
+    assert all(r["photons"] == 1500 and r["repeats"] == 1 for r in sweep)
+    # both boxes are open at the front: photons leave, so there are more rays than bounces
+    assert all(r["rays"] > r["bounces"] > 1500 for r in scenes)
+    out = tmp_path / "cost.png"
+    record = make_fractal_box_cost(out, "draft", rows=sweep)
+    assert out.stat().st_size > 10_000 and [r["triangles"] for r in record["rows"]] == [12, 162, 642]
+
+
 # --- Little Matterhorn --------------------------------------------------------------------
 
 def test_matterhorn_is_a_big_sunlit_peak_seen_from_its_foot():

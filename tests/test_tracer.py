@@ -39,6 +39,8 @@ def test_closed_box_stores_flux_over_one_minus_albedo(albedo):
     sd = flux * np.sqrt(var / n_emitted)
     total = maps.global_map.power.sum(axis=0)
     assert np.all(np.abs(total - expected) < 4.5 * sd), (total, expected, sd)
+    # Nothing escapes a closed box: every ray cast ends in a bounce.
+    assert maps.rays == maps.bounces > 0
 
 
 def test_point_light_over_a_plane_gives_the_analytic_irradiance():
@@ -48,6 +50,9 @@ def test_point_light_over_a_plane_gives_the_analytic_irradiance():
     g = maps.global_map
     # A lone plane: photons reflected from it escape, so every stored photon is a direct hit.
     assert np.allclose(g.position[:, 1], 0, atol=1e-6)
+    # Half the light goes up, and every photon the plane reflects flies off: rays that make
+    # no bounce.
+    assert maps.rays > 1.4 * maps.bounces
     r = np.hypot(g.position[:, 0], g.position[:, 2])
     edges = np.linspace(0, 400, 21)
     counts, _ = np.histogram(r, bins=edges)

@@ -28,16 +28,16 @@ and repeats until the stack of items is empty:
 
 1. pop an item; if it holds more than ``_WORK_PAIRS`` pairs, halve it and push the halves
    (its temporaries would fall out of the cache);
-2. drop the pairs whose box starts beyond the ray's best hit so far;
-3. pairs at a *leaf* test its ``leaf_size`` triangles (all leaves are padded to that size,
-   so the triangles of all these leaves form one rectangular array); when a ray finishes
-   several leaves at once the closest hit wins (``np.minimum.at``);
-4. pairs at an *interior* node slab-test all the node's children in one vectorised step;
+2. pairs at a *leaf* whose box starts before the ray's best hit so far test its
+   ``leaf_size`` triangles (all leaves are padded to that size, so the triangles of all
+   these leaves form one rectangular array); when a ray finishes several leaves at once
+   the closest hit wins (``np.minimum.at``);
+3. pairs at an *interior* node slab-test all the node's children in one vectorised step;
    every child hit before the ray's best hit becomes a pair of a new item, pushed on the
    stack.
 
 The item pushed last is taken first, so the walk goes deep early, finds hits early, and the
-hits prune the pairs still waiting on the stack (step 2). All rays advance together, but
+hits prune the pairs still waiting on the stack (steps 2 and 3). All rays advance together, but
 not in lock-step: a ray is never waited for, it is simply in no pair any more. Every step
 costs a fixed number of NumPy calls, whatever its size, and the number of steps for a
 small batch of rays is about the depth of the tree. (A lock-step walk with one stack per
@@ -51,6 +51,19 @@ the number of steps and of work items, while the slab tests per ray stay about t
 (An 8-wide tree is faster for a handful of rays only. A depth-first walk of the 4-wide
 tree with per-ray stacks and near-first ordering of the children was slower than the
 binary one: sorting four children per ray costs more than it saves.)
+
+The slab tests run in single precision on padded boxes (see ``BVH._prepare_float32`` for
+why no hit can be lost); only the triangle tests, which decide hits and distances, run in
+double precision. A batch of fewer than ``_FEW_RAYS_TRIANGLES / T`` rays (the last photons
+of a batch) skips the tree altogether: brute force is cheaper than the walk's fixed steps.
+
+What it costs (``photonlab bench scenes``, one core): about 14 pair visits (56 box tests)
+and 2 leaves (8 triangle tests) per photon ray in the fractal Box's 163 842 triangles,
+1.6 µs; two descents per ray, one near where it starts, one near where it lands. Tried and
+measured slower: starting rays at the leaf of the triangle they leave and slab-testing all
+the slots off its path at once (as many box tests, 20 % slower); leaves of 2, 3, 6 or 8
+triangles; an 8-wide tree; int32 work items; leaf tests as row arithmetic instead of one
+batched matmul; items kept sorted by ray.
 
 Two NumPy lessons shaped the code. Element-wise work runs along long contiguous rows
 (arrays of shape (..., P) for P pairs), because NumPy's inner loops over short trailing
