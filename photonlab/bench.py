@@ -93,7 +93,7 @@ def run(what, quick=False, figure=None):
         n_photons = 50_000 if quick else 100_000
         scenes, sweep = bench_scenes(repeats, n_photons, (10, 32, 100) if quick else (10, 32, 100, 200))
         print(f"photon tracing per ray, one core, global pass of {n_photons} photons, median of {repeats} runs")
-        print(format_cost_table(scenes))
+        print(format_cost_table(scenes, summary=False))
         print()
         print("the Box, then fractal Boxes of growing triangle count")
         print(format_cost_table(sweep))
@@ -106,7 +106,8 @@ def run(what, quick=False, figure=None):
         if figure:
             from .figures.procedural import make_fractal_box_cost
 
-            make_fractal_box_cost(figure, "final", rows=sweep)
+            make_fractal_box_cost(figure, "final", rows=sweep,
+                                  others=[r for r in scenes if r["scene"] in ("matterhorn", "mies")])
             print(f"wrote {figure}")
         return 0
     if what == "trace":

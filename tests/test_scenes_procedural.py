@@ -157,7 +157,7 @@ def test_bench_scenes_rows_and_figure(tmp_path):
     # both boxes are open at the front: photons leave, so there are more rays than bounces
     assert all(r["rays"] > r["bounces"] > 1500 for r in scenes)
     out = tmp_path / "cost.png"
-    record = make_fractal_box_cost(out, "draft", rows=sweep)
+    record = make_fractal_box_cost(out, "draft", rows=sweep, others=scenes)
     assert out.stat().st_size > 10_000 and [r["triangles"] for r in record["rows"]] == [12, 162, 642]
 
 

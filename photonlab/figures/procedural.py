@@ -78,7 +78,7 @@ def make_fractal_box(out_path, quality="final"):
             "triangles": int(len(scene.triangles))}
 
 
-def make_fractal_box_cost(out_path, quality="final", rows=None):
+def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
     """Photon-tracing cost against triangle count: the Box and fractal Boxes of growing
     resolution, the same photons traced through each (``photon_cost_by_triangles``).
 
@@ -93,6 +93,10 @@ def make_fractal_box_cost(out_path, quality="final", rows=None):
     rows : list of dict, optional
         Rows already measured by ``photon_cost_by_triangles`` (``photonlab bench scenes``
         passes its own); measured here otherwise.
+    others : list of dict, optional
+        Rows of other scenes (``trace_cost``) drawn as separate points on the right; by
+        default the Little Matterhorn and the Mies house are measured (coarser at draft
+        quality).
 
     Returns
     -------
@@ -110,6 +114,11 @@ def make_fractal_box_cost(out_path, quality="final", rows=None):
     with timer() as t:
         if rows is None:
             rows = photon_cost_by_triangles(**kwargs)
+        if others is None:
+            from ..scenes.procedural.fractal_box import trace_cost
+
+            others = [trace_cost(name, lambda name=name: _load(name, quality), kwargs["n_photons"], kwargs["repeats"])
+                      for name in ("matterhorn", "mies")]
         n_photons = rows[0].get("photons", kwargs["n_photons"])
         repeats = rows[0].get("repeats", kwargs["repeats"])
         tri = np.array([r["triangles"] for r in rows], dtype=float)
@@ -117,7 +126,7 @@ def make_fractal_box_cost(out_path, quality="final", rows=None):
         us = np.array([r["us_per_ray"] for r in rows])
         fig = new_figure(12.0, 4.6)
         fig.suptitle(f"Fractal Box: tracing {n_photons:,} global photons against triangle count "
-                     f"(median of {repeats}, one core of {os.cpu_count()}, pure NumPy)", fontsize=13)
+                     f"(median of {repeats}, one process on {os.cpu_count()} cores, pure NumPy)", fontsize=13)
         for i, (y, label, title) in enumerate((
                 (secs, "trace time (s)", "photon tracing time"),
                 (us, "µs per photon ray", "cost of one photon ray (cast, hit, scattered)"))):
@@ -126,13 +135,23 @@ def make_fractal_box_cost(out_path, quality="final", rows=None):
             for x_, y_, r in zip(tri, y, rows):
                 tag = "Box" if r["scene"] == "box" else f"res {r['scene'].split('=')[-1]}"
                 ax.annotate(tag, (x_, y_), textcoords="offset points", xytext=(4, 7), fontsize=9)
+            top = y.max()
             if i == 1 and rows[0]["scene"] == "box":
                 ax.axhline(us[0], color="0.4", ls="--", lw=1)
                 ax.annotate("the Box (brute force, no BVH)", (tri.min() / 1.8, us[0]), textcoords="offset points",
                             xytext=(0, -13), fontsize=9, color="0.3")
+            if i == 1 and others:
+                ox = [r["triangles"] for r in others]
+                oy = [r["us_per_ray"] for r in others]
+                ax.plot(ox, oy, "D", color=COLORS["transmitted"], ms=7, label="the lecture's daylight scenes")
+                for x_, y_, r in zip(ox, oy, others):
+                    ax.annotate(r["scene"].replace("_", " "), (x_, y_), textcoords="offset points",
+                                xytext=(5, -13), fontsize=9, color=COLORS["transmitted"])
+                ax.legend(loc="lower right", fontsize=9)
+                top = max(top, max(oy))
             ax.set_xscale("log")
-            ax.set_xlim(tri.min() / 2, tri.max() * 4)
-            ax.set_ylim(0, y.max() * 1.25)
+            ax.set_xlim(tri.min() / 2, max([tri.max()] + [r["triangles"] for r in others or ()]) * 4)
+            ax.set_ylim(0, top * 1.25)
             ax.set_xlabel("triangles (log scale)")
             ax.set_ylabel(label)
             ax.set_title(title, fontsize=11)
@@ -141,8 +160,10 @@ def make_fractal_box_cost(out_path, quality="final", rows=None):
         fig.supxlabel(f"{tri[0]:,.0f} → {tri[-1]:,.0f} triangles (×{tri[-1] / tri[0]:,.0f}): "
                       f"{us[-1] / us[0]:.1f}× the cost per photon ray", fontsize=11)
         save_figure(fig, out_path, quality)
+    keys = ("scene", "triangles", "seconds", "us_per_ray")
     return {"photons": {"global": n_photons}, "seconds": t["seconds"],
-            "rows": [{k: r[k] for k in ("scene", "triangles", "seconds", "us_per_ray")} for r in rows]}
+            "rows": [{k: r[k] for k in keys} for r in rows],
+            "others": [{k: r[k] for k in keys} for r in others or ()]}
 
 
 def make_matterhorn(out_path, quality="final"):

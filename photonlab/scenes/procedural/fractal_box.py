@@ -192,8 +192,9 @@ def trace_cost(label, make_scene, n_photons, repeats, seed=1):
             "us_per_ray": 1e6 * med / maps.rays}
 
 
-def format_cost_table(rows):
-    """The benchmark rows as a plain-text table; ratios are to the first row."""
+def format_cost_table(rows, summary=True):
+    """The benchmark rows as a plain-text table; ratios are to the first row (and so is the
+    ``summary`` line, for a sweep over triangle counts)."""
     base = rows[0]
     lines = [f"{'scene':32s} {'triangles':>10s} {'build s':>8s} {'trace s':>8s} {'rays':>8s} "
              f"{'bounces':>8s} {'us/ray':>7s} {'x ' + base['scene'][:8]:>10s}"]
@@ -202,6 +203,7 @@ def format_cost_table(rows):
                      f"{r['rays']:8d} {r['bounces']:8d} {r['us_per_ray']:7.2f} "
                      f"{r['us_per_ray'] / base['us_per_ray']:10.2f}")
     last = rows[-1]
-    lines.append(f"cost per photon ray: x{last['us_per_ray'] / base['us_per_ray']:.2f} for "
-                 f"x{last['triangles'] / max(base['triangles'], 1):.0f} triangles")
+    if summary:
+        lines.append(f"cost per photon ray: x{last['us_per_ray'] / base['us_per_ray']:.2f} for "
+                     f"x{last['triangles'] / max(base['triangles'], 1):.0f} triangles")
     return "\n".join(lines)
