@@ -646,3 +646,33 @@ def test_tiny_batches_go_to_brute_force_and_agree_with_the_walk(monkeypatch):
     monkeypatch.setattr(bvh_module, "_FEW_RAYS_TRIANGLES", 0)
     b = bvh.intersect(o, d, t_max)
     np.testing.assert_array_equal(a[1], b[1])
+
+
+@pytest.mark.parametrize("limited", [False, True])
+def test_scene_geometry_takes_the_closer_of_mesh_and_spheres(limited):
+    # SceneGeometry casts against the BVH and the spheres; the answer must be the closer of
+    # the two separate answers, within t_max (the fractal Box's case: a big mesh and two
+    # balls).
+    from photonlab.geometry import SceneGeometry
+    from photonlab.geometry.spheres import intersect_spheres
+    from photonlab.scenes import load_scene
+
+    scene = load_scene("fractal_box", resolution=12)
+    geom = SceneGeometry(scene)
+    assert isinstance(geom.accelerator, BVH)
+    rng = np.random.default_rng(5)
+    lo, hi = scene.bounds
+    n = 4000
+    o = lo + (hi - lo) * rng.random((n, 3))
+    d = rng.standard_normal((n, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    t_max = rng.uniform(0.1, 1.0, n) * scene.scale if limited else None
+    hit = geom.intersect(o, d, t_max)
+    tt, it = geom.accelerator.intersect(o, d, t_max)
+    ts, si = intersect_spheres(o, d, geom.sphere_center, geom.sphere_radius, geom.epsilon)
+    if limited:
+        ts = np.where(ts < t_max, ts, np.inf)
+    sphere = ts <= tt
+    assert sphere.any() and (~sphere & (it >= 0)).any()
+    np.testing.assert_allclose(hit.t, np.where(sphere, ts, tt))
+    np.testing.assert_array_equal(hit.primitive, np.where(sphere, np.where(np.isfinite(ts), si + geom.n_triangles, -1), it))

@@ -146,7 +146,7 @@ def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
                 ax.plot(ox, oy, "D", color=COLORS["transmitted"], ms=7, label="the lecture's daylight scenes")
                 for x_, y_, r in zip(ox, oy, others):
                     ax.annotate(r["scene"].replace("_", " "), (x_, y_), textcoords="offset points",
-                                xytext=(5, -13), fontsize=9, color=COLORS["transmitted"])
+                                xytext=(-6, -14), ha="right", fontsize=9, color=COLORS["transmitted"])
                 ax.legend(loc="lower right", fontsize=9)
                 top = max(top, max(oy))
             ax.set_xscale("log")
