@@ -676,3 +676,39 @@ def test_scene_geometry_takes_the_closer_of_mesh_and_spheres(limited):
     assert sphere.any() and (~sphere & (it >= 0)).any()
     np.testing.assert_allclose(hit.t, np.where(sphere, ts, tt))
     np.testing.assert_array_equal(hit.primitive, np.where(sphere, np.where(np.isfinite(ts), si + geom.n_triangles, -1), it))
+
+
+@pytest.mark.parametrize("T", [3000, 20000])
+def test_occluded_agrees_with_closest_hit(T):
+    # Shadow rays end at their first hit; whether there is one must not change.
+    v0, v1, v2 = closed_bumpy_box(T // 6, seed=6)
+    o, d = bounce_rays(v0, v1, v2, 5000, seed=2)
+    rng = np.random.default_rng(4)
+    t_max = rng.uniform(0.0, 1.2, len(o)) * np.linalg.norm(d, axis=1)
+    t_max[::7] = np.inf
+    bvh = BVH(v0, v1, v2, small=0)
+    blocked = bvh.occluded(o, d, t_max)
+    t, idx = bvh.intersect(o, d, t_max)
+    np.testing.assert_array_equal(blocked, idx >= 0)
+    assert 0.1 < blocked.mean() < 0.9  # both answers occur
+    np.testing.assert_array_equal(TriangleSet(v0, v1, v2).occluded(o, d, t_max), blocked)
+
+
+def test_scene_geometry_occluded_covers_spheres_and_mesh():
+    from photonlab.geometry import SceneGeometry
+    from photonlab.scenes import load_scene
+
+    scene = load_scene("fractal_box", resolution=12)
+    geom = SceneGeometry(scene)
+    rng = np.random.default_rng(8)
+    lo, hi = scene.bounds
+    n = 5000
+    o = lo + (hi - lo) * rng.random((n, 3))
+    d = rng.standard_normal((n, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    t_max = rng.uniform(0.0, 0.6, n) * scene.scale
+    blocked = geom.occluded(o, d, t_max)
+    hit = geom.intersect(o, d, t_max)
+    np.testing.assert_array_equal(blocked, hit.hit)
+    by_sphere = hit.hit & (hit.primitive >= geom.n_triangles)
+    assert by_sphere.any() and (hit.hit & ~by_sphere).any() and (~hit.hit).any()

@@ -109,6 +109,34 @@ class SceneGeometry:
         material = np.where(hit, self.material[safe], -1)
         return Hit(t, prim, point, normal, material)
 
+    def occluded(self, origin, direction, t_max):
+        """Whether each ray meets any surface before ``t_max``: the shadow-ray query.
+
+        Cheaper than :meth:`intersect` for a mesh: a ray is done at the first surface found
+        in front of ``t_max``, and no hit point or normal is computed.
+
+        Parameters
+        ----------
+        origin, direction : ndarray of shape (N, 3)
+        t_max : float or ndarray of shape (N,)
+
+        Returns
+        -------
+        ndarray of shape (N,) bool
+        """
+        origin = np.asarray(origin, dtype=float)
+        direction = np.asarray(direction, dtype=float)
+        t_max = np.broadcast_to(np.asarray(t_max, dtype=float), (len(origin),))
+        blocked = np.zeros(len(origin), dtype=bool)
+        if len(self.sphere_radius):
+            ts, _ = intersect_spheres(origin, direction, self.sphere_center, self.sphere_radius, self.epsilon)
+            blocked = ts < t_max
+        if self.accelerator is not None:
+            rest = np.flatnonzero(~blocked)
+            if len(rest):
+                blocked[rest] = self.accelerator.occluded(origin[rest], direction[rest], t_max[rest])
+        return blocked
+
     def offset_origin(self, point, normal, direction):
         """Move ray origins off the surface, to the side ``direction`` leaves into.
 

@@ -405,12 +405,37 @@ class BVH:
                 t_best[s:e], i_best[s:e] = self._traverse(o[s:e], d[s:e], tm[s:e])
         return t_best, i_best
 
-    def _traverse(self, o, d, tm):
+    def occluded(self, origin, direction, t_max=None):
+        """Whether anything lies on each ray before ``t_max``: the shadow-ray query.
+
+        Same rays as :meth:`intersect`, but a ray is finished by the first triangle found
+        in front of ``t_max``, not the closest one: its remaining pairs are all dropped.
+
+        Returns
+        -------
+        ndarray, shape (N,), bool
+            ``True`` where some triangle is hit with ``eps < t < t_max``.
+        """
+        if self._brute is not None:
+            return self._brute.intersect(origin, direction, t_max)[1] >= 0
+        o, d, tm = check_rays(origin, direction, t_max)
+        n = len(o)
+        if n * len(self.v0) <= _FEW_RAYS_TRIANGLES or len(self.node_lo) == 0:
+            return self.intersect(o, d, tm)[1] >= 0
+        blocked = np.zeros(n, dtype=bool)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            for s in range(0, n, _RAY_BATCH):
+                e = min(n, s + _RAY_BATCH)
+                blocked[s:e] = self._traverse(o[s:e], d[s:e], tm[s:e], any_hit=True)[1] >= 0
+        return blocked
+
+    def _traverse(self, o, d, tm, any_hit=False):
         """Walk the 4-wide tree with a work stack of (ray, node) pairs (module docstring).
 
         A work item is three arrays of equal length: ray ids ``pr``, node codes ``pn`` and
         the distances ``pt`` at which the rays enter those nodes' boxes. A ray may appear
-        in many pairs of an item and in many items.
+        in many pairs of an item and in many items. With ``any_hit`` a ray's first hit ends
+        its walk (its pairs left on the stack fail their next test).
         """
         n = len(o)
         # The slab tests run in float32 on unit directions (see _prepare_float32), with
@@ -471,7 +496,10 @@ class BVH:
                     np.minimum.at(best, rq, tq)
                     w = q[tq == best[rq]]
                     hit[r[w]] = lf[w] * L + k[w]
-                    s_best[rq] = (best[rq] * length[rq] - s_in[rq]) * _BEST_SLACK
+                    if any_hit:
+                        s_best[rq] = -1.0  # below every box entry (>= 0): nothing passes
+                    else:
+                        s_best[rq] = (best[rq] * length[rq] - s_in[rq]) * _BEST_SLACK
                 if len(li) == len(pr):
                     continue
                 ii = np.flatnonzero(~is_leaf)

@@ -281,6 +281,16 @@ class TriangleSet:
             return t_best, i_best
         return t_best, _mask_ids(self._ids, i_best)
 
+    def occluded(self, origin, direction, t_max=None):
+        """Whether anything lies on each ray before ``t_max`` (shadow rays); see
+        :meth:`intersect`.
+
+        Returns
+        -------
+        ndarray, shape (N,), bool
+        """
+        return self.intersect(origin, direction, t_max)[1] >= 0
+
     def _intersect_chunks(self, o, d, chunk, t_best, i_best):
         # Buffers are allocated once and reused: fresh 100 KB temporaries per chunk would
         # cost page faults and cache misses that the arithmetic itself does not.

@@ -39,5 +39,5 @@ def ambient_occlusion(scene, point, normal, rng, n_rays=16, max_distance=None):
     nr = np.repeat(normal, n_rays, axis=0)
     d = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), nr)
     o = scene.geometry.offset_origin(np.repeat(point, n_rays, axis=0), nr, d)
-    hit = scene.geometry.intersect(o, d, t_max=np.full(len(o), float(max_distance)))
-    return (~hit.hit).reshape(m, n_rays).mean(axis=1)
+    blocked = scene.geometry.occluded(o, d, float(max_distance))
+    return (~blocked).reshape(m, n_rays).mean(axis=1)

@@ -19,8 +19,7 @@ def _visible(scene, point, normal, to_light, distance):
     geom = scene.geometry
     origin = geom.offset_origin(point, normal, to_light)
     # Stop just short of the light so its own surface does not shadow it.
-    hit = geom.intersect(origin, to_light, t_max=distance * (1 - 1e-6) - 20 * geom.epsilon)
-    return ~hit.hit
+    return ~geom.occluded(origin, to_light, distance * (1 - 1e-6) - 20 * geom.epsilon)
 
 
 def stratified_square(n_points, samples, rng):
