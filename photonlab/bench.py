@@ -80,8 +80,6 @@ def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200), s
 
     rows = [trace_cost(name, lambda name=name: load_scene(name), n_photons, repeats) for name in scenes]
     sweep = photon_cost_by_triangles(resolutions=resolutions, n_photons=n_photons, repeats=repeats)
-    for r in sweep:
-        r.update(photons=n_photons, repeats=repeats)
     return rows, sweep
 
 

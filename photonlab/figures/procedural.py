@@ -119,8 +119,7 @@ def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
 
             others = [trace_cost(name, lambda name=name: _load(name, quality), kwargs["n_photons"], kwargs["repeats"])
                       for name in ("matterhorn", "mies")]
-        n_photons = rows[0].get("photons", kwargs["n_photons"])
-        repeats = rows[0].get("repeats", kwargs["repeats"])
+        n_photons, repeats = rows[0]["photons"], rows[0]["repeats"]
         tri = np.array([r["triangles"] for r in rows], dtype=float)
         secs = np.array([r["seconds"] for r in rows])
         us = np.array([r["us_per_ray"] for r in rows])

@@ -384,6 +384,23 @@ class BVH:
         index : ndarray, shape (N,), int64
             Index of the triangle hit; ``-1`` where the ray hits nothing.
         """
+        return self._cast(origin, direction, t_max, any_hit=False)
+
+    def occluded(self, origin, direction, t_max=None):
+        """Whether anything lies on each ray before ``t_max``: the shadow-ray query.
+
+        Same rays as :meth:`intersect`, but a ray is finished by the first triangle found
+        in front of ``t_max``, not the closest one: its remaining pairs are all dropped.
+
+        Returns
+        -------
+        ndarray, shape (N,), bool
+            ``True`` where some triangle is hit with ``eps < t < t_max``.
+        """
+        return self._cast(origin, direction, t_max, any_hit=True)[1] >= 0
+
+    def _cast(self, origin, direction, t_max, any_hit):
+        """:meth:`intersect` (``any_hit=False``) or the hit test of :meth:`occluded`."""
         if self._brute is not None:
             return self._brute.intersect(origin, direction, t_max)
         o, d, tm = check_rays(origin, direction, t_max)
@@ -402,32 +419,8 @@ class BVH:
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             for s in range(0, n, _RAY_BATCH):
                 e = min(n, s + _RAY_BATCH)
-                t_best[s:e], i_best[s:e] = self._traverse(o[s:e], d[s:e], tm[s:e])
+                t_best[s:e], i_best[s:e] = self._traverse(o[s:e], d[s:e], tm[s:e], any_hit)
         return t_best, i_best
-
-    def occluded(self, origin, direction, t_max=None):
-        """Whether anything lies on each ray before ``t_max``: the shadow-ray query.
-
-        Same rays as :meth:`intersect`, but a ray is finished by the first triangle found
-        in front of ``t_max``, not the closest one: its remaining pairs are all dropped.
-
-        Returns
-        -------
-        ndarray, shape (N,), bool
-            ``True`` where some triangle is hit with ``eps < t < t_max``.
-        """
-        if self._brute is not None:
-            return self._brute.intersect(origin, direction, t_max)[1] >= 0
-        o, d, tm = check_rays(origin, direction, t_max)
-        n = len(o)
-        if n * len(self.v0) <= _FEW_RAYS_TRIANGLES or len(self.node_lo) == 0:
-            return self.intersect(o, d, tm)[1] >= 0
-        blocked = np.zeros(n, dtype=bool)
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            for s in range(0, n, _RAY_BATCH):
-                e = min(n, s + _RAY_BATCH)
-                blocked[s:e] = self._traverse(o[s:e], d[s:e], tm[s:e], any_hit=True)[1] >= 0
-        return blocked
 
     def _traverse(self, o, d, tm, any_hit=False):
         """Walk the 4-wide tree with a work stack of (ray, node) pairs (module docstring).

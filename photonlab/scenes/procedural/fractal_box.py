@@ -168,7 +168,8 @@ def trace_cost(label, make_scene, n_photons, repeats, seed=1):
     Returns
     -------
     dict
-        ``scene``, ``triangles``, ``build_s``, ``seconds`` (median trace time),
+        ``scene``, ``triangles``, ``build_s``, ``photons``, ``repeats``, ``seconds``
+        (median trace time),
         ``bounces`` (photon-surface interactions), ``rays`` (rays cast: the bounces plus
         the photons that left the scene), ``bounces_per_s``, ``us_per_bounce``,
         ``us_per_ray``.
@@ -187,6 +188,7 @@ def trace_cost(label, make_scene, n_photons, repeats, seed=1):
         times.append(time.perf_counter() - t0)
     med = statistics.median(times)
     return {"scene": label, "triangles": int(len(scene.triangles)), "build_s": build_s,
+            "photons": int(n_photons), "repeats": int(repeats),
             "seconds": med, "bounces": int(maps.bounces), "rays": int(maps.rays),
             "bounces_per_s": maps.bounces / med, "us_per_bounce": 1e6 * med / maps.bounces,
             "us_per_ray": 1e6 * med / maps.rays}
