@@ -216,8 +216,9 @@ def test_an_infinite_loop_at_import_is_reported_once(monkeypatch):
 
 def test_student_code_cannot_change_the_expected_values():
     o = _sandboxed("tampers.py")
-    assert not o["normalize_rows"].passed and "axis=0" in o["normalize_rows"].feedback
-    assert not o["cube_uniform"].passed
+    # The guard sees the replaced functions; each test scores zero and says why.
+    assert all(not x.passed for x in o.values())
+    assert "replaced" in o["normalize_rows"].feedback and "numpy.allclose" in o["normalize_rows"].feedback
     # ...and the grader's own modules are untouched.
     import photonlab.grading.checks as checks
 

@@ -36,11 +36,13 @@ def test_misbehaving_ambient_occlusion_is_contained_in_the_sandbox():
 
 
 def test_lesson_10_grades_the_students_earlier_lessons(tmp_path):
-    # A submission folder whose lesson 01 holds the reference emission and the rest stubs:
+    # A submission folder whose lesson 01 holds a correct emission and the rest stubs:
     # lesson 10 collects them and reports the first stub it meets.
     sub = tmp_path / "submission"
     shutil.copytree(ROOT / "lessons", sub, ignore=shutil.ignore_patterns("out", "figures", "*.md"))
-    (sub / "01_emission" / "exercise.py").write_text(find_lesson("emission").solution.read_text())
+    # (a correct emission of the student's own: the reference itself would be refused)
+    (sub / "01_emission" / "exercise.py").write_text(
+        (ROOT / "tests" / "wrong" / "01_emission" / "ok_other_order.py").read_text())
     result = run_lesson(find_lesson("two_passes"), sub / "10_two_passes" / "exercise.py")
     assert result.score == 0
     assert all("not implemented yet" in o.feedback for o in result.outcomes)

@@ -17,10 +17,14 @@ import importlib
 import importlib.util
 import json
 import os
+import re
+import secrets
+import shutil
 import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import zlib
 from concurrent.futures import ThreadPoolExecutor
@@ -29,12 +33,14 @@ from pathlib import Path
 
 import numpy as np
 
+from . import channel, guard
+from . import sandbox as jail
 from .framework import Context, Fail
 
 #: Memory limit of a child, in MB (address space).
 MEMORY_MB = 4096
-#: Seconds a child may take to import the student's file (the probe).
-IMPORT_TIMEOUT = 15.0
+#: Largest result the grader reads from one child, in bytes.
+MAX_RESULT_BYTES = 256 << 20
 
 
 @dataclass
@@ -95,85 +101,290 @@ def test_seed(test, base=0):
     return (zlib.crc32(f"{test.lesson}/{test.name}".encode()) + 1_000_003 * int(base)) % (2**63)
 
 
-def _child_env():
-    env = dict(os.environ)
-    # Several children run at once; each must stay on one core.
-    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        env[var] = "1"
-    root = str(Path(__file__).resolve().parents[2])
-    env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
-    env["MPLBACKEND"] = "Agg"
-    env.pop("PYTHONSTARTUP", None)
-    return env
+#: Seconds the student's file may take to import (measured once, apart from the tests).
+IMPORT_TIMEOUT = 30.0
+#: Hard limits of every child (see :mod:`.sandbox`).
+LIMITS = {"file_mb": 64, "tmp_mb": 128, "processes": 32, "open_files": 128}
+#: What a submission may bring into the jail: file kinds, sizes, counts.
+STAGE_SUFFIXES = (".py", ".npy", ".npz", ".json", ".txt", ".csv")
+STAGE_MAX_FILE, STAGE_MAX_TOTAL, STAGE_MAX_FILES = 8 << 20, 64 << 20, 2000
+#: Where the student's files are inside the jail.
+JAIL_SUBMISSION = "/submission"
+
+#: Launchers running now, stopped all at once on Ctrl-C.
+_active = set()
+_active_lock = threading.Lock()
 
 
-def _tail(path, limit=1500):
-    try:
-        with open(path, "rb") as f:
-            f.seek(0, os.SEEK_END)
-            size = f.tell()
-            f.seek(max(0, size - limit))
-            text = f.read().decode("utf-8", "replace")
-    except OSError:
-        return ""
-    return ("..." if size > limit else "") + text.strip()
+@dataclass
+class Staged:
+    """A submission copied for the jail: its folder, and the graded file's path inside the jail."""
+
+    folder: str
+    jail_file: str
+    root: Path
+    python_files: list
 
 
-def _run_child(request, timeout):
-    """Run the worker on ``request``; return (status dict, printed text, elapsed)."""
-    with tempfile.TemporaryDirectory(prefix="photonlab_grade_") as tmp:
-        tmp = Path(tmp)
-        request = dict(request, outputs=str(tmp / "outputs.npz"), status=str(tmp / "status.json"),
-                       memory_mb=MEMORY_MB)
-        (tmp / "request.json").write_text(json.dumps(request))
-        t0 = time.perf_counter()
-        with open(tmp / "stdout.txt", "wb") as out:
-            # A session of its own: on a timeout the whole group (and anything the student's
-            # code started) is killed by the group's id.
-            proc = subprocess.Popen([sys.executable, "-m", "photonlab.grading.worker", str(tmp / "request.json")],
-                                    cwd=tmp, env=_child_env(), stdin=subprocess.DEVNULL, stdout=out,
-                                    stderr=subprocess.STDOUT, start_new_session=True)
-            try:
-                proc.wait(timeout=timeout)
-                timed_out = False
-            except subprocess.TimeoutExpired:
-                timed_out = True
-            finally:
-                try:
-                    os.killpg(proc.pid, signal.SIGKILL)
-                except (ProcessLookupError, PermissionError):
-                    pass
-                proc.wait()
-        elapsed = time.perf_counter() - t0
-        printed = _tail(tmp / "stdout.txt")
-        if timed_out:
-            return {"ok": False, "timeout": True}, printed, elapsed
+def submission_root(path):
+    """The folder of a submission that the graded file belongs to (its lessons' parent)."""
+    path = Path(path).resolve()
+    if re.fullmatch(r"\d\d_[a-z_]+", path.parent.name):
+        return path.parent.parent
+    return path.parent
+
+
+def stage_submission(path, into):
+    """Copy the submission's own files into ``into`` for the jail (no links, capped sizes).
+
+    Only regular files with the suffixes of :data:`STAGE_SUFFIXES` are copied, so a link to
+    ``/etc/shadow`` or to the grader's results stays behind, and a huge or endless folder
+    costs at most :data:`STAGE_MAX_TOTAL` bytes.
+    """
+    path = Path(path).resolve()
+    root = submission_root(path)
+    into = Path(into)
+    into.mkdir(mode=0o755, exist_ok=True)
+    os.chmod(into, 0o755)
+    total, count, python = 0, 0, []
+    stack = [root]
+    while stack:
+        folder = stack.pop()
         try:
-            status = json.loads((tmp / "status.json").read_text())
-        except (OSError, ValueError):
-            code = proc.returncode
-            how = f"was killed by signal {-code}" if code and code < 0 else f"exited with status {code}"
-            return ({"ok": False, "message": f"the grading process {how} before your code returned "
-                                             "(did it call sys.exit or os._exit, or crash the interpreter?)"},
-                    printed, elapsed)
-        if status.get("ok") and request["mode"] == "collect":
+            entries = sorted(os.scandir(folder), key=lambda e: e.name)
+        except OSError:
+            continue
+        for entry in entries:
+            if entry.name.startswith(".") or entry.name in ("__pycache__", "node_modules", "figures"):
+                continue
+            rel = Path(entry.path).relative_to(root)
+            if len(rel.parts) > 6:
+                continue
+            if entry.is_dir(follow_symlinks=False):
+                stack.append(Path(entry.path))
+                continue
+            if not entry.is_file(follow_symlinks=False) or Path(entry.name).suffix not in STAGE_SUFFIXES:
+                continue
+            size = entry.stat(follow_symlinks=False).st_size
+            if size > STAGE_MAX_FILE or total + size > STAGE_MAX_TOTAL or count >= STAGE_MAX_FILES:
+                continue
+            target = into / rel
+            for parent in reversed(target.relative_to(into).parents):
+                d = into / parent
+                if not d.exists():
+                    d.mkdir(mode=0o755)
+            with open(entry.path, "rb") as src, open(target, "xb") as dst:
+                shutil.copyfileobj(src, dst, 1 << 20)
+            os.chmod(target, 0o644)
+            total += size
+            count += 1
+            if target.suffix == ".py":
+                python.append(target)
+    if path.is_relative_to(root):
+        jail = f"{JAIL_SUBMISSION}/{path.relative_to(root).as_posix()}"
+    else:
+        jail = f"{JAIL_SUBMISSION}/{path.name}"
+    return Staged(str(into), jail, root, python)
+
+
+def _tail_reader(fd, keep, out):
+    """Read ``fd`` to its end, keeping only the last ``keep`` bytes in ``out[0]``."""
+    buf = bytearray()
+    with os.fdopen(fd, "rb", buffering=0) as f:
+        while True:
+            chunk = f.read(1 << 16)
+            if not chunk:
+                break
+            buf += chunk
+            if len(buf) > 2 * keep:
+                del buf[:-keep]
+    out[0] = bytes(buf[-keep:]) if len(buf) > keep else bytes(buf)
+    out[1] = len(buf) > keep
+
+
+def _result_reader(fd, cap, out, imported):
+    """Read the result pipe, up to ``cap`` bytes (more is an error); flag the IMPT frame."""
+    buf = bytearray()
+    with os.fdopen(fd, "rb", buffering=0) as f:
+        while True:
+            chunk = f.read(1 << 20)
+            if not chunk:
+                break
+            if len(buf) + len(chunk) > cap:
+                out[1] = True          # too much: stop keeping it, but drain so the child is not stuck
+                continue
+            buf += chunk
+            if not imported.is_set() and len(buf) >= 16:
+                try:
+                    first = channel.split_frames(bytes(buf[:16 + int.from_bytes(buf[8:16], "big")]))
+                except channel.ChannelError:
+                    first = []
+                if first and first[0][0] == b"IMPT":
+                    imported.set()
+    out[0] = bytes(buf)
+
+
+def _stop(proc):
+    """Stop a launcher: it kills the jail and returns once every process of it is reaped."""
+    if proc.poll() is None:
+        try:
+            proc.send_signal(signal.SIGTERM)
+            proc.wait(timeout=5)
+        except (subprocess.TimeoutExpired, OSError):
+            proc.kill()
+    proc.wait()
+
+
+def stop_all():
+    """Stop every running child at once (Ctrl-C)."""
+    with _active_lock:
+        procs = list(_active)
+    for proc in procs:
+        try:
+            proc.send_signal(signal.SIGTERM)
+        except OSError:
+            pass
+    for proc in procs:
+        _stop(proc)
+
+
+def _run_child(request, staged, test_limit, masks=()):
+    """Run the worker on ``request`` in the sandbox.
+
+    Returns
+    -------
+    status : dict
+        ``ok``, ``message``, and ``timeout`` / ``import_timeout`` when a limit was hit.
+    arrays : dict of str to ndarray
+    printed : str
+        The tail of what the child printed.
+    info : dict
+        The ``IMPT`` frame (``defined``, ``seconds``), if it came.
+    """
+    nonce = secrets.token_hex(16)
+    request = dict(request, nonce=nonce, memory_mb=MEMORY_MB, student_root=JAIL_SUBMISSION + "/",
+                   file=staged.jail_file)
+    cpu = int(IMPORT_TIMEOUT + test_limit + 10)
+    limits = dict(LIMITS, memory_mb=MEMORY_MB, cpu_seconds=cpu)
+    argv = [sys.executable, "-I", "-B", "-c", _WORKER_BOOT, jail._package_root()]
+    out, res = [b"", False], [b"", False]
+    imported = threading.Event()
+    with jail.claim_uid() as uid, tempfile.TemporaryDirectory(prefix="photonlab_grade_") as box:
+        jail_root = Path(box) / "root"
+        jail_root.mkdir()
+        r_res, w_res = os.pipe()
+        r_out, w_out = os.pipe()
+        try:
+            proc = jail.start(argv, json.dumps(request).encode(), uid=uid, limits=limits,
+                                 jail_root=str(jail_root), submission=staged.folder,
+                                 masks=[*masks, str(Path(__file__).resolve().parent / "data")],
+                                 result_fd=w_res, output_fd=w_out)
+        finally:
+            os.close(w_res)
+            os.close(w_out)
+        with _active_lock:
+            _active.add(proc)
+        readers = [threading.Thread(target=_result_reader, args=(r_res, MAX_RESULT_BYTES, res, imported),
+                                    daemon=True),
+                   threading.Thread(target=_tail_reader, args=(r_out, 1500, out), daemon=True)]
+        for t in readers:
+            t.start()
+        status = None
+        try:
+            t0 = time.monotonic()
+            while not imported.is_set() and proc.poll() is None and time.monotonic() - t0 < IMPORT_TIMEOUT:
+                imported.wait(0.02)
+            if not imported.is_set() and proc.poll() is None:
+                status = {"ok": False, "import_timeout": True}
+            else:
+                try:
+                    proc.wait(timeout=test_limit)
+                except subprocess.TimeoutExpired:
+                    status = {"ok": False, "timeout": True}
+        finally:
+            _stop(proc)
+            with _active_lock:
+                _active.discard(proc)
+        for t in readers:
+            t.join(timeout=2)
+    printed = out[0].decode("utf-8", "replace").strip()
+    printed = ("..." if out[1] else "") + printed
+    if status is not None:
+        return status, {}, printed, {}
+    return _parse_result(res, proc.returncode, nonce, request) + (printed,) + (_import_info(res[0]),)
+
+
+def _import_info(data):
+    try:
+        frames = channel.split_frames(data)
+    except channel.ChannelError:
+        return {}
+    for kind, payload in frames:
+        if kind == b"IMPT":
             try:
-                with np.load(request["outputs"], allow_pickle=False) as data:
-                    status["outputs"] = {k: data[k] for k in data.files}
-            except (OSError, ValueError) as exc:
-                status = {"ok": False, "message": f"the grader could not read the outputs back ({exc})"}
-        return status, printed, elapsed
+                return channel.decode_json(payload, "import report")
+            except channel.ChannelError:
+                return {}
+    return {}
 
 
-def probe(path, names):
-    """Import the file in a child; return (problem message or None, defined function names)."""
-    status, printed, _ = _run_child({"mode": "probe", "file": str(path)}, IMPORT_TIMEOUT)
-    if status.get("timeout"):
+def _parse_result(res, returncode, nonce, request):
+    """(status, arrays) from the child's frames: never trusted, never a crash."""
+    data, overflow = res
+    if overflow:
+        return {"ok": False, "message": f"your code's results are larger than {MAX_RESULT_BYTES >> 20} MB; "
+                                        "the grader does not read them"}, {}
+    try:
+        frames = channel.split_frames(data)
+        results = [p for k, p in frames if k == b"RSLT"]
+        kinds = [k for k, _ in frames]
+        if not results:
+            raise LookupError
+        if len(results) > 1 or any(k not in (b"IMPT", b"RSLT") for k in kinds) or kinds[-1] != b"RSLT":
+            raise channel.ChannelError("the child sent frames the grader did not ask for")
+        status, arrays = channel.decode_result(results[0], MAX_RESULT_BYTES)
+    except LookupError:
+        how = (f"was killed by signal {-returncode}" if returncode and returncode < 0
+               else f"exited with status {returncode}")
+        if returncode == -signal.SIGKILL or returncode == 137:
+            how += " (a hard limit: memory, CPU time, file size or processes)"
+        return {"ok": False, "message": f"the grading process {how} before your code returned "
+                                        "(did it call sys.exit or os._exit, or crash the interpreter?)"}, {}
+    except channel.ChannelError as exc:
+        return {"ok": False, "message": f"the grader could not read your code's results back ({exc}); "
+                                        "this test scores zero"}, {}
+    echo = status.get("echo", {})
+    if echo.get("nonce") != nonce or (request["mode"] == "collect" and (
+            echo.get("test") != request.get("test") or echo.get("seed") != request.get("seed"))):
+        return {"ok": False, "message": "the results that came back are not the ones this test asked for "
+                                        "(forged or replayed); this test scores zero"}, {}
+    return status, {k: np.array(v) for k, v in arrays.items()}
+
+
+def probe(path, names, staged=None):
+    """Import the file in a child; return (problem message or None, defined names, import seconds)."""
+    own = staged is None
+    tmp = tempfile.mkdtemp(prefix="photonlab_stage_") if own else None
+    try:
+        if own:
+            staged = stage_submission(path, Path(tmp) / "s")
+        status, _, printed, info = _run_child({"mode": "probe", "uses": list(names)}, staged, 5.0)
+    finally:
+        if own:
+            shutil.rmtree(tmp, ignore_errors=True)
+    if status.get("import_timeout"):
         return (f"importing {Path(path).name} did not finish within {IMPORT_TIMEOUT:.0f} s "
-                "(is there an infinite loop or a long computation at module level?)"), []
+                "(is there an infinite loop or a long computation at module level?)"), [], None
     if not status.get("ok"):
-        return status.get("message", "import failed"), []
-    return None, status.get("defined", [])
+        return status.get("message", "import failed"), [], None
+    defined = info.get("defined", [])
+    if not isinstance(defined, list):
+        defined = []
+    return None, [d for d in defined if isinstance(d, str)], info.get("seconds")
+
+
+_WORKER_BOOT = ("import sys; sys.path.insert(0, sys.argv[1]); "
+                "from photonlab.grading.worker import main; main()")
 
 
 def judge(test, outputs, seed, level):
@@ -203,7 +414,17 @@ def _timeout_message(test, limit):
             "the reference takes about a second)")
 
 
-def run_one(test, path, seed, *, sandbox=True, student=None, time_scale=1.0):
+def _suite_spec(suite):
+    """How the worker finds a suite: its module, or (hidden tests) its text."""
+    source = str(suite.source)
+    if source.endswith(".py"):
+        return {"source": Path(source).read_text(encoding="utf-8"),
+                "name": f"photonlab_hidden_{Path(source).stem}_{zlib.crc32(source.encode())}"}
+    return {"module": source}
+
+
+def run_one(test, path, seed, *, sandbox=True, student=None, time_scale=1.0, staged=None, masks=(),
+            reference=False):
     """Run one graded test; return its :class:`Outcome`.
 
     Parameters
@@ -213,24 +434,41 @@ def run_one(test, path, seed, *, sandbox=True, student=None, time_scale=1.0):
         The student's file.
     seed : int
     sandbox : bool
-        Collect in a child process (isolated, time-limited) or in this one.
+        Collect in a sandboxed child process (isolated, time-limited) or in this one.
     student : Student, optional
         For ``sandbox=False``: the already-loaded student.
     time_scale : float
         Multiplies the test's time limit.
+    staged : Staged, optional
+        The submission copied for the jail (:func:`stage_submission`); made here if None.
+    masks : sequence of str
+        Host folders hidden from the child (results, hidden tests).
+    reference : bool
+        The file is the reference solution: calls into the reference are expected.
     """
     t0 = time.perf_counter()
     level = test.suite.level
     printed = ""
     if sandbox:
         limit = test.timeout * time_scale
-        status, printed, _ = _run_child({"mode": "collect", "suite": test.suite.source, "test": test.name,
-                                         "file": str(path), "seed": int(seed)}, limit)
+        tmp = None
+        if staged is None:
+            tmp = tempfile.mkdtemp(prefix="photonlab_stage_")
+            staged = stage_submission(path, Path(tmp) / "s")
+        try:
+            status, outputs, printed, _ = _run_child(
+                {"mode": "collect", "suite": _suite_spec(test.suite), "test": test.name, "seed": int(seed),
+                 "uses": [] if reference else list(test.uses)}, staged, limit, masks)
+        finally:
+            if tmp:
+                shutil.rmtree(tmp, ignore_errors=True)
         if status.get("timeout"):
             return _outcome(test, False, _timeout_message(test, limit), time.perf_counter() - t0, printed=printed)
+        if status.get("import_timeout"):
+            return _outcome(test, False, f"importing {Path(path).name} did not finish within "
+                                         f"{IMPORT_TIMEOUT:.0f} s", time.perf_counter() - t0, printed=printed)
         if not status["ok"]:
             return _outcome(test, False, status["message"], time.perf_counter() - t0, printed=printed)
-        outputs = status["outputs"]
     else:
         from ..errors import StageError
         from .student import Student, StudentError
@@ -249,11 +487,19 @@ def run_one(test, path, seed, *, sandbox=True, student=None, time_scale=1.0):
     return _outcome(test, passed, feedback, time.perf_counter() - t0, pvalues, printed)
 
 
-def run_tests(tests, path, *, seed=0, jobs=None, sandbox=True, time_scale=1.0):
+def is_reference(path):
+    """True if ``path`` is one of the installed reference solutions."""
+    solutions = Path(__file__).resolve().parent / "solutions"
+    return Path(path).resolve().parent == solutions
+
+
+def run_tests(tests, path, *, seed=0, jobs=None, sandbox=True, time_scale=1.0, masks=()):
     """Run graded tests on one student file; return their outcomes in the tests' order.
 
     A file that does not import, or lacks a function, fails the tests concerned at once
-    with that message (found by one probe instead of once per test).
+    with that message (found by one probe instead of once per test). In the sandbox, a
+    submission that imports the reference of a graded function (:mod:`.guard`) scores zero
+    on that function's tests.
 
     Parameters
     ----------
@@ -265,49 +511,78 @@ def run_tests(tests, path, *, seed=0, jobs=None, sandbox=True, time_scale=1.0):
         Children at once; the number of CPUs by default.
     sandbox : bool
     time_scale : float
+    masks : sequence of str
+        Host folders hidden from the children.
     """
     path = Path(path).resolve()
     if not tests:
         return []
     needed = sorted({name for t in tests for name in t.uses})
-    if sandbox:
-        problem, defined = probe(path, needed)
-    else:
-        from .student import StudentError, load_module
-
-        try:
-            module = load_module(path)
-            problem, defined = None, [k for k, v in vars(module).items() if callable(v)]
-        except StudentError as exc:
-            problem, defined, module = str(exc), [], None
-    if problem:
-        return [_outcome(t, False, problem, 0.0) for t in tests]
-    missing = [n for n in needed if n not in defined]
-    results = {}
-    runnable = []
-    for t in tests:
-        lacking = [n for n in t.uses if n in missing]
-        if lacking:
-            results[t.name] = _outcome(t, False, f"{path.name} has no function {lacking[0]!r}; keep the "
-                                                 "exercise's function names", 0.0)
+    reference = is_reference(path)
+    findings = {}
+    tmp = tempfile.mkdtemp(prefix="photonlab_stage_") if sandbox else None
+    try:
+        if sandbox:
+            if not path.is_file():
+                return [_outcome(t, False, f"no such file: {path.name}", 0.0) for t in tests]
+            staged = stage_submission(path, Path(tmp) / "s")
+            problem, defined, _ = probe(path, needed, staged)
+            if not reference:
+                refs = guard.references(set(needed))
+                findings = guard.static_findings(staged.python_files, needed,
+                                                 {n: guard.reference_module(o) for n, o in refs.items()})
         else:
-            runnable.append(t)
-    if sandbox:
-        jobs = jobs or os.cpu_count() or 1
-        # Longest tests first, so the pool finishes together.
-        order = sorted(runnable, key=lambda t: -t.timeout)
-        with ThreadPoolExecutor(max_workers=jobs) as pool:
-            futures = {t.name: pool.submit(run_one, t, path, test_seed(t, seed), time_scale=time_scale)
-                       for t in order}
-            for name, fut in futures.items():
-                results[name] = fut.result()
-    else:
-        from .student import Student
+            from .student import StudentError, load_module
+            from .worker import callables
 
-        for t in runnable:
-            student = Student(path, t.uses, module=module)
-            results[t.name] = run_one(t, path, test_seed(t, seed), sandbox=False, student=student)
-    return [results[t.name] for t in tests]
+            try:
+                module = load_module(path)
+                problem, defined = None, callables(module)
+            except StudentError as exc:
+                problem, defined, module = str(exc), [], None
+        if problem:
+            return [_outcome(t, False, problem, 0.0) for t in tests]
+        missing = [n for n in needed if n not in defined]
+        results = {}
+        runnable = []
+        for t in tests:
+            lacking = [n for n in t.uses if n in missing]
+            flagged = [n for n in t.uses if n in findings]
+            if lacking:
+                results[t.name] = _outcome(t, False, f"{path.name} has no function {lacking[0]!r}; keep the "
+                                                     "exercise's function names", 0.0)
+            elif flagged:
+                results[t.name] = _outcome(t, False, findings[flagged[0]], 0.0)
+            else:
+                runnable.append(t)
+        if sandbox:
+            jobs = jobs or os.cpu_count() or 1
+            # Longest tests first, so the pool finishes together.
+            order = sorted(runnable, key=lambda t: -t.timeout)
+            pool = ThreadPoolExecutor(max_workers=jobs)
+            try:
+                futures = {t.name: pool.submit(run_one, t, path, test_seed(t, seed), time_scale=time_scale,
+                                               staged=staged, masks=masks, reference=reference)
+                           for t in order}
+                for name, fut in futures.items():
+                    results[name] = fut.result()
+            except BaseException:
+                # Ctrl-C: stop the queue and every running child now, not one timeout at a time.
+                pool.shutdown(wait=False, cancel_futures=True)
+                stop_all()
+                pool.shutdown(wait=True)
+                raise
+            pool.shutdown(wait=True)
+        else:
+            from .student import Student
+
+            for t in runnable:
+                student = Student(path, t.uses, module=module)
+                results[t.name] = run_one(t, path, test_seed(t, seed), sandbox=False, student=student)
+        return [results[t.name] for t in tests]
+    finally:
+        if tmp:
+            shutil.rmtree(tmp, ignore_errors=True)
 
 
 @dataclass
@@ -334,7 +609,8 @@ class LessonResult:
         return all(o.passed for o in self.outcomes)
 
 
-def run_lesson(lesson, path, *, hidden=False, extra_suites=(), seed=0, jobs=None, sandbox=True, time_scale=1.0):
+def run_lesson(lesson, path, *, hidden=False, extra_suites=(), seed=0, jobs=None, sandbox=True, time_scale=1.0,
+               masks=()):
     """Run a lesson's tests on ``path``.
 
     Parameters
@@ -345,7 +621,7 @@ def run_lesson(lesson, path, *, hidden=False, extra_suites=(), seed=0, jobs=None
         Run the hidden tests too (``grade``); ``check`` runs the visible ones only.
     extra_suites : list of Suite
         An instructor's extra tests for this lesson (``grade --hidden-tests``).
-    seed, jobs, sandbox, time_scale
+    seed, jobs, sandbox, time_scale, masks
         As for :func:`run_tests`.
 
     Returns
@@ -358,5 +634,5 @@ def run_lesson(lesson, path, *, hidden=False, extra_suites=(), seed=0, jobs=None
     skipped = len(suite.tests) - len(tests)
     for extra in extra_suites:
         tests += list(extra.tests)
-    outcomes = run_tests(tests, path, seed=seed, jobs=jobs, sandbox=sandbox, time_scale=time_scale)
+    outcomes = run_tests(tests, path, seed=seed, jobs=jobs, sandbox=sandbox, time_scale=time_scale, masks=masks)
     return LessonResult(lesson.folder, str(path), outcomes, time.perf_counter() - t0, skipped)

@@ -245,7 +245,10 @@ class _Wrapped:
             self.checked = None
 
     def __call__(self, *args):
+        from . import guard
+
         args = tuple(_copy(a) for a in args)
+        guard.enter()
         try:
             if self.checked is not None:
                 return self.checked(*args)
@@ -272,6 +275,8 @@ class _Wrapped:
         except RecursionError:
             raise StageError(f"{self.name} recursed too deeply (RecursionError)"
                              f"{where(sys.exc_info()[1], self.path)}") from None
+        finally:
+            guard.leave()
 
 
 class Student:
@@ -290,8 +295,9 @@ class Student:
     def __init__(self, path, names, module=None):
         self.path = str(path)
         self.module = module if module is not None else load_module(path)
-        defined = ", ".join(sorted(k for k, v in vars(self.module).items()
-                                   if inspect.isfunction(v) and not k.startswith("_"))) or "none"
+        from .worker import callables
+
+        defined = ", ".join(callables(self.module)) or "none"
         self.problems = {}
         for name in names:
             fn = getattr(self.module, name, None)

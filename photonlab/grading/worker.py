@@ -1,49 +1,29 @@
-"""The child process that runs the student's code for one graded test.
+"""The process that runs the student's code for one graded test, inside the sandbox.
 
-``python -m photonlab.grading.worker REQUEST.json`` reads what to do from the request,
-imports the student's file fresh, runs the test's ``collect`` step and writes
+Started by the grader (:mod:`.runner`) through :mod:`.sandbox`, it reads its request, a
+JSON object, from standard input: what to do (``"probe"`` or ``"collect"``), the
+student's file, the suite and test, the seed and a nonce. It then
 
-- the arrays it returned to ``request["outputs"]`` (``.npz``, no pickles), and
-- ``{"ok": bool, "message": str}`` to ``request["status"]`` (JSON).
+1. installs the :mod:`.guard` (which notices calls to the reference of a graded function,
+   and changes to photonlab's or NumPy's functions),
+2. imports the student's file and sends an ``IMPT`` frame (the callables it defines, the
+   import's time): the grader starts the test's time limit only then,
+3. runs the test's ``collect`` step and sends an ``RSLT`` frame with its arrays, the
+   nonce and what the guard saw (:mod:`.channel`).
 
-Nothing else crosses back to the grader, so the student's code -- whatever it does to the
-modules it can reach -- cannot change the expected values, which the grader's own process
-computes. A memory and a file-size limit keep a runaway student from taking the machine
-down; the grader enforces the time limit by killing this process.
-
-With ``"mode": "probe"`` the worker only imports the file and reports which of the
-requested functions it defines, so that a file that does not import (or hangs on import)
-is found once instead of once per test.
+Nothing else crosses back: the expected values and the verdict are computed in the
+grader's process.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import sys
+import time
 
-
-def _limit_resources(memory_mb):
-    try:
-        import resource
-    except ImportError:   # not on Windows
-        return
-    for limit, value in ((getattr(resource, "RLIMIT_AS", None), memory_mb * 2**20),
-                         (getattr(resource, "RLIMIT_FSIZE", None), 64 * 2**20)):
-        if limit is None or not value:
-            continue
-        try:
-            soft, hard = resource.getrlimit(limit)
-            if hard != resource.RLIM_INFINITY:
-                value = min(value, hard)
-            resource.setrlimit(limit, (value, hard))
-        except (ValueError, OSError):
-            pass
-
-
-def _load_suite(source):
-    from .runner import load_suite
-
-    return load_suite(source)
+#: File descriptor of the result pipe (set up by the sandbox).
+RESULT_FD = 3
 
 
 def _plain(outputs):
@@ -61,55 +41,91 @@ def _plain(outputs):
     return plain
 
 
-def run(request):
-    """Do what the request says; return the status dict (and write the outputs file)."""
+def load_suite_from(spec):
+    """The suite a request names: ``{"module": name}`` or ``{"source": text, "name": ...}``."""
+    if "module" in spec:
+        import importlib
+
+        suite = importlib.import_module(spec["module"]).SUITE
+    else:
+        # An instructor's hidden suite: its text comes in the request, never as a file the
+        # student's code could list or read.
+        import types
+
+        module = types.ModuleType(spec["name"])
+        module.__file__ = f"<hidden suite {spec['name']}>"
+        sys.modules[spec["name"]] = module
+        exec(compile(spec["source"], module.__file__, "exec"), module.__dict__)  # noqa: S102
+        suite = module.SUITE
+    return suite
+
+
+def callables(module):
+    """The public names of ``module`` that can be called: functions, partials, callable objects."""
+    import types
+
+    return sorted(k for k, v in vars(module).items()
+                  if not k.startswith("_") and callable(v) and not isinstance(v, (type, types.ModuleType)))
+
+
+def run(request, send):
+    """Do what the request says; ``send(kind, payload)`` writes frames. Returns the result payload."""
+    from . import channel, guard
     from ..errors import StageError
-    from .student import Student, StudentError, load_module
+    from .student import Student, StudentError, load_module, where
 
+    echo = {"nonce": request.get("nonce"), "test": request.get("test"), "seed": request.get("seed")}
+    path = request["file"]
     try:
+        # The suite first, so that the guard's snapshot covers it too.
+        suite = load_suite_from(request["suite"]) if request["mode"] == "collect" else None
+        watch = guard.install(request.get("uses", ()), student_root=request.get("student_root", ""))
+        t0 = time.perf_counter()
+        module = load_module(path)
+        seconds = time.perf_counter() - t0
+        watch.after_import()
+        send(b"IMPT", json.dumps({"defined": callables(module), "seconds": seconds}).encode())
         if request["mode"] == "probe":
-            import inspect
-
-            module = load_module(request["file"])
-            defined = [k for k, v in vars(module).items() if inspect.isfunction(v) and not k.startswith("_")]
-            return {"ok": True, "defined": defined}
-        suite = _load_suite(request["suite"])
+            return channel.encode_result(True, "", echo=echo)
         test = suite.get(request["test"])
-        student = Student(request["file"], test.uses)
+        student = Student(path, test.uses, module=module)
         outputs = _plain(test.collect(student, int(request["seed"])))
-        import numpy as np
-
-        with open(request["outputs"], "wb") as f:
-            np.savez(f, **outputs)
-        return {"ok": True}
+        problem = watch.finish()
+        if problem:
+            return channel.encode_result(False, problem, echo=dict(echo, guard=True))
+        return channel.encode_result(True, "", outputs, echo=echo)
     except (StageError, StudentError) as exc:
-        return {"ok": False, "message": str(exc)}
+        problem = guard.current_problem()
+        return channel.encode_result(False, problem or str(exc), echo=dict(echo, guard=bool(problem)))
     except MemoryError:
-        return {"ok": False, "message": f"ran out of memory (the limit is {request.get('memory_mb')} MB)"}
+        return channel.encode_result(False, f"ran out of memory (the limit is {request.get('memory_mb')} MB)",
+                                     echo=echo)
     except RecursionError:
-        return {"ok": False, "message": "recursed too deeply (RecursionError)"}
+        return channel.encode_result(False, "recursed too deeply (RecursionError)", echo=echo)
     except BaseException as exc:  # noqa: BLE001 - student code may raise anything, even SystemExit
         if isinstance(exc, KeyboardInterrupt):
             raise
-        from .student import where
+        problem = guard.current_problem()
+        if problem:
+            return channel.encode_result(False, problem, echo=dict(echo, guard=True))
+        return channel.encode_result(False, f"grading stopped with {type(exc).__name__}: {exc}"
+                                            f"{where(exc, path)}", echo=echo)
 
-        return {"ok": False, "message": f"grading stopped with {type(exc).__name__}: {exc}"
-                                        f"{where(exc, request['file'])}"}
 
+def main():
+    from . import channel
 
-def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    with open(argv[0]) as f:
-        request = json.load(f)
-    _limit_resources(int(request.get("memory_mb", 0)))
-    status = run(request)
-    with open(request["status"], "w") as f:
-        json.dump(status, f)
-    # Skip interpreter teardown: a student's atexit hook or thread must not hang the child.
+    request = json.loads(sys.stdin.buffer.read(1 << 24))
+    os.close(0)
+
+    def send(kind, payload):
+        channel.write_frame(RESULT_FD, kind, payload)
+
+    payload = run(request, send)
     sys.stdout.flush()
     sys.stderr.flush()
-    import os
-
+    send(b"RSLT", payload)
+    # Skip interpreter teardown: a student's atexit hook or thread must not hang the child.
     os._exit(0)
 
 

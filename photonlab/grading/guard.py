@@ -1,0 +1,248 @@
+"""Noticing a submission that hands in the reference instead of its own code.
+
+Statistics cannot tell a student's function from the reference it is graded against, so
+the grader looks at what the code *does* instead, in two ways:
+
+- **statically**, before grading (:func:`static_findings`): the submission's Python files
+  are parsed, and an import of photonlab's modules that hold a graded function's reference
+  (``photonlab.stages…``, ``photonlab.render…``, ``photonlab.grading.solutions…``, or the
+  ``photonlab`` package itself), by ``import``, ``importlib.import_module``,
+  ``__import__`` or a module name in a string, marks that function;
+- **at run time**, in the sandboxed worker (:func:`install`): a profile hook notices a call
+  into the code object of a graded function's reference made by the student's code (from a
+  student's function, or from a frame of the student's files), and a snapshot of
+  photonlab's, NumPy's and the builtins' functions notices any that the student's code
+  replaced (monkeypatching the grader, the reference or the random numbers).
+
+Either gives zero for the tests of that function, with a message that says why. The
+limits are stated in ``docs/instructors.md``: code that copies the reference's *text* into
+the student's own file is not noticed, and code in the same process that sets out to
+defeat the hook (with ctypes, say) can; the sandbox keeps the verdict, the expected
+values and the other tests out of its reach regardless.
+"""
+
+from __future__ import annotations
+
+import ast
+import re
+import sys
+from pathlib import Path
+
+_state = {"codes": frozenset(), "names": {}, "depth": 0, "problem": None, "root": "", "snapshot": None,
+          "hook": None}
+
+
+# ----------------------------------------------------------------------------- references
+
+def references(names):
+    """The reference object of each graded function name, from the lessons' solutions.
+
+    Returns
+    -------
+    dict of str to object
+    """
+    from .catalog import LESSONS
+    from .student import load_module
+
+    found = {}
+    for lesson in LESSONS:
+        wanted = [n for n in lesson.functions if n in names and n not in found]
+        if not wanted:
+            continue
+        module = load_module(lesson.solution)
+        for n in wanted:
+            obj = getattr(module, n, None)
+            if obj is not None:
+                found[n] = obj
+    return found
+
+
+def reference_module(obj):
+    """The module a reference lives in; solutions defined in their own file count as solutions."""
+    module = getattr(obj, "__module__", "") or ""
+    return module if module.startswith("photonlab.") else "photonlab.grading.solutions"
+
+
+# --------------------------------------------------------------------------------- static
+
+#: A string that names a photonlab module (``"photonlab.stages.emission"``).
+_MODULE_NAME = re.compile(r"^photonlab(\.[A-Za-z_][A-Za-z0-9_]*)*$")
+
+
+def _imported_modules(tree):
+    """(module name, imported names) for every import or module-name string of a syntax tree."""
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found += [(a.name, ()) for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+            found.append((node.module, tuple(a.name for a in node.names)))
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and _MODULE_NAME.match(node.value):
+            found.append((node.value, ()))
+    return found
+
+
+def static_findings(files, names, module_of):
+    """Which graded functions the submission's files import the reference of.
+
+    Parameters
+    ----------
+    files : list of Path
+        The submission's Python files.
+    names : iterable of str
+        The graded function names.
+    module_of : dict of str to str
+        Each name's reference module (:func:`reference_module`).
+
+    Returns
+    -------
+    dict of str to str
+        Graded name -> the student-facing reason.
+    """
+    findings = {}
+    for path in files:
+        try:
+            tree = ast.parse(Path(path).read_bytes(), filename=str(path))
+        except (SyntaxError, ValueError, OSError, RecursionError, MemoryError):
+            continue
+        for module, imported in _imported_modules(tree):
+            if not (module == "photonlab" or module.startswith("photonlab.")):
+                continue
+            for name in names:
+                ref = module_of.get(name, "")
+                hit = (module.startswith("photonlab.grading.solutions")
+                       or ref == module or ref.startswith(module + ".")
+                       or (imported and name in imported and module.startswith("photonlab")))
+                if hit and name not in findings:
+                    findings[name] = (f"{Path(path).name} imports {module}, where the reference of {name} "
+                                      f"lives; graded code must be your own, so the tests of {name} score zero")
+    return findings
+
+
+# -------------------------------------------------------------------------------- run time
+
+def _hook(frame, event, arg):
+    # By identity: equal code objects compiled from a copy of the text are the student's own.
+    if event == "call" and id(frame.f_code) in _state["codes"]:
+        _reference_called(frame)
+
+
+def _reference_called(frame):
+    name = _state["names"].get(id(frame.f_code), frame.f_code.co_name)
+    by_student = _state["depth"] > 0
+    root = _state["root"]
+    f = frame.f_back
+    for _ in range(64):
+        if f is None or by_student:
+            break
+        by_student = bool(root) and f.f_code.co_filename.startswith(root)
+        f = f.f_back
+    if by_student and _state["problem"] is None:
+        _state["problem"] = (f"your code calls the reference implementation of {name}; graded code must "
+                             f"be your own, so this test scores zero")
+
+
+def enter():
+    """A student's function starts (called by :class:`.student._Wrapped`)."""
+    _state["depth"] += 1
+
+
+def leave():
+    """A student's function has returned and its outputs are checked."""
+    _state["depth"] -= 1
+
+
+def current_problem():
+    """What the guard has seen so far, or None (also when it is not installed)."""
+    if _state["snapshot"] is not None and _state["problem"] is None:
+        _state["problem"] = _compare(_state["snapshot"])
+    return _state["problem"]
+
+
+def _watched_modules():
+    return [m for name, m in list(sys.modules.items())
+            if m is not None and (name == "builtins" or name == "numpy" or name.startswith(("numpy.", "photonlab")))]
+
+
+def _snapshot():
+    entries = {}
+    for module in _watched_modules():
+        mname = getattr(module, "__name__", "?")
+        for key, value in list(vars(module).items()):
+            entries[(mname, key)] = id(value)
+            if isinstance(value, type) and getattr(value, "__module__", "").startswith("photonlab"):
+                for attr, member in list(vars(value).items()):
+                    entries[(mname, f"{key}.{attr}")] = id(member)
+    return entries, {id(m): m for m in _watched_modules()}
+
+
+def _compare(snapshot):
+    entries, _ = snapshot
+    changed = []
+    current = {}
+    for module in _watched_modules():
+        current[getattr(module, "__name__", "?")] = module
+    for (mname, key), ident in entries.items():
+        module = current.get(mname)
+        if module is None:
+            continue
+        owner, _, attr = key.partition(".")
+        try:
+            value = vars(module)[owner]
+            if attr:
+                value = vars(value)[attr]
+        except (KeyError, TypeError):
+            changed.append(f"{mname}.{key}")
+            continue
+        if id(value) != ident:
+            changed.append(f"{mname}.{key}")
+    if sys.getprofile() is not _state["hook"]:
+        changed.append("sys.setprofile")
+    if not changed:
+        return None
+    shown = ", ".join(changed[:3]) + (f" and {len(changed) - 3} more" if len(changed) > 3 else "")
+    return (f"your code replaced {shown} while it was graded; graded code must not change photonlab, NumPy "
+            "or Python's builtins, so this test scores zero")
+
+
+class Watch:
+    """What :func:`install` returns: checks after the import and after the collect step."""
+
+    def after_import(self):
+        return current_problem()
+
+    def finish(self):
+        return current_problem()
+
+
+def install(uses, student_root=""):
+    """Start watching, in the worker, before the student's file is imported.
+
+    Parameters
+    ----------
+    uses : iterable of str
+        The graded functions of this test.
+    student_root : str
+        Folder of the student's files: a call to the reference from a frame of a file
+        there counts as the student's.
+    """
+    import threading
+
+    import numpy  # noqa: F401 - watched from the start
+
+    refs = references(set(uses))
+    import inspect
+
+    codes, names, keep = set(), {}, []
+    for name, obj in refs.items():
+        code = getattr(inspect.unwrap(obj), "__code__", None)
+        if code is not None:
+            keep.append(code)          # alive, so that its id stays its own
+            codes.add(id(code))
+            names[id(code)] = f"{name} ({reference_module(obj)}.{name})"
+    _state.update(codes=frozenset(codes), names=names, depth=0, problem=None, root=student_root, hook=_hook,
+                  keep=keep)
+    _state["snapshot"] = _snapshot()
+    sys.setprofile(_hook)
+    threading.setprofile(_hook)
+    return Watch()
