@@ -49,7 +49,7 @@ def test_reference_gets_full_marks_through_the_sandbox(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "full marks" in text and "FAILED" not in text
     results = json.loads(out.read_text())
-    assert results["score"] == results["max_score"] > 0
+    assert results["score"] == results["extra_data"]["max_score"] > 0
     assert {t["status"] for t in results["tests"]} == {"passed"}
     # Every lesson, hidden tests included.
     assert {t["name"].split(":")[0] for t in results["tests"]} == {l.folder for l in LESSONS}
@@ -57,7 +57,11 @@ def test_reference_gets_full_marks_through_the_sandbox(tmp_path, capsys):
 
 
 def _schema_ok(results):
-    assert set(results) >= {"score", "max_score", "tests"}
+    import jsonschema
+
+    schema = json.loads((ROOT / "photonlab" / "grading" / "gradescope.schema.json").read_text())
+    jsonschema.validate(results, schema)
+    assert set(results) >= {"score", "tests", "extra_data"} and "max_score" not in results
     for t in results["tests"]:
         assert set(t) >= {"name", "score", "max_score", "status", "output", "visibility"}
         assert t["status"] in ("passed", "failed")
@@ -65,7 +69,8 @@ def _schema_ok(results):
         assert 0 <= t["score"] <= t["max_score"]
         assert isinstance(t["output"], str) and t["output"]
     assert results["score"] == pytest.approx(sum(t["score"] for t in results["tests"]))
-    assert results["max_score"] == pytest.approx(sum(t["max_score"] for t in results["tests"]))
+    assert results["extra_data"]["max_score"] == pytest.approx(sum(t["max_score"] for t in results["tests"]))
+    assert isinstance(results["extra_data"]["seed"], int)
 
 
 @pytest.mark.parametrize("lesson", LESSONS, ids=lambda l: l.folder)
@@ -91,7 +96,7 @@ def test_untouched_lessons_folder_is_a_valid_submission_that_grades_to_zero(tmp_
     assert cli(["grade", str(ROOT / "lessons"), "--lessons", "setup,scattering", "--results", str(out)]) == 0
     results = json.loads(out.read_text())
     _schema_ok(results)
-    assert results["score"] == 0 and results["max_score"] > 0
+    assert results["score"] == 0 and results["extra_data"]["max_score"] > 0
     assert {t["name"].split(":")[0] for t in results["tests"]} == {"00_setup", "02_scattering"}
     assert all("not implemented yet" in t["output"] for t in results["tests"])
     assert "total" in capsys.readouterr().out
@@ -294,7 +299,7 @@ def test_grade_runs_an_instructors_hidden_tests(tmp_path):
     assert len(extra) == 1 and extra[0]["visibility"] == "hidden" and extra[0]["max_score"] == 4
     # The reference normalise overflows (|v|² = inf), so the instructor's test fails it.
     assert extra[0]["status"] == "failed" and "overflow" in extra[0]["output"]
-    assert results["score"] == results["max_score"] - 4
+    assert results["score"] == results["extra_data"]["max_score"] - 4
     # Listed lessons missing from the submission score zero.
     assert cli(["grade", str(submission.parent), "--lessons", "setup,emission", "--results", str(out)]) == 0
     results = json.loads(out.read_text())

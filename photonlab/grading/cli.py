@@ -16,7 +16,8 @@ def register(sub):
     p.add_argument("lesson", help="the lesson: its folder, number or name (01_emission, 1, emission)")
     p.add_argument("file", nargs="?", help="your exercise file (default: lessons/NN_name/exercise.py, "
                                            "looked up from the current folder)")
-    p.add_argument("--seed", type=int, default=0, help="base seed of the tests' random numbers (default 0)")
+    p.add_argument("--seed", type=_seed, default=None,
+                   help="base seed of the tests' random numbers (default: a fresh one each run, printed)")
     p.add_argument("--jobs", type=_positive, default=None, help="tests run at once (default: CPUs)")
     p.add_argument("-v", "--verbose", action="store_true", help="also show the details of passed tests")
     p.set_defaults(func=_cmd_check)
@@ -35,7 +36,9 @@ def register(sub):
     p.add_argument("--lessons", metavar="LIST", help="comma-separated lessons to grade; a listed lesson "
                                                      "missing from the submission scores zero "
                                                      "(default: every lesson found)")
-    p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+    p.add_argument("--seed", type=_seed, default=None,
+                   help="base seed (default: a fresh secret one each run, recorded in results.json so that "
+                        "--seed N regrades exactly)")
     p.add_argument("--jobs", type=_positive, default=None, help="tests run at once (default: CPUs)")
     p.set_defaults(func=_cmd_grade)
 
@@ -44,6 +47,40 @@ def _positive(text):
     from ..cli import _positive_int
 
     return _positive_int(text)
+
+
+def _seed(text):
+    """A seed: an integer from 0 to 2**63 - 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer seed") from None
+    if not 0 <= value < 2**63:
+        raise argparse.ArgumentTypeError(f"the seed must be from 0 to 2**63 - 1, not {text}")
+    return value
+
+
+def fresh_seed():
+    """A secret seed for one grading run: nobody can precompute its test inputs."""
+    import secrets
+
+    return secrets.randbits(48)
+
+
+def _prepare(quiet=False):
+    """Check the installed grader and say how it isolates students; return (integrity, sandbox) lines."""
+    import sys
+
+    from . import sandbox
+    from .integrity import check_not_writable, verify
+
+    integrity = verify()
+    if sandbox.mode() == "root":
+        check_not_writable(sandbox.sandbox_uid(0))
+    line = sandbox.describe()
+    if not quiet:
+        print(f"grader: {integrity}; {line}", file=sys.stderr)
+    return integrity, line
 
 
 def find_exercise(lesson, file=None):
@@ -97,8 +134,11 @@ def _cmd_check(args):
 
     lesson = find_lesson(args.lesson)
     path = find_exercise(lesson, args.file)
-    result = run_lesson(lesson, path, seed=args.seed, jobs=args.jobs)
+    _prepare(quiet=True)
+    seed = fresh_seed() if args.seed is None else args.seed
+    result = run_lesson(lesson, path, seed=seed, jobs=args.jobs)
     print(format_check(result, verbose=args.verbose))
+    print(f"  seed {seed} (photonlab check {lesson.short} --seed {seed} repeats this run)")
     return 0 if result.passed else 1
 
 
@@ -148,6 +188,17 @@ def _cmd_grade(args):
         root = Path(args.submission)
         if not root.is_dir():
             raise OptionError(f"no such folder: {root}")
+    out = None
+    if args.results:
+        out = Path(args.results)
+        if out.is_dir() or out.suffix != ".json":
+            raise OptionError(f"--results {out}: give a file name ending in .json")
+        out.parent.mkdir(parents=True, exist_ok=True)
+    integrity, isolation = _prepare()
+    seed = fresh_seed() if args.seed is None else args.seed
+    # What the children must not see: where the grades go, the instructor's hidden tests.
+    masks = [str(p.resolve()) for p in (out.parent if out else None,
+                                        Path(args.hidden_tests) if args.hidden_tests else None) if p]
     results = []
     for lesson in (chosen or LESSONS):
         path = lesson.solution if args.reference else find_in_submission(root, lesson)
@@ -156,16 +207,17 @@ def _cmd_grade(args):
                 results.append(_not_submitted(lesson, extra.get(lesson.folder, ())))
             continue
         results.append(run_lesson(lesson, path, hidden=True, extra_suites=extra.get(lesson.folder, ()),
-                                  seed=args.seed, jobs=args.jobs))
+                                  seed=seed, jobs=args.jobs, masks=masks))
     if not results:
         names = ", ".join(l.folder for l in LESSONS)
         raise OptionError(f"no lesson found in {root}; expected folders such as {names}, each with exercise.py")
     elapsed = time.perf_counter() - t0
     print(format_table(results))
-    if args.results:
-        out = Path(args.results)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(gradescope(results, elapsed), indent=1))
+    print(f"seed {seed} (photonlab grade ... --seed {seed} regrades exactly)")
+    if out:
+        extra_data = {"seed": seed, "grader": integrity, "sandbox": isolation}
+        # Last, and atomically: every child has been stopped and reaped by now.
+        _atomic_write(out, json.dumps(gradescope(results, elapsed, extra_data=extra_data), indent=1).encode())
         print(f"wrote {out}")
     if args.reference:
         full = all(r.passed for r in results)
@@ -173,6 +225,27 @@ def _cmd_grade(args):
               "the reference implementations do NOT get full marks: the grader or its data is broken")
         return 0 if full else 1
     return 0
+
+
+def _atomic_write(path, data):
+    """Write ``data`` to ``path`` by a temporary file and a rename: never half a file."""
+    import os
+    import tempfile
+
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
 
 
 def _not_submitted(lesson, extra):

@@ -3,8 +3,8 @@ Gradescope's ``results.json``.
 
 Gradescope's schema (the fields written here)::
 
-    {"score": 12.0, "max_score": 20.0, "execution_time": 9.1, "output": "...",
-     "visibility": "visible", "stdout_visibility": "hidden",
+    {"score": 12.0, "execution_time": 9.1, "output": "...",
+     "visibility": "visible", "stdout_visibility": "hidden", "extra_data": {"seed": ..., ...},
      "tests": [{"name": "...", "number": "1.2", "score": 2.0, "max_score": 2.0,
                 "status": "passed" | "failed", "output": "...", "visibility": "visible"}]}
 """
@@ -74,8 +74,8 @@ def format_table(results):
     return "\n".join(lines)
 
 
-def gradescope(results, elapsed=0.0, output=""):
-    """Gradescope's ``results.json`` as a dict.
+def gradescope(results, elapsed=0.0, output="", extra_data=None):
+    """Gradescope's ``results.json`` as a dict (exactly its schema: ``gradescope.schema.json``).
 
     Parameters
     ----------
@@ -84,6 +84,8 @@ def gradescope(results, elapsed=0.0, output=""):
         Seconds the grading took.
     output : str
         Text shown above the tests.
+    extra_data : dict, optional
+        Kept by Gradescope, not shown: the seed (to regrade exactly), the grader's checksum.
     """
     tests = []
     for r in results:
@@ -103,12 +105,14 @@ def gradescope(results, elapsed=0.0, output=""):
             })
         if not r.outcomes and r.note:
             output += f"\n{r.lesson}: {r.note}"
+    total, max_total = sum(r.score for r in results), sum(r.max_score for r in results)
+    output = f"{_points(total)}/{_points(max_total)} points.\n{output.strip()}".strip()
     return {
-        "score": round(float(sum(r.score for r in results)), 6),
-        "max_score": float(sum(r.max_score for r in results)),
+        "score": round(float(total), 6),
         "execution_time": round(float(elapsed), 3),
-        "output": output.strip(),
+        "output": output,
         "visibility": "visible",
         "stdout_visibility": "hidden",
+        "extra_data": dict(extra_data or {}, max_score=float(max_total)),
         "tests": tests,
     }
