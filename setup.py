@@ -17,11 +17,11 @@ class build_py_with_manifest(build_py):
         super().run()
         if self.editable_mode:
             return      # an editable install changes as you edit: nothing to fix in stone
-        here = Path(__file__).resolve().parent / "photonlab" / "grading" / "integrity.py"
-        spec = importlib.util.spec_from_file_location("_photonlab_integrity", here)
-        integrity = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(integrity)
-        integrity.write_manifest(Path(self.build_lib) / "photonlab")
+        here = Path(__file__).resolve().parent / "photonlab" / "grading" / "manifest.py"
+        spec = importlib.util.spec_from_file_location("_photonlab_manifest", here)
+        manifest = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(manifest)
+        manifest.write_manifest(Path(self.build_lib) / "photonlab")
 
 
 setup(cmdclass={"build_py": build_py_with_manifest})

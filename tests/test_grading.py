@@ -284,13 +284,26 @@ def _(out, seed, ctx):
 '''
 
 
+#: A correct lesson 00 of a student's own (the reference's text itself would be refused as a copy).
+OWN_SETUP = """
+import numpy as np
+
+def normalize(v):
+    v = np.asarray(v, dtype=float)
+    return v / np.sqrt(np.sum(v * v, axis=1))[:, None]
+
+def cube_points(n, rng):
+    return rng.uniform(-1.0, 1.0, size=(n, 3))
+"""
+
+
 def test_grade_runs_an_instructors_hidden_tests(tmp_path):
     hidden = tmp_path / "hidden"
     hidden.mkdir()
     (hidden / "setup_extra.py").write_text(HIDDEN_SUITE)
     submission = tmp_path / "submission" / "00_setup"
     submission.mkdir(parents=True)
-    (submission / "exercise.py").write_text(SETUP.solution.read_text())
+    (submission / "exercise.py").write_text(OWN_SETUP)
     out = tmp_path / "results.json"
     assert cli(["grade", str(submission.parent), "--hidden-tests", str(hidden), "--results", str(out)]) == 0
     results = json.loads(out.read_text())

@@ -9,14 +9,15 @@ the grader looks at what the code *does* instead, in two ways:
   ``photonlab`` package itself), by ``import``, ``importlib.import_module``,
   ``__import__`` or a module name in a string, marks that function;
 - **at run time**, in the sandboxed worker (:func:`install`): a profile hook notices a call
-  into the code object of a graded function's reference made by the student's code (from a
-  student's function, or from a frame of the student's files), and a snapshot of
+  into the code of a graded function's reference made by the student's code (from a
+  student's function, or from a frame of the student's files) -- or a student's function
+  whose code *is* the reference's, copied word for word -- and a snapshot of
   photonlab's, NumPy's and the builtins' functions notices any that the student's code
   replaced (monkeypatching the grader, the reference or the random numbers).
 
 Either gives zero for the tests of that function, with a message that says why. The
-limits are stated in ``docs/instructors.md``: code that copies the reference's *text* into
-the student's own file is not noticed, and code in the same process that sets out to
+limits are stated in ``docs/instructors.md``: the reference rewritten by hand (renamed
+variables, reordered lines) is not noticed, and code in the same process that sets out to
 defeat the hook (with ctypes, say) can; the sandbox keeps the verdict, the expected
 values and the other tests out of its reach regardless.
 """
@@ -28,8 +29,7 @@ import re
 import sys
 from pathlib import Path
 
-_state = {"codes": frozenset(), "names": {}, "depth": 0, "problem": None, "root": "", "snapshot": None,
-          "hook": None}
+_state = {"names": {}, "labels": {}, "depth": 0, "problem": None, "root": "", "snapshot": None, "hook": None}
 
 
 # ----------------------------------------------------------------------------- references
@@ -122,33 +122,58 @@ def static_findings(files, names, module_of):
 # -------------------------------------------------------------------------------- run time
 
 def _hook(frame, event, arg):
-    # By identity: equal code objects compiled from a copy of the text are the student's own.
-    if event == "call" and id(frame.f_code) in _state["codes"]:
-        _reference_called(frame)
+    # The name first (a cached string hash), then the code itself. Code objects compare by
+    # their bytecode and constants, so the reference loaded anew from its file, or copied
+    # into the student's file word for word, is noticed too.
+    if event == "call" and frame.f_code.co_name in _state["names"]:
+        code = frame.f_code
+        for ref in _state["names"][code.co_name]:
+            if code == ref:
+                _reference_called(frame, ref)
+                return
 
 
-def _reference_called(frame):
-    name = _state["names"].get(id(frame.f_code), frame.f_code.co_name)
-    by_student = _state["depth"] > 0
-    root = _state["root"]
-    f = frame.f_back
-    for _ in range(64):
-        if f is None or by_student:
-            break
-        by_student = bool(root) and f.f_code.co_filename.startswith(root)
-        f = f.f_back
-    if by_student and _state["problem"] is None:
-        _state["problem"] = (f"your code calls the reference implementation of {name}; graded code must "
-                             f"be your own, so this test scores zero")
+def _reference_called(frame, ref):
+    name = _state["labels"][id(ref)]
+    code = frame.f_code
+    if code.co_filename != ref.co_filename:
+        problem = (f"your {code.co_name} is the reference implementation of {name}, copied word for word; "
+                   "graded code must be your own, so this test scores zero")
+    else:
+        by_student = _state["depth"] > 0
+        root = _state["root"]
+        f = frame.f_back
+        for _ in range(64):
+            if f is None or by_student:
+                break
+            by_student = bool(root) and f.f_code.co_filename.startswith(root)
+            f = f.f_back
+        if not by_student:
+            return
+        problem = (f"your code calls the reference implementation of {name}; graded code must be your own, "
+                   "so this test scores zero")
+    if _state["problem"] is None:
+        _state["problem"] = problem
 
 
 def enter():
-    """A student's function starts (called by :class:`.student._Wrapped`)."""
+    """A student's function starts (called by :class:`.student._Wrapped`).
+
+    The hook watches only while the student's code runs: the grader's own code between the
+    calls (the reference tracer of lesson 10, say) runs at full speed.
+    """
     _state["depth"] += 1
+    if _state["depth"] == 1 and _state["names"]:
+        sys.setprofile(_hook)
 
 
 def leave():
     """A student's function has returned and its outputs are checked."""
+    if _state["depth"] == 1 and _state["names"]:
+        if sys.getprofile() is not _hook and _state["problem"] is None:
+            _state["problem"] = ("your code removed the grader's watch (sys.setprofile) while it was graded; "
+                                 "this test scores zero")
+        sys.setprofile(None)
     _state["depth"] -= 1
 
 
@@ -196,8 +221,6 @@ def _compare(snapshot):
             continue
         if id(value) != ident:
             changed.append(f"{mname}.{key}")
-    if sys.getprofile() is not _state["hook"]:
-        changed.append("sys.setprofile")
     if not changed:
         return None
     shown = ", ".join(changed[:3]) + (f" and {len(changed) - 3} more" if len(changed) > 3 else "")
@@ -226,23 +249,28 @@ def install(uses, student_root=""):
         Folder of the student's files: a call to the reference from a frame of a file
         there counts as the student's.
     """
+    import importlib
     import threading
 
-    import numpy  # noqa: F401 - watched from the start
+    # Everything the collect step relies on, imported now so that the snapshot covers it:
+    # NumPy loads numpy.random lazily, and the student's code could import a module first
+    # and replace its functions before anything else has touched it.
+    for name in ("numpy", "numpy.random", "numpy.linalg", "numpy.fft", "photonlab.stats",
+                 "photonlab.grading.checks", "photonlab.grading.framework", "photonlab.grading.channel",
+                 "photonlab.grading.student", "photonlab.grading.worker", "photonlab.pipeline"):
+        importlib.import_module(name)
 
     refs = references(set(uses))
     import inspect
 
-    codes, names, keep = set(), {}, []
+    names, labels = {}, {}
     for name, obj in refs.items():
         code = getattr(inspect.unwrap(obj), "__code__", None)
         if code is not None:
-            keep.append(code)          # alive, so that its id stays its own
-            codes.add(id(code))
-            names[id(code)] = f"{name} ({reference_module(obj)}.{name})"
-    _state.update(codes=frozenset(codes), names=names, depth=0, problem=None, root=student_root, hook=_hook,
-                  keep=keep)
+            names.setdefault(code.co_name, []).append(code)
+            labels[id(code)] = f"{name} ({reference_module(obj)}.{name})"
+    _state.update(names=names, labels=labels, depth=0, problem=None, root=student_root, hook=_hook)
     _state["snapshot"] = _snapshot()
-    sys.setprofile(_hook)
-    threading.setprofile(_hook)
+    if names:
+        threading.setprofile(_hook)   # threads the student starts are watched all their life
     return Watch()

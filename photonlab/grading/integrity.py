@@ -20,45 +20,13 @@ from pathlib import Path
 
 from ..errors import PhotonlabError
 
+from .manifest import MANIFEST, digest, files as _files
+
 PACKAGE = Path(__file__).resolve().parents[1]
-MANIFEST = "_manifest.json"
-#: Files never listed: bytecode caches and the manifest itself.
-SKIP_SUFFIXES = (".pyc", ".pyo")
 
 
 class IntegrityError(PhotonlabError):
     """The installed grader differs from what was installed: an instructor-facing error."""
-
-
-def _files(root):
-    for folder, dirs, files in os.walk(root):
-        dirs[:] = sorted(d for d in dirs if d != "__pycache__")
-        for name in sorted(files):
-            path = Path(folder) / name
-            rel = path.relative_to(root).as_posix()
-            if rel == MANIFEST or name.endswith(SKIP_SUFFIXES):
-                continue
-            yield rel, path
-
-
-def digest(path):
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
-def build_manifest(root):
-    """The manifest of the package folder ``root``: relative path -> SHA-256."""
-    return {rel: digest(path) for rel, path in _files(Path(root))}
-
-
-def write_manifest(root):
-    """Write ``root/_manifest.json`` (called by the build)."""
-    manifest = build_manifest(root)
-    (Path(root) / MANIFEST).write_text(json.dumps({"files": manifest}, indent=0, sort_keys=True))
-    return manifest
 
 
 _verified = None

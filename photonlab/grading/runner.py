@@ -376,7 +376,10 @@ def probe(path, names, staged=None):
         return (f"importing {Path(path).name} did not finish within {IMPORT_TIMEOUT:.0f} s "
                 "(is there an infinite loop or a long computation at module level?)"), [], None
     if not status.get("ok"):
-        return status.get("message", "import failed"), [], None
+        message = status.get("message", "import failed")
+        if printed and "photonlab sandbox:" in printed:
+            message += f" [{printed[-300:]}]"
+        return message, [], None
     defined = info.get("defined", [])
     if not isinstance(defined, list):
         defined = []
@@ -414,11 +417,29 @@ def _timeout_message(test, limit):
             "the reference takes about a second)")
 
 
+def _without_judges(text):
+    """An instructor's suite without its judges: what the child needs to collect, no more.
+
+    The judges hold the expected values and the feedback; the student's code shares the
+    child with the collect step, so they stay in the grader.
+    """
+    import ast
+
+    tree = ast.parse(text)
+
+    def is_judge(node):
+        return isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and any(
+            isinstance(d, ast.Attribute) and d.attr == "judge" for d in node.decorator_list)
+
+    tree.body = [n for n in tree.body if not is_judge(n)]
+    return ast.unparse(tree)
+
+
 def _suite_spec(suite):
-    """How the worker finds a suite: its module, or (hidden tests) its text."""
+    """How the worker finds a suite: its module, or (hidden tests) its text without judges."""
     source = str(suite.source)
     if source.endswith(".py"):
-        return {"source": Path(source).read_text(encoding="utf-8"),
+        return {"source": _without_judges(Path(source).read_text(encoding="utf-8")),
                 "name": f"photonlab_hidden_{Path(source).stem}_{zlib.crc32(source.encode())}"}
     return {"module": source}
 

@@ -211,7 +211,18 @@ def jail_paths(extra=()):
                   "/etc/ld.so.cache", "/etc/localtime",
                   sys.prefix, sys.base_prefix, sys.exec_prefix, os.path.dirname(os.path.realpath(sys.executable)),
                   _package_root(), *extra]
-    candidates += [p for p in sys.path if p and os.path.exists(p)]
+    # Where imports come from: the standard library and site-packages (also those a .pth
+    # adds). Not the grader's current folder, which ``python -m`` puts first on sys.path.
+    cwd = os.path.realpath(os.getcwd())
+    for p in sys.path:
+        if not p or not os.path.exists(p):
+            continue
+        real = os.path.realpath(p)
+        if real == cwd and real != os.path.realpath(_package_root()):
+            continue
+        if real.endswith(("site-packages", "dist-packages")) or any(
+                real.startswith(os.path.realpath(x)) for x in (sys.prefix, sys.base_prefix, sys.exec_prefix)):
+            candidates.append(real)
     found = []
     for p in candidates:
         if os.path.islink(p) and os.path.dirname(p) == "/":
@@ -226,6 +237,19 @@ def jail_paths(extra=()):
         if not any(p == k or p.startswith(k.rstrip("/") + "/") for k in kept if not os.path.islink(k)):
             kept.append(p)
     return kept
+
+
+def check_reachable(uid):
+    """Raise PermissionError unless ``uid`` can read and enter every folder bound into the jail."""
+    for path in jail_paths():
+        if os.path.islink(path) and os.path.dirname(path) == "/":
+            continue
+        st = os.stat(path)
+        mode = st.st_mode
+        ok = mode & 0o005 == 0o005 if os.path.isdir(path) else mode & 0o004
+        if not ok and st.st_uid != uid:
+            raise PermissionError(f"the sandbox uid {uid} cannot enter {path} (mode {mode & 0o777:o}); "
+                                  f"make it readable by all (chmod o+rx {path}) or install photonlab elsewhere")
 
 
 def start(worker_argv, request, *, uid, limits, jail_root, submission, masks=(), result_fd, output_fd):
@@ -374,7 +398,9 @@ def _enter_jail(config, request_fd):
     if m != "basic":
         _build_root(config)
     else:
-        os.chdir(_basic_tmp(config))
+        if config.get("uid") is not None:
+            os.chown(config["jail_root"], config["uid"], config["uid"])
+        os.chdir(config["jail_root"])
     _set_limits(limits)
     if config.get("uid") is not None:
         os.setgroups([])
@@ -394,15 +420,6 @@ def _enter_jail(config, request_fd):
     else:
         os.closerange(3, 65536)
     os.execve(config["argv"][0], config["argv"], config["env"])
-
-
-def _basic_tmp(config):
-    import tempfile
-
-    tmp = tempfile.mkdtemp(prefix="photonlab_box_")
-    if config.get("uid") is not None:
-        os.chown(tmp, config["uid"], config["uid"])
-    return tmp
 
 
 def _set_limits(limits):
@@ -451,6 +468,10 @@ def _build_root(config):
     mount(None, "/", None, MS_REC | MS_PRIVATE)
     root = config["jail_root"]
     mount("tmpfs", root, "tmpfs", MS_NOSUID | MS_NODEV, "size=4m,mode=0755")
+    # /tmp first: binds of host paths that live under /tmp (a venv, say) go on top of it.
+    os.makedirs(root + "/tmp", exist_ok=True)
+    mount("tmpfs", root + "/tmp", "tmpfs", MS_NOSUID | MS_NODEV,
+          f"size={int(config['limits']['tmp_mb'])}m,mode=1777,nr_inodes=4096")
     for path in config["ro"]:
         target = root + path
         if os.path.islink(path):
@@ -469,9 +490,6 @@ def _build_root(config):
             mount(f"/dev/{dev}", f"{root}/dev/{dev}", None, MS_BIND)
     os.makedirs(root + "/proc", exist_ok=True)
     mount("proc", root + "/proc", "proc", MS_NOSUID | MS_NODEV | MS_NOEXEC)
-    os.makedirs(root + "/tmp", exist_ok=True)
-    mount("tmpfs", root + "/tmp", "tmpfs", MS_NOSUID | MS_NODEV,
-          f"size={int(config['limits']['tmp_mb'])}m,mode=1777,nr_inodes=4096")
     if config.get("submission"):
         _bind_ro(config["submission"], root + "/submission")
     mount(None, root, None, MS_REMOUNT | MS_RDONLY | MS_NOSUID | MS_NODEV, "size=4m,mode=0755")
