@@ -1,0 +1,158 @@
+"""The sandbox's parts on their own: the result channel, the staging of a submission, the
+static guard, Ctrl-C, slow imports and callable objects (fast, in-process API)."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from photonlab.grading import channel, guard, sandbox
+from photonlab.grading.catalog import find_lesson
+from photonlab.grading.runner import run_lesson, stage_submission
+
+ROOT = Path(__file__).resolve().parents[1]
+SETUP = find_lesson("setup")
+needs_jail = pytest.mark.skipif(sandbox.mode() == "basic", reason="no namespaces on this machine")
+
+GOOD = """
+import numpy as np
+
+def normalize(v):
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+def cube_points(n, rng):
+    return rng.uniform(-1.0, 1.0, size=(n, 3))
+"""
+
+
+# ------------------------------------------------------------------------------ the channel
+
+def test_results_round_trip_through_the_channel():
+    arrays = {"a": np.arange(12.0).reshape(3, 4), "b": np.array(True), "c": np.zeros((0, 3), np.int32),
+              "d": np.arange(6, dtype=">i4")[::2]}
+    payload = channel.encode_result(True, "fine", arrays, echo={"nonce": "x"})
+    (kind, got), = channel.split_frames(channel.frame(b"RSLT", payload))
+    status, back = channel.decode_result(got)
+    assert kind == b"RSLT" and status == {"ok": True, "message": "fine", "echo": {"nonce": "x"}}
+    for k, v in arrays.items():
+        assert back[k].shape == v.shape and np.array_equal(back[k], v)
+
+
+def test_any_bytes_give_a_channel_error_or_a_result_never_a_crash():
+    # Random bytes, random mutations of a valid result, truncations: only ChannelError.
+    rng = np.random.default_rng(5)
+    valid = channel.frame(b"RSLT", channel.encode_result(True, "", {"p": rng.random((50, 3))}))
+    cases = [bytes(rng.integers(0, 256, size=int(n), dtype=np.uint8)) for n in rng.integers(0, 400, 300)]
+    for _ in range(500):
+        b = bytearray(valid)
+        for i in rng.integers(0, len(b), size=int(rng.integers(1, 6))):
+            b[i] = int(rng.integers(0, 256))
+        cases.append(bytes(b[: int(rng.integers(0, len(b) + 1))]))
+    for data in cases:
+        try:
+            for kind, payload in channel.split_frames(data):
+                if kind == b"RSLT":
+                    channel.decode_result(payload)
+        except channel.ChannelError:
+            pass
+
+
+@pytest.mark.parametrize("header", [
+    b'{"ok": true, "message": "", "echo": {}, "arrays": [{"name": "p", "dtype": "float64", "shape": [100000, 100000]}]}',
+    b'{"ok": true, "message": "", "echo": {}, "arrays": [{"name": "p", "dtype": "object", "shape": [1]}]}',
+    b'{"ok": true, "message": "", "echo": {}, "arrays": [{"name": "p", "dtype": "float64", "shape": [-1]}]}',
+    b'{"ok": true, "message": "", "echo": {}, "arrays": [{"name": "p", "dtype": "float64", "shape": [1.5]}]}',
+    b'{"ok": "yes", "message": "", "echo": {}, "arrays": []}',
+    b'[1, 2]', b'{"ok": true', b"\xff\xfe",
+])
+def test_forged_headers_are_refused_before_anything_is_allocated(header):
+    with pytest.raises(channel.ChannelError):
+        channel.decode_result(header + b"\n")
+
+
+# ---------------------------------------------------------------------------------- staging
+
+def test_staging_copies_regular_files_only(tmp_path):
+    sub = tmp_path / "sub" / "00_setup"
+    sub.mkdir(parents=True)
+    (sub / "exercise.py").write_text(GOOD)
+    (sub / "helper.py").write_text("X = 1\n")
+    (sub / "shadow.py").symlink_to("/etc/shadow")
+    (sub / "big.npy").write_bytes(b"\0" * (9 << 20))
+    (sub / "notes.exe").write_bytes(b"MZ")
+    os.mkfifo(sub / "pipe.txt")
+    staged = stage_submission(sub / "exercise.py", tmp_path / "staged")
+    names = sorted(p.name for p in Path(staged.folder).rglob("*") if p.is_file())
+    assert names == ["exercise.py", "helper.py"]
+    assert staged.jail_file == "/submission/00_setup/exercise.py"
+
+
+# ---------------------------------------------------------------------------- static guard
+
+@pytest.mark.parametrize("source, flagged", [
+    ("from photonlab.stages.emission import point_emission", {"point_emission", "square_emission"}),
+    ("import photonlab", {"point_emission", "square_emission"}),
+    ("import importlib\nm = importlib.import_module('photonlab.stages.emission')", {"point_emission", "square_emission"}),
+    ("from photonlab.stages.sampling import to_world", set()),
+    ("import numpy as np\n'''photonlab check emission, as the lesson says'''", set()),
+    ("x = __import__('photonlab.grading.solutions')", {"point_emission", "square_emission"}),
+])
+def test_static_guard_names_imports_of_the_reference(tmp_path, source, flagged):
+    f = tmp_path / "exercise.py"
+    f.write_text(source + "\n")
+    names = ("point_emission", "square_emission")
+    refs = guard.references(set(names))
+    found = guard.static_findings([f], names, {n: guard.reference_module(o) for n, o in refs.items()})
+    assert set(found) == flagged
+    assert all("graded code must be your own" in m for m in found.values())
+
+
+# --------------------------------------------------------------------------- the live sandbox
+
+@needs_jail
+def test_an_import_slower_than_a_test_limit_is_not_punished(tmp_path):
+    # The import (3 s) takes longer than each test may (10 s x 0.2): measured apart, it passes.
+    f = tmp_path / "exercise.py"
+    f.write_text("import time\ntime.sleep(3)\n" + GOOD)
+    result = run_lesson(SETUP, f, time_scale=0.2)
+    assert result.passed, [(o.name, o.feedback) for o in result.outcomes]
+
+
+@needs_jail
+def test_callable_objects_and_partials_are_functions_too(tmp_path):
+    f = tmp_path / "exercise.py"
+    f.write_text(GOOD.replace("def cube_points(n, rng):", "def _cube(n, rng, s=1.0):")
+                 .replace("size=(n, 3))", "size=(n, 3)) * s")
+                 + "\nimport functools\ncube_points = functools.partial(_cube, s=1.0)\n"
+                 + "class _N:\n    def __call__(self, v):\n        return _n(v)\n"
+                 + "_n = normalize\nnormalize = _N()\n")
+    result = run_lesson(SETUP, f)
+    assert result.passed, [(o.name, o.feedback) for o in result.outcomes]
+
+
+@needs_jail
+def test_ctrl_c_stops_grading_at_once_and_leaves_nothing(tmp_path):
+    sub = tmp_path / "sub" / "00_setup"
+    sub.mkdir(parents=True)
+    (sub / "exercise.py").write_text("import os, time\n" + GOOD.replace(
+        "def normalize(v):", "def normalize(v):\n    os.fork() or time.sleep(100)\n    time.sleep(100)"))
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    env = dict(os.environ, TMPDIR=str(tmp), PHOTONLAB_SANDBOX_UID="62500", PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen([sys.executable, "-m", "photonlab", "grade", str(sub.parent), "--jobs", "2"],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    time.sleep(4)                       # the normalize tests are running (sleeping) by now
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=10)
+    assert time.monotonic() - t0 < 1.5
+    assert proc.returncode == 130 and b"interrupted" in err and b"Traceback" not in err
+    if os.geteuid() == 0:
+        assert not [p for uid in range(62500, 62564) for p in sandbox.processes_of(uid)]
+    assert not list(tmp.iterdir())
