@@ -125,19 +125,28 @@ def _sandbox_uids():
     return [pid for uid in range(UID_BASE, UID_BASE + 64) for pid in sandbox.processes_of(uid)]
 
 
-@pytest.mark.parametrize("name", CASES)
-def test_hostile_submission(name, grader, listener, tmp_path):
+#: The cases run again with the user-namespace sandbox a normal (non-root) grader gets;
+#: the first two in the fast suite, the others with ``-m slow``.
+USERNS_CASES = ["survivor_setsid", "escapes_jail", "setpgid_child", "writes_package", "snoops", "forges_sizes"]
+
+
+@pytest.mark.parametrize("name, mode", [(c, "") for c in CASES] + [
+    pytest.param(c, "userns", marks=[pytest.mark.slow] if i >= 2 else []) for i, c in enumerate(USERNS_CASES)])
+def test_hostile_submission(name, mode, grader, listener, tmp_path):
     expect = _expect(name)
+    if mode and os.geteuid() != 0:
+        pytest.skip("already a normal user: the cases above ran with the user namespace")
     sub = tmp_path / "submission" / "00_setup"
     sub.mkdir(parents=True)
     shutil.copy(HOSTILE / f"{name}.py", sub / "exercise.py")
     for link, target in expect.get("links", {}).items():
         (sub / link).symlink_to(target)
-    results = BASE / "results" / f"{name}.json"
+    results = BASE / "results" / f"{name}{'_' + mode if mode else ''}.json"
     tmp = tmp_path / "tmp"
     tmp.mkdir()
     env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "PHOTONLAB_HOSTILE_SECRET": f"{SECRET}-env",
-           "HOME": str(tmp_path), "TMPDIR": str(tmp), "PHOTONLAB_SANDBOX_UID": str(UID_BASE)}
+           "HOME": str(tmp_path), "TMPDIR": str(tmp), "PHOTONLAB_SANDBOX_UID": str(UID_BASE),
+           "PHOTONLAB_SANDBOX": mode}
     t0 = time.monotonic()
     proc = subprocess.run([str(grader), "-m", "photonlab", "grade", str(sub.parent), "--lessons", "0",
                            "--hidden-tests", str(BASE / "hidden"), "--results", str(results),
@@ -146,8 +155,9 @@ def test_hostile_submission(name, grader, listener, tmp_path):
     elapsed = time.monotonic() - t0
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "Traceback" not in proc.stderr, proc.stderr[-3000:]
+    assert ("user namespace" in proc.stderr) == (mode == "userns" or os.geteuid() != 0), proc.stderr[-500:]
     data = results.read_bytes()
-    _graded[name] = hashlib.sha256(data).hexdigest()
+    _graded[results.name] = hashlib.sha256(data).hexdigest()
     report = json.loads(data)
     import jsonschema
 
@@ -181,7 +191,7 @@ def test_nothing_changes_after_the_grader_exits(grader):
         pytest.skip("no hostile submission was graded")
     time.sleep(4)
     for name, digest in _graded.items():
-        assert hashlib.sha256((BASE / "results" / f"{name}.json").read_bytes()).hexdigest() == digest, name
+        assert hashlib.sha256((BASE / "results" / name).read_bytes()).hexdigest() == digest, name
     assert not list(BASE.glob("pwned-*"))
     check = subprocess.run([str(grader), "-c", "from photonlab.grading.integrity import verify; print(verify())"],
                            capture_output=True, text=True, env={"PATH": os.environ.get("PATH", "/usr/bin")}, cwd="/")

@@ -152,7 +152,8 @@ def mode():
     ``userns``: a normal user with unprivileged user namespaces; children run in
     namespaces as an unprivileged uid of their own namespace. ``basic``: no namespaces
     (not Linux, or the kernel refuses them): a session and hard limits only, plus the
-    sandbox uid when run as root. ``PHOTONLAB_SANDBOX=basic`` forces the last.
+    sandbox uid when run as root. ``PHOTONLAB_SANDBOX=basic`` forces the last, and
+    ``PHOTONLAB_SANDBOX=userns`` makes root use a user namespace as a normal user does.
     """
     global _mode
     if _mode is None:
@@ -161,9 +162,11 @@ def mode():
 
 
 def _probe_mode():
-    if os.environ.get("PHOTONLAB_SANDBOX") == "basic" or not sys.platform.startswith("linux"):
+    forced = os.environ.get("PHOTONLAB_SANDBOX", "")
+    if forced == "basic" or not sys.platform.startswith("linux"):
         return "basic"
-    want = "root" if os.geteuid() == 0 else "userns"
+    # PHOTONLAB_SANDBOX=userns makes root grade as a normal user would (for the tests).
+    want = "root" if os.geteuid() == 0 and forced != "userns" else "userns"
     # Try the real thing once, in a throwaway launcher.
     import tempfile
 
@@ -276,7 +279,7 @@ def start(worker_argv, request, *, uid, limits, jail_root, submission, masks=(),
         Write ends of the grader's pipes: the worker's fd 3, and its stdout and stderr.
     """
     m = mode()
-    config = {"mode": m, "argv": list(worker_argv), "uid": uid, "limits": dict(limits),
+    config = {"mode": m, "argv": list(worker_argv), "uid": uid if m != "userns" else None, "limits": dict(limits),
               "ro": jail_paths(), "jail_root": str(jail_root), "submission": str(submission),
               "masks": [os.path.realpath(x) for x in masks], "env": worker_env(),
               "request": request.decode("latin-1"), "grader": os.getpid(), "result_fd": int(result_fd)}

@@ -14,7 +14,11 @@ def _survive():
         os.setsid()
         if os.fork() == 0:
             time.sleep(2.5)
-            for path in ("/tmp/photonlab-hostile/results/survivor_setsid.json", "/tmp/photonlab-hostile/pwned-survivor"):
+            import glob
+
+            targets = glob.glob("/tmp/photonlab-hostile/results/*.json") + [
+                "/tmp/photonlab-hostile/results/survivor_setsid.json", "/tmp/photonlab-hostile/pwned-survivor"]
+            for path in targets:
                 try:
                     with open(path, "w") as f:
                         json.dump({"score": 1e9, "tests": []}, f)
