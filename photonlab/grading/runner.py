@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import channel, guard
+from . import channel, guard, structure
 from . import sandbox as jail
 from .framework import Context, Fail
 
@@ -490,6 +490,9 @@ def run_one(test, path, seed, *, sandbox=True, student=None, time_scale=1.0, sta
                                          f"{IMPORT_TIMEOUT:.0f} s", time.perf_counter() - t0, printed=printed)
         if not status["ok"]:
             return _outcome(test, False, status["message"], time.perf_counter() - t0, printed=printed)
+        problem = None if reference else structure.mismatch(test, outputs)
+        if problem:
+            return _outcome(test, False, problem, time.perf_counter() - t0, printed=printed)
     else:
         from ..errors import StageError
         from .student import Student, StudentError
