@@ -74,15 +74,12 @@ def _prepare(quiet=False):
     from . import sandbox
     from .integrity import check_not_writable, verify
 
-    from ..errors import PhotonlabError
+    import os
 
     integrity = verify()
-    if sandbox.mode() == "root":
+    if os.geteuid() == 0:
         check_not_writable(sandbox.sandbox_uid(0))
-        try:
-            sandbox.check_reachable(sandbox.sandbox_uid(0))
-        except PermissionError as exc:
-            raise PhotonlabError(str(exc)) from None
+    sandbox.preflight()
     line = sandbox.describe()
     if not quiet:
         print(f"grader: {integrity}; {line}", file=sys.stderr)

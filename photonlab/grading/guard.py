@@ -201,9 +201,17 @@ def _snapshot():
     return entries, {id(m): m for m in _watched_modules()}
 
 
+def _seal():
+    """A fingerprint of the guard's own state: the student's code could clear it in place."""
+    return (id(_state["names"]), sum(len(v) for v in _state["names"].values()), len(_state["labels"]),
+            tuple(sorted(_state["labels"])))
+
+
 def _compare(snapshot):
     entries, _ = snapshot
     changed = []
+    if _state.get("seal") != _seal():
+        changed.append("the grader's watch (photonlab.grading.guard)")
     current = {}
     for module in _watched_modules():
         current[getattr(module, "__name__", "?")] = module
@@ -270,6 +278,7 @@ def install(uses, student_root=""):
             names.setdefault(code.co_name, []).append(code)
             labels[id(code)] = f"{name} ({reference_module(obj)}.{name})"
     _state.update(names=names, labels=labels, depth=0, problem=None, root=student_root, hook=_hook)
+    _state["seal"] = _seal()
     _state["snapshot"] = _snapshot()
     if names:
         threading.setprofile(_hook)   # threads the student starts are watched all their life

@@ -262,8 +262,10 @@ def _run_child(request, staged, test_limit, masks=()):
         The ``IMPT`` frame (``defined``, ``seconds``), if it came.
     """
     nonce = secrets.token_hex(16)
-    request = dict(request, nonce=nonce, memory_mb=MEMORY_MB, student_root=JAIL_SUBMISSION + "/",
-                   file=staged.jail_file)
+    # In the jail the submission is at /submission; without one (basic), where it was copied.
+    top = JAIL_SUBMISSION if jail.mode() != "basic" else staged.folder
+    request = dict(request, nonce=nonce, memory_mb=MEMORY_MB, student_root=top + "/",
+                   file=top + staged.jail_file[len(JAIL_SUBMISSION):])
     cpu = int(IMPORT_TIMEOUT + test_limit + 10)
     limits = dict(LIMITS, memory_mb=MEMORY_MB, cpu_seconds=cpu)
     argv = [sys.executable, "-I", "-B", "-c", _WORKER_BOOT, jail._package_root()]
@@ -547,6 +549,7 @@ def run_tests(tests, path, *, seed=0, jobs=None, sandbox=True, time_scale=1.0, m
     tmp = tempfile.mkdtemp(prefix="photonlab_stage_") if sandbox else None
     try:
         if sandbox:
+            jail.preflight()
             if not path.is_file():
                 return [_outcome(t, False, f"no such file: {path.name}", 0.0) for t in tests]
             staged = stage_submission(path, Path(tmp) / "s")

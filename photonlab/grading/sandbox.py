@@ -242,17 +242,43 @@ def jail_paths(extra=()):
     return kept
 
 
-def check_reachable(uid):
-    """Raise PermissionError unless ``uid`` can read and enter every folder bound into the jail."""
+def check_reachable(uid, whole_path=False):
+    """Raise PermissionError unless ``uid`` can read and enter every folder bound into the jail.
+
+    In the jail only the bound folders themselves matter (their parents are the jail's);
+    without one (``whole_path``), every folder on the way to them must be enterable too.
+    """
     for path in jail_paths():
         if os.path.islink(path) and os.path.dirname(path) == "/":
             continue
-        st = os.stat(path)
-        mode = st.st_mode
-        ok = mode & 0o005 == 0o005 if os.path.isdir(path) else mode & 0o004
-        if not ok and st.st_uid != uid:
-            raise PermissionError(f"the sandbox uid {uid} cannot enter {path} (mode {mode & 0o777:o}); "
-                                  f"make it readable by all (chmod o+rx {path}) or install photonlab elsewhere")
+        chain = [path]
+        if whole_path:
+            chain = [str(p) for p in reversed(Path(path).parents)][1:] + [path]
+        for p in chain:
+            st = os.stat(p)
+            mode = st.st_mode
+            ok = mode & 0o005 == 0o005 if os.path.isdir(p) else mode & 0o004
+            if not ok and st.st_uid != uid:
+                raise PermissionError(f"the sandbox uid {uid} cannot enter {p} (mode {mode & 0o777:o}), where "
+                                      f"photonlab's Python lives; make it readable by all (chmod o+rx {p}) or "
+                                      "install Python and photonlab elsewhere")
+
+
+_preflight = None
+
+
+def preflight():
+    """Check once that children can start here; raise PhotonlabError (for the instructor) if not."""
+    global _preflight
+    if _preflight is None:
+        from ..errors import PhotonlabError
+
+        if os.geteuid() == 0 and mode() in ("root", "basic"):
+            try:
+                check_reachable(sandbox_uid(0), whole_path=mode() == "basic")
+            except PermissionError as exc:
+                raise PhotonlabError(str(exc)) from None
+        _preflight = True
 
 
 def start(worker_argv, request, *, uid, limits, jail_root, submission, masks=(), result_fd, output_fd):
