@@ -126,6 +126,13 @@ class Staged:
     python_files: list
 
 
+def _stage_dir():
+    """A private folder for a staged submission; enterable (not listable) by the sandbox uid."""
+    tmp = tempfile.mkdtemp(prefix="photonlab_stage_")
+    os.chmod(tmp, 0o711)
+    return tmp
+
+
 def submission_root(path):
     """The folder of a submission that the graded file belongs to (its lessons' parent)."""
     path = Path(path).resolve()
@@ -366,7 +373,7 @@ def _parse_result(res, returncode, nonce, request):
 def probe(path, names, staged=None):
     """Import the file in a child; return (problem message or None, defined names, import seconds)."""
     own = staged is None
-    tmp = tempfile.mkdtemp(prefix="photonlab_stage_") if own else None
+    tmp = _stage_dir() if own else None
     try:
         if own:
             staged = stage_submission(path, Path(tmp) / "s")
@@ -476,7 +483,7 @@ def run_one(test, path, seed, *, sandbox=True, student=None, time_scale=1.0, sta
         limit = test.timeout * time_scale
         tmp = None
         if staged is None:
-            tmp = tempfile.mkdtemp(prefix="photonlab_stage_")
+            tmp = _stage_dir()
             staged = stage_submission(path, Path(tmp) / "s")
         try:
             status, outputs, printed, _ = _run_child(
@@ -546,7 +553,7 @@ def run_tests(tests, path, *, seed=0, jobs=None, sandbox=True, time_scale=1.0, m
     needed = sorted({name for t in tests for name in t.uses})
     reference = is_reference(path)
     findings = {}
-    tmp = tempfile.mkdtemp(prefix="photonlab_stage_") if sandbox else None
+    tmp = _stage_dir() if sandbox else None
     try:
         if sandbox:
             jail.preflight()
