@@ -53,6 +53,9 @@ class StoredPhotons:
     bounces : ndarray of shape (n,) int
         Reflections and refractions between the light and the surface it was stored on;
         0 for a direct hit.
+    surface : ndarray of shape (n,) int
+        The object (``Scene.objects`` index) the photon was stored on, ``-1`` if unknown:
+        estimates for one object never take another object's photons.
     """
 
     position: np.ndarray
@@ -61,19 +64,23 @@ class StoredPhotons:
     emitted: int
     normal: np.ndarray = None
     bounces: np.ndarray = None
+    surface: np.ndarray = None
 
     def __post_init__(self):
         if self.normal is None:
             self.normal = -self.direction
         if self.bounces is None:
             self.bounces = np.zeros(len(self.position), dtype=np.int32)
+        if self.surface is None:
+            self.surface = np.full(len(self.position), -1, dtype=np.int64)
 
     def __len__(self):
         return len(self.position)
 
     @classmethod
     def empty(cls):
-        return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), 0, np.zeros((0, 3)), np.zeros(0, np.int32))
+        return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), 0, np.zeros((0, 3)), np.zeros(0, np.int32),
+                   np.zeros(0, np.int64))
 
 
 @dataclass
@@ -165,7 +172,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
     """Trace one batch of photons to the end of their paths.
 
     Returns the stored photons' (position, direction, power, photon index, normal,
-    bounces), the number of bounces traced and the number of rays cast (bounces plus the
+    bounces, surface), the number of bounces traced and the number of rays cast (bounces plus the
     photons that left the scene).
     """
     geom = scene.geometry
@@ -173,7 +180,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
     index = np.arange(len(origin))
     spec_b = np.zeros(len(origin), dtype=np.int32)
     diff_b = np.zeros(len(origin), dtype=np.int32)
-    out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc = [], [], [], [], [], []
+    out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc, out_srf = [], [], [], [], [], [], []
     bounces = rays = 0
     any_dielectric = bool(mats.is_dielectric.any())
     any_specular = bool((mats.specular.max(axis=1) > 0).any())
@@ -190,8 +197,9 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             origin, direction, power = origin[keep], direction[keep], power[keep]
             index, spec_b, diff_b = index[keep], spec_b[keep], diff_b[keep]
             point, normal, material = hit.point[keep], hit.normal[keep], hit.material[keep]
+            primitive = hit.primitive[keep]
         else:
-            point, normal, material = hit.point, hit.normal, hit.material
+            point, normal, material, primitive = hit.point, hit.normal, hit.material, hit.primitive
         n = len(origin)
         if n == 0:
             break
@@ -211,6 +219,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             out_idx.append(index)
             out_nrm.append(facing)
             out_bnc.append(spec_b + diff_b)
+            out_srf.append(geom.object[primitive])
         elif stored.any():
             out_pos.append(point[stored])
             out_dir.append(direction[stored])
@@ -218,6 +227,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             out_idx.append(index[stored])
             out_nrm.append(facing[stored])
             out_bnc.append((spec_b + diff_b)[stored])
+            out_srf.append(geom.object[primitive[stored]])
 
         a_s = mats.specular[material] if any_specular else np.zeros_like(a_d)
         reflectance = a_d + a_s
@@ -284,8 +294,8 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
 
     if not out_pos:
         z = np.zeros((0, 3))
-        return (z, z, z, np.zeros(0, dtype=np.int64), z, np.zeros(0, np.int32)), bounces, rays
-    return (tuple(np.concatenate(a) for a in (out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc)),
+        return (z, z, z, np.zeros(0, dtype=np.int64), z, np.zeros(0, np.int32), np.zeros(0, np.int64)), bounces, rays
+    return (tuple(np.concatenate(a) for a in (out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc, out_srf)),
             bounces, rays)
 
 
@@ -335,12 +345,12 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
         else:
             idx = np.flatnonzero(live)
             o, d, pw = o[idx], d[idx], pw[idx]
-        (pos, dirs, pow_, pidx, nrm, bnc), nb, nr = _trace_batch(
+        (pos, dirs, pow_, pidx, nrm, bnc, srf), nb, nr = _trace_batch(
             scene, pipeline, o, d, pw, rng, caustic, max_bounces,
             recorder if (recorder and emitted == 0) else None)
         bounces += nb
         rays += nr
-        chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch, nrm, bnc))
+        chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch, nrm, bnc, srf))
         emitted += batch
         stored += len(pos)
         if bar is not None:
@@ -380,7 +390,7 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     # Each batch's photons carried Φ / N_batch; the estimator wants Φ / N_emitted.
     power = np.concatenate([c[2] * (c[4] / n_emitted) for c in chunks])
     return (StoredPhotons(*(np.concatenate([c[i] for c in chunks]) for i in (0, 1)), power, n_emitted,
-                          *(np.concatenate([c[i] for c in chunks]) for i in (5, 6))),
+                          *(np.concatenate([c[i] for c in chunks]) for i in (5, 6, 7))),
             bounces, rays, paths)
 
 

@@ -120,7 +120,7 @@ def test_aimed_caustic_photons_are_unbiased():
     rng = np.random.default_rng(6)
     n = 400_000
     o, d, p = _emit(scene, Pipeline(), n, rng, aimed=False)
-    (_, _, pw, _, _, _), _, _ = _trace_batch(scene, Pipeline(), o, d, p, rng, True, 1000)
+    (_, _, pw, *_), _, _ = _trace_batch(scene, Pipeline(), o, d, p, rng, True, 1000)
     unaimed = pw.sum(axis=0)
     # Standard error of the unaimed sum: photons carry equal power, count is ~Poisson.
     se = unaimed / np.sqrt(len(pw))

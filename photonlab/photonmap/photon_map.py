@@ -93,7 +93,7 @@ class PhotonMap:
     >>> flux = pm.power[index[index >= 0]].sum(axis=0)   # padding is -1
     """
 
-    def __init__(self, position, direction, power, backend="ckdtree", normal=None):
+    def __init__(self, position, direction, power, backend="ckdtree", normal=None, surface=None):
         if backend not in BACKENDS:
             raise ValueError(
                 f"unknown backend {backend!r}; choose one of {BACKENDS}."
@@ -106,6 +106,10 @@ class PhotonMap:
         # Optional: the surface normal at each photon, which lets the radiance estimate
         # leave out photons on other surfaces (a wall meeting the floor).
         self.normal = None if normal is None else _as_attribute("normal", normal, n)
+        # Optional: the object each photon was stored on; an estimate for a point of one
+        # object then never takes photons of another (the wall's far side, the ground
+        # under a room's floor).
+        self.surface = None if surface is None else np.asarray(surface, dtype=np.int64).reshape(n)
         self.backend = backend
         if backend == "kdtree":
             self.tree = BalancedKDTree(self.position)

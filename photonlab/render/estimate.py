@@ -13,8 +13,11 @@ For diffuse surfaces ``f_r = ρ / π`` and the sum is just the irradiance times 
 Photons that arrived from behind the surface (``direction · n > 0``) lit the other side of
 a thin wall and are left out; so are photons stored on a surface whose normal differs from
 the estimate's (where a wall meets the floor, the disc would otherwise take in the floor's
-photons), when the map knows its photons' normals. ``r`` is the distance to the k-th photon, or the maximum
-radius when fewer than k lie inside it (as in Jensen's ``irradiance_estimate``).
+photons), when the map knows its photons' normals. Photons off the tangent plane of x by more than ``PLANE_SLOPE`` times their
+distance are left out too (Jensen's disc instead of a sphere): they lie on another sheet of
+surface that faces the same way, such as the outside of a ceiling above the inside of a
+floor, and would carry light through the wall. ``r`` is the distance to the k-th photon, or
+the maximum radius when fewer than k lie inside it (as in Jensen's ``irradiance_estimate``).
 
 Filters weight nearer photons more, sharpening caustic edges:
 
@@ -31,6 +34,30 @@ import numpy as np
 
 GAUSS_BETA = 1.953
 FILTERS = ("none", "cone", "gaussian")
+
+#: A photon (or precomputed point) at ``x_p`` belongs to the surface at ``x`` with normal
+#: ``n`` only if ``|(x_p − x)·n| ≤ PLANE_SLOPE · |x_p − x|``: it lies within about 6° of the
+#: tangent plane. A sphere of radius R keeps every photon closer than ``0.2 R``; a parallel
+#: sheet at distance h (the other side of a room) is taken only 10 h or more away sideways,
+#: farther than any estimate that has photons of its own surface looks.
+PLANE_SLOPE = 0.1
+
+
+def on_surface(offset, normal):
+    """Whether points at ``offset`` from x lie on x's own surface (see ``PLANE_SLOPE``).
+
+    Parameters
+    ----------
+    offset : ndarray of shape (m, k, 3)
+        ``x_p − x`` for k candidates of each of m points.
+    normal : ndarray of shape (m, 3)
+
+    Returns
+    -------
+    ndarray of shape (m, k) bool
+    """
+    height = np.abs(np.einsum("mkj,mj->mk", offset, normal))
+    return height * height <= PLANE_SLOPE**2 * np.einsum("mkj,mkj->mk", offset, offset)
 
 
 def filter_weights(dist2, r2, kind="none", cone_k=1.0):
@@ -65,7 +92,8 @@ def filter_weights(dist2, r2, kind="none", cone_k=1.0):
     raise ValueError(f"unknown filter {kind!r}; use one of {', '.join(FILTERS)}")
 
 
-def irradiance_estimate(photon_map, position, normal, k=50, max_radius=np.inf, filter="none", cone_k=1.0):
+def irradiance_estimate(photon_map, position, normal, k=50, max_radius=np.inf, filter="none", cone_k=1.0,
+                        surface=None):
     """Irradiance ``E = Σ_p w_p Φ_p / (π r²)`` from the k nearest photons.
 
     Parameters
@@ -78,6 +106,9 @@ def irradiance_estimate(photon_map, position, normal, k=50, max_radius=np.inf, f
     max_radius : float
     filter : {"none", "cone", "gaussian"}
     cone_k : float
+    surface : ndarray of shape (m,) int, optional
+        The object each point lies on; with a map that knows its photons' objects, only
+        photons of the same object count.
 
     Returns
     -------
@@ -94,11 +125,12 @@ def irradiance_estimate(photon_map, position, normal, k=50, max_radius=np.inf, f
     step = max(1, (1 << 21) // k)
     for s in range(0, m, step):
         e[s:s + step], radius[s:s + step] = _estimate_chunk(
-            photon_map, position[s:s + step], normal[s:s + step], k, max_radius, filter, cone_k)
+            photon_map, position[s:s + step], normal[s:s + step], k, max_radius, filter, cone_k,
+            None if surface is None else surface[s:s + step])
     return e, radius
 
 
-def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k):
+def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k, surface=None):
     dist2, index = photon_map.nearest(position, k, max_radius, exact=False)
     found = index >= 0
     safe = np.where(found, index, 0)
@@ -108,9 +140,11 @@ def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k)
     r2 = np.where(r2 > 0, r2, np.inf)
     # Photons from behind the surface lit its other side.
     facing = np.einsum("mkj,mj->mk", photon_map.direction[safe], normal) < 0
-    use = found & facing
+    use = found & facing & on_surface(photon_map.position[safe] - position[:, None, :], normal)
     if getattr(photon_map, "normal", None) is not None:
         use &= np.einsum("mkj,mj->mk", photon_map.normal[safe], normal) > 0.9
+    if surface is not None and getattr(photon_map, "surface", None) is not None:
+        use &= photon_map.surface[safe] == surface[:, None]
     w = filter_weights(np.where(found, dist2, 0.0), r2, filter, cone_k) * use
     flux = np.einsum("mk,mkj->mj", w, photon_map.power[safe])
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -119,7 +153,8 @@ def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k)
     return e, np.sqrt(np.where(np.isfinite(r2), r2, 0.0))
 
 
-def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np.inf, filter="none", cone_k=1.0):
+def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np.inf, filter="none", cone_k=1.0,
+                      surface=None):
     """Reflected radiance ``L_r = Σ_p f_r Φ_p / (π r²)`` at diffuse surfaces, ``f_r = ρ / π``.
 
     Parameters
@@ -128,12 +163,12 @@ def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np
     position, normal : ndarray of shape (m, 3)
     diffuse : ndarray of shape (m, 3)
         Diffuse albedo ρ at each point.
-    k, max_radius, filter, cone_k
+    k, max_radius, filter, cone_k, surface
         As for :func:`irradiance_estimate`.
 
     Returns
     -------
     ndarray of shape (m, 3)
     """
-    e, _ = irradiance_estimate(photon_map, position, normal, k, max_radius, filter, cone_k)
+    e, _ = irradiance_estimate(photon_map, position, normal, k, max_radius, filter, cone_k, surface)
     return diffuse / np.pi * e

@@ -20,7 +20,7 @@ from ..photonmap import PhotonMap
 from ..stages.sampling import cosine_hemisphere, to_world
 from ..stages.scattering import fresnel, reflect, refract
 from .direct import stratified_square
-from .estimate import irradiance_estimate
+from .estimate import irradiance_estimate, on_surface
 from .surfaces import facing_normal
 
 
@@ -53,12 +53,15 @@ class PrecomputedIrradiance:
 
         g = global_map
         keep = g.bounces > 0 if scene is not None else np.ones(len(g), dtype=bool)
-        pm = PhotonMap(g.position[keep], g.direction[keep], g.power[keep], normal=g.normal[keep])
+        pm = PhotonMap(g.position[keep], g.direction[keep], g.power[keep], normal=g.normal[keep],
+                       surface=g.surface[keep])
         sel = slice(0, None, stride)
         self.points = np.ascontiguousarray(g.position[sel])
         self.normals = np.ascontiguousarray(g.normal[sel])
+        self.surfaces = np.ascontiguousarray(g.surface[sel])
         if len(self.points):
-            self.irradiance, self.radius = irradiance_estimate(pm, self.points, self.normals, k, max_radius)
+            self.irradiance, self.radius = irradiance_estimate(pm, self.points, self.normals, k, max_radius,
+                                                               surface=self.surfaces)
             if scene is not None:
                 from .direct import irradiance_direct
 
@@ -68,27 +71,47 @@ class PrecomputedIrradiance:
         else:
             self.irradiance, self.radius, self.tree = np.zeros((0, 3)), np.zeros(0), None
 
-    def lookup(self, point, normal, candidates=8):
-        """Irradiance at the nearest precomputed point whose normal agrees with ``normal``.
+    def lookup(self, point, normal, surface=None, candidates=8, widen=64):
+        """Irradiance at the nearest precomputed point on the same side of the same surface.
+
+        A candidate matches when it lies on the same object (``surface``, when given), its
+        normal agrees with ``normal`` (``n_i · n > 0.7``: the
+        same side, not a perpendicular wall in a corner) and it lies on the tangent plane of
+        the point (:func:`~photonlab.render.estimate.on_surface`: not the outside of the
+        ceiling above the inside of a floor). Points with no match among the nearest
+        ``candidates`` look again among ``widen``; where still none matches, no photon
+        reached this side of this surface and the irradiance is zero. Never the nearest
+        point regardless: that is light through a wall.
 
         Parameters
         ----------
         point, normal : ndarray of shape (m, 3)
+        surface : ndarray of shape (m,) int, optional
+            The object each point lies on.
 
         Returns
         -------
         ndarray of shape (m, 3)
         """
-        if self.tree is None or len(point) == 0:
-            return np.zeros((len(point), 3))
-        k = min(candidates, len(self.points))
-        _, idx = self.tree.query(point, k=k)
-        idx = idx.reshape(len(point), k)
-        # The nearest point on the same side of the same surface: a photon on the other
-        # side of a thin wall, or on a perpendicular wall in a corner, must not leak in.
-        agree = np.einsum("mkj,mj->mk", self.normals[idx], normal) > 0.7
-        first = np.where(agree.any(axis=1), agree.argmax(axis=1), 0)
-        return self.irradiance[idx[np.arange(len(point)), first]]
+        m = len(point)
+        out = np.zeros((m, 3))
+        if self.tree is None or m == 0:
+            return out
+        rows = np.arange(m)
+        for k in dict.fromkeys((min(candidates, len(self.points)), min(widen, len(self.points)))):
+            _, idx = self.tree.query(point[rows], k=k)
+            idx = idx.reshape(len(rows), k)
+            agree = np.einsum("mkj,mj->mk", self.normals[idx], normal[rows]) > 0.7
+            agree &= on_surface(self.points[idx] - point[rows, None, :], normal[rows])
+            if surface is not None:
+                agree &= (self.surfaces[idx] == surface[rows, None]) | (self.surfaces[idx] < 0)
+            found = agree.any(axis=1)
+            first = agree.argmax(axis=1)
+            out[rows[found]] = self.irradiance[idx[found, first[found]]]
+            rows = rows[~found]
+            if len(rows) == 0:
+                break
+        return out
 
 
 def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specular=4, chunk=1 << 17,
@@ -160,7 +183,7 @@ def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, e
         a_d, a_s, ior = mats.diffuse[mat], mats.specular[mat], mats.ior[mat]
         dif = a_d.max(axis=1) > 0
         if dif.any():
-            e = precomputed.lookup(point[dif], normal[dif])
+            e = precomputed.lookup(point[dif], normal[dif], geom.object[hit.primitive[ok][dif]])
             out[rows[dif]] += weight[dif] * a_d[dif] / np.pi * e
         if level == max_specular:
             break

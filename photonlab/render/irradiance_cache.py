@@ -32,13 +32,15 @@ class IrradianceCache:
     normal: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     irradiance: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     radius: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    surface: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     _tree: object = None
 
     def __len__(self):
         return len(self.position)
 
-    def add(self, position, normal, irradiance, harmonic_distance):
-        """Append records (their R clamped to [r_min, r_max])."""
+    def add(self, position, normal, irradiance, harmonic_distance, surface=None):
+        """Append records (their R clamped to [r_min, r_max]); ``surface`` (k,) is the object
+        each lies on (``-1``, unknown, matches every object)."""
         from scipy.spatial import cKDTree
 
         r = np.clip(np.nan_to_num(harmonic_distance, posinf=self.r_max), self.r_min, self.r_max)
@@ -46,14 +48,19 @@ class IrradianceCache:
         self.normal = np.concatenate([self.normal, normal])
         self.irradiance = np.concatenate([self.irradiance, irradiance])
         self.radius = np.concatenate([self.radius, r])
+        surface = np.full(len(position), -1, np.int64) if surface is None else np.asarray(surface, np.int64)
+        self.surface = np.concatenate([self.surface, surface])
         self._tree = cKDTree(self.position)
 
-    def interpolate(self, point, normal, neighbours=24):
+    def interpolate(self, point, normal, neighbours=24, surface=None):
         """Interpolated irradiance and whether any record is valid at each point.
 
         Parameters
         ----------
         point, normal : ndarray of shape (m, 3)
+        surface : ndarray of shape (m,) int, optional
+            The object each point lies on: records of other objects never serve it (they
+            may see light from the far side of a wall).
 
         Returns
         -------
@@ -76,6 +83,9 @@ class IrradianceCache:
         w = np.where(np.isfinite(w), w, 1e12)
         in_front = np.einsum("mkj,mkj->mk", point[:, None, :] - self.position[safe], 0.5 * (n_i + normal[:, None, :]))
         valid = found & (w > 1.0 / self.a) & (in_front > -1e-3 * self.r_min) & (cos > 0)
+        if surface is not None:
+            rec = self.surface[safe]
+            valid &= (rec == surface[:, None]) | (rec < 0)
         w = np.where(valid, w, 0.0)
         total = w.sum(axis=1)
         covered = total > 0
@@ -84,7 +94,7 @@ class IrradianceCache:
         return e, covered
 
 
-def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_round=64):
+def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_round=64, surface=None):
     """Fill ``cache`` until it covers every point, then return the interpolated irradiance.
 
     Parameters
@@ -99,6 +109,8 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
     per_round : float
         Fraction of the still-uncovered points made records in one round.
     min_round : int
+    surface : ndarray of shape (m,) int, optional
+        The object each point lies on; records serve only points of their own object.
 
     Returns
     -------
@@ -108,7 +120,10 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
     e = np.zeros((m, 3))
     todo = np.arange(m)
     while len(todo):
-        e_t, covered = cache.interpolate(point[todo], normal[todo])
+        if surface is None:
+            e_t, covered = cache.interpolate(point[todo], normal[todo])
+        else:
+            e_t, covered = cache.interpolate(point[todo], normal[todo], surface=surface[todo])
         e[todo[covered]] = e_t[covered]
         todo = todo[~covered]
         if not len(todo):
@@ -123,5 +138,8 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
         _, first = np.unique(cell, axis=0, return_index=True)
         new = new[np.sort(first)]
         e_new, r_new = gather(point[new], normal[new])
-        cache.add(point[new], normal[new], e_new, r_new)
+        if surface is None:
+            cache.add(point[new], normal[new], e_new, r_new)
+        else:
+            cache.add(point[new], normal[new], e_new, r_new, surface[new])
     return e

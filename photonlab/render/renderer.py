@@ -151,12 +151,12 @@ def _prepare(scene, settings, maps):
     pm_caustic = None
     if settings.method == "photon" and "caustics" in settings.terms or "specular" in settings.terms:
         c = maps.caustic_map
-        pm_caustic = PhotonMap(c.position, c.direction, c.power, normal=c.normal) if len(c) else None
+        pm_caustic = PhotonMap(c.position, c.direction, c.power, normal=c.normal, surface=c.surface) if len(c) else None
     pm_global = None
     precomputed = None
     if settings.method == "global":
         g = maps.global_map
-        pm_global = PhotonMap(g.position, g.direction, g.power, normal=g.normal) if len(g) else None
+        pm_global = PhotonMap(g.position, g.direction, g.power, normal=g.normal, surface=g.surface) if len(g) else None
     if settings.method == "photon" and ("indirect" in settings.terms or "specular" in settings.terms):
         precomputed = PrecomputedIrradiance(maps.global_map, settings.global_k, settings.global_radius * scale,
                                             settings.precompute_stride, scene=scene,
@@ -226,7 +226,7 @@ def _band(task):
 
         if st["global"] is not None:
             L = timed("global", radiance_estimate, st["global"], hits.point, hits.normal, hits.diffuse,
-                      s.global_k, s.global_radius * scene.scale)
+                      s.global_k, s.global_radius * scene.scale, "none", 1.0, hits.surface)
             acc("global", hits.pixel, L * hits.throughput)
         acc("global", em_pix, em_rad)
         return start, stop, images, timings, cache_points
@@ -255,7 +255,8 @@ def _band(task):
         from .estimate import radiance_estimate
 
         radiance["caustics"] = timed("caustics", radiance_estimate, st["caustic"], sub.point, sub.normal,
-                                     sub.diffuse, s.caustic_k, s.caustic_radius * scene.scale, s.caustic_filter)
+                                     sub.diffuse, s.caustic_k, s.caustic_radius * scene.scale, s.caustic_filter,
+                                     1.0, sub.surface)
     if ("indirect" in want or "specular" in want) and st["precomputed"] is not None:
         from .gather import gather_irradiance
 
@@ -266,7 +267,8 @@ def _band(task):
             from .irradiance_cache import IrradianceCache, cached_irradiance
 
             cache = IrradianceCache(s.cache_a, s.cache_r_min * scene.scale, s.cache_r_max * scene.scale)
-            e = timed("indirect", cached_irradiance, cache, sub.point, sub.normal, gather, rng)
+            e = timed("indirect", cached_irradiance, cache, sub.point, sub.normal, gather, rng, 0.05, 64,
+                      sub.surface)
             cache_points = cache.position
         else:
             e, _ = timed("indirect", gather, sub.point, sub.normal)

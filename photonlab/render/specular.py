@@ -35,6 +35,9 @@ class DiffuseHits:
     pixel : ndarray of shape (m,) int
     specular_depth : ndarray of shape (m,) int
         Specular bounces between the eye and the hit (0: seen directly).
+    surface : ndarray of shape (m,) int
+        The object hit (``Scene.objects`` index): photons and irradiance of other objects
+        never light it.
     """
 
     point: np.ndarray
@@ -44,6 +47,11 @@ class DiffuseHits:
     throughput: np.ndarray
     pixel: np.ndarray
     specular_depth: np.ndarray
+    surface: np.ndarray = None
+
+    def __post_init__(self):
+        if self.surface is None:
+            self.surface = np.full(len(self.point), -1, dtype=np.int64)
 
     def __len__(self):
         return len(self.point)
@@ -55,7 +63,7 @@ class DiffuseHits:
     def concatenate(cls, parts):
         if not parts:
             z = np.zeros((0, 3))
-            return cls(z, z, z, z, z, np.zeros(0, int), np.zeros(0, int))
+            return cls(z, z, z, z, z, np.zeros(0, int), np.zeros(0, int), np.zeros(0, np.int64))
         return cls(*(np.concatenate([getattr(p, f) for p in parts]) for f in cls.__dataclass_fields__))
 
 
@@ -112,6 +120,7 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
         ok = hit.hit
         origin, direction, throughput, pixel, depth = origin[ok], direction[ok], throughput[ok], pixel[ok], depth[ok]
         point, mat = hit.point[ok], hit.material[ok]
+        surface = geom.object[hit.primitive[ok]]
         normal = facing_normal(hit.normal[ok], direction)
         geo_n = hit.normal[ok]
         a_d, a_s, ior = mats.diffuse[mat], mats.specular[mat], mats.ior[mat]
@@ -119,7 +128,7 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
         dif = a_d.max(axis=1) > 0
         if dif.any():
             parts.append(DiffuseHits(point[dif], normal[dif], direction[dif], a_d[dif], throughput[dif],
-                                     pixel[dif], depth[dif]))
+                                     pixel[dif], depth[dif], surface[dif]))
         if level == max_depth:
             break
 

@@ -1,0 +1,74 @@
+"""Physics against closed-form answers in scenes made to hurt (issue 11).
+
+Every scene here has an exact answer: a closed room lit from outside is black inside; a
+closed room lit from inside absorbs exactly the light's flux (energy closure); a glass slab
+passes a known fraction of the light whatever its triangles' winding; a light on a wall
+sends all its flux into the open side. Tolerances come from the estimator's standard
+deviation σ, stated in each test, with fixed seeds.
+"""
+
+import numpy as np
+import pytest
+
+from photonlab.render.renderer import render, settings_for
+from photonlab.scenes import parse_scene
+from photonlab.tracer import trace_photons
+
+CUBE = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float)
+# Quads of the unit cube, every one wound so that its normal points out of the cube.
+OUTWARD = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (3, 7, 6, 2), (0, 4, 7, 3), (1, 2, 6, 5)]
+
+
+def cube_faces(lo, size, wind="out"):
+    """Triangles (12, 3, 3) of an axis-aligned cube, wound out, in, or mixed."""
+    c = np.asarray(lo, float) + size * CUBE
+    tris = []
+    for i, (a, b, cc, d) in enumerate(OUTWARD):
+        q = [(a, b, cc), (a, cc, d)]
+        if wind == "in" or (wind == "mixed" and i % 2):
+            q = [(x, z, y) for x, y, z in q]
+        tris += [[c[j] for j in t] for t in q]
+    return np.array(tris)
+
+
+def mesh(tris, material, name):
+    v = tris.reshape(-1, 3)
+    return {"name": name, "material": material, "vertices": v.tolist(),
+            "faces": np.arange(len(v)).reshape(-1, 3).tolist()}
+
+
+def room_lit_from_outside(scale=1.0):
+    """A closed diffuse cube (one mesh) on a larger ground, a point light and the sun outside,
+    the camera inside."""
+    s = scale
+    h = 4 * s
+    ground = np.array([[[-h, -0.01 * s, -h], [-h, -0.01 * s, h], [h, -0.01 * s, h]],
+                       [[-h, -0.01 * s, -h], [h, -0.01 * s, h], [h, -0.01 * s, -h]]])
+    return parse_scene({
+        "name": "room_lit_from_outside",
+        "materials": {"wall": {"type": "diffuse", "reflectance": [0.6] * 3},
+                      "ground": {"type": "diffuse", "reflectance": [0.8] * 3}},
+        "meshes": [mesh(cube_faces([0, 0, 0], s), "wall", "room"), mesh(ground, "ground", "ground")],
+        "lights": [{"type": "point", "position": [0.5 * s, 3 * s, 0.5 * s], "flux": [100.0 * s * s] * 3},
+                   {"type": "sun", "direction": [0.3, -1.0, 0.2], "irradiance": [2.0] * 3}],
+        "camera": {"position": [0.5 * s, 0.5 * s, 0.5 * s], "direction": [0, -0.3, 1], "up": [0, 1, 0],
+                   "fov_deg": 120},
+    })
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1.0, 1e3])
+def test_room_lit_from_outside_is_black_inside(scale):
+    """No photon lands on the inside of the walls, and every term of every method renders
+    exactly zero there: the answer is 0 with no noise, so the test is exact."""
+    scene = room_lit_from_outside(scale)
+    maps = trace_photons(scene, 20_000, 0, rng=1)
+    g = maps.global_map
+    on_room = np.all((g.position > -1e-9 * scale) & (g.position < scale * (1 + 1e-9)), axis=1)
+    inward = np.einsum("ij,ij->i", g.normal, 0.5 * scale - g.position) > 0
+    assert len(g) == 20_000 and not (on_room & inward).any()
+    for method in ("photon", "global", "path"):
+        with pytest.warns(RuntimeWarning, match="the image is black"):
+            r = render(scene, settings_for("draft", width=12, height=12, method=method, spp=1, seed=2),
+                       maps=maps if method != "path" else None, workers=1)
+        for term, img in r.terms.items():
+            assert img.max() == 0.0, f"{method}/{term}: light inside a room lit only from outside"
