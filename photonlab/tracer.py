@@ -28,6 +28,7 @@ from .errors import OptionError
 from .pipeline import Pipeline
 from .scenes.model import PointLight, SkyLight, SpotLight, SquareLight, SunLight
 from .stages.aiming import aim_at_spheres, aim_parallel
+from .render.surfaces import AIR, glass_crossing
 from .stages.roulette import REFLECT, TRANSMIT
 
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
@@ -180,6 +181,9 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
     index = np.arange(len(origin))
     spec_b = np.zeros(len(origin), dtype=np.int32)
     diff_b = np.zeros(len(origin), dtype=np.int32)
+    # The glass each photon travels in (every light is in air): entering or leaving glass is
+    # decided by this, not by the winding of the triangle hit.
+    medium = np.full(len(origin), AIR, dtype=np.int64)
     out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc, out_srf = [], [], [], [], [], [], []
     bounces = rays = 0
     any_dielectric = bool(mats.is_dielectric.any())
@@ -195,7 +199,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
         keep = hit.hit
         if not keep.all():
             origin, direction, power = origin[keep], direction[keep], power[keep]
-            index, spec_b, diff_b = index[keep], spec_b[keep], diff_b[keep]
+            index, spec_b, diff_b, medium = index[keep], spec_b[keep], diff_b[keep], medium[keep]
             point, normal, material = hit.point[keep], hit.normal[keep], hit.material[keep]
             primitive = hit.primitive[keep]
         else:
@@ -234,9 +238,8 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
         transmittance = np.zeros_like(reflectance)
         glass = mats.ior[material] > 0 if any_dielectric else None
         if glass is not None and glass.any():
-            cos_g = cos[glass]
-            ior = mats.ior[material[glass]]
-            f = pipeline.fresnel(np.abs(cos_g), np.where(cos_g < 0, 1.0 / ior, ior))
+            eta_g, _ = glass_crossing(medium[glass], material[glass], mats.ior)
+            f = pipeline.fresnel(np.abs(cos[glass]), eta_g)
             reflectance[glass] = f[:, None]
             transmittance[glass] = 1.0 - f[:, None]
 
@@ -251,7 +254,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             point, normal, direction, material = point[live], normal[live], direction[live], material[live]
             cos, facing = cos[live], facing[live]
             power, scale, event = power[live], scale[live], event[live]
-            index, spec_b, diff_b = index[live], spec_b[live], diff_b[live]
+            index, spec_b, diff_b, medium = index[live], spec_b[live], diff_b[live], medium[live]
             a_d, a_s = a_d[live], a_s[live]
             glass = glass[live] if glass is not None else None
         if len(point) == 0:
@@ -276,9 +279,10 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
                 new_dir[m] = pipeline.reflect(direction[m], facing[m])
             t = glass & (event == TRANSMIT)
             if t.any():
-                ior = mats.ior[material[t]]
-                eta = np.where(cos[t] < 0, 1.0 / ior, ior)
-                new_dir[t], _ = pipeline.refract(direction[t], facing[t], eta)
+                eta, after = glass_crossing(medium[t], material[t], mats.ior)
+                new_dir[t], total = pipeline.refract(direction[t], facing[t], eta)
+                # A photon sent on by total internal reflection stays where it was.
+                medium[t] = np.where(total, medium[t], after)
 
         power = power * scale
         spec_b = spec_b + specular
@@ -288,7 +292,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             alive &= diff_b == 0
         if not alive.all():
             point, normal, new_dir, power = point[alive], normal[alive], new_dir[alive], power[alive]
-            index, spec_b, diff_b = index[alive], spec_b[alive], diff_b[alive]
+            index, spec_b, diff_b, medium = index[alive], spec_b[alive], diff_b[alive], medium[alive]
         origin = geom.offset_origin(point, normal, new_dir)
         direction = new_dir
 

@@ -72,3 +72,66 @@ def test_room_lit_from_outside_is_black_inside(scale):
                        maps=maps if method != "path" else None, workers=1)
         for term, img in r.terms.items():
             assert img.max() == 0.0, f"{method}/{term}: light inside a room lit only from outside"
+
+
+SUN_DEG = 50.0  # beyond the critical angle of 1.5 seen from inside (41.8°): a flipped slab is black
+
+
+def slab_scene(wind, scale=1.0, floor_half=6.0):
+    """A glass slab (ior 1.5, a closed box mesh wound ``wind``) 0.5 above a diffuse floor,
+    under a sun 50° from the zenith."""
+    s = scale
+    slab = cube_faces([0, 0, 0], 1.0, wind) * np.array([10.0, 0.05, 10.0]) + np.array([-5.0, 0.5, -5.0])
+    h = floor_half
+    floor = np.array([[[-h, 0, -h], [-h, 0, h], [h, 0, h]], [[-h, 0, -h], [h, 0, h], [h, 0, -h]]])
+    a = np.radians(SUN_DEG)
+    return parse_scene({
+        "name": f"slab_{wind}",
+        "materials": {"glass": {"type": "glass", "ior": 1.5}, "floor": {"type": "diffuse", "reflectance": [0.5] * 3}},
+        "meshes": [mesh(slab * s, "glass", "slab"), mesh(floor * s, "floor", "floor")],
+        "lights": [{"type": "sun", "direction": [np.sin(a), -np.cos(a), 0.0], "irradiance": [1.0, 1.0, 1.0]}],
+        "camera": {"position": [0.0, 3.0 * s, -8.0 * s], "direction": [0, -0.35, 1], "up": [0, 1, 0], "fov_deg": 50},
+    })
+
+
+def slab_transmittance():
+    """``(1 − F)/(1 + F)``: the fraction of light a slab passes, all internal reflections
+    summed (F is the same at both faces for the same angle)."""
+    from photonlab.stages.scattering import fresnel
+
+    f = float(fresnel(np.array([np.cos(np.radians(SUN_DEG))]), np.array([1 / 1.5]))[0])
+    return (1 - f) / (1 + f)
+
+
+def caustic_irradiance(maps, half, scale=1.0):
+    """Mean irradiance of the caustic photons on the floor square |x|, |z| < half, and σ.
+
+    Each emitted photon stores at most one caustic photon, so with y_i its power over the
+    area (0 if not stored) the estimate is Σ y_i and ``σ² = Σ y_i² − (Σ y_i)² / N``."""
+    c = maps.caustic_map
+    inside = (np.abs(c.position[:, 0]) < half * scale) & (np.abs(c.position[:, 2]) < half * scale)
+    y = c.power[inside, 0] / (2 * half * scale) ** 2
+    total = y.sum()
+    return total, np.sqrt(max((y**2).sum() - total**2 / c.emitted, 0.0))
+
+
+@pytest.mark.parametrize("wind", ["out", "in", "mixed"])
+def test_glass_slab_passes_the_same_light_whatever_its_winding(wind):
+    """Under the slab's middle the caustic irradiance is E cos θ (1 − F)/(1 + F), held to 4σ
+    (σ from the photons themselves: 0.53 % with 60 000 photons). The square |x|, |z| < 3.5
+    sees only light that entered the top face and left the bottom one: the light shifts
+    0.63 sideways on its way down, and light that enters a side face stays in the slab by
+    total internal reflection."""
+    maps = trace_photons(slab_scene(wind), 0, 60_000, rng=3)
+    e, sigma = caustic_irradiance(maps, 3.5)
+    expected = np.cos(np.radians(SUN_DEG)) * slab_transmittance()
+    assert sigma < 0.01 * expected
+    assert abs(e - expected) < 4 * sigma, f"{wind}: {e:.5f} vs {expected:.5f} (σ {sigma:.5f})"
+
+
+def test_path_traced_slab_is_identical_for_either_winding():
+    """Glass decisions come from the medium, not the normal: same seed, same image."""
+    images = [render(slab_scene(w), settings_for("draft", width=16, height=12, method="path", spp=2, seed=4),
+                     workers=1).image for w in ("out", "in")]
+    assert images[0].max() > 0
+    np.testing.assert_allclose(images[0], images[1], rtol=1e-9, atol=1e-12)

@@ -21,7 +21,7 @@ from ..stages.sampling import cosine_hemisphere, to_world
 from ..stages.scattering import fresnel, reflect, refract
 from .direct import stratified_square
 from .estimate import irradiance_estimate, on_surface
-from .surfaces import facing_normal
+from .surfaces import AIR, facing_normal, glass_crossing
 
 
 class PrecomputedIrradiance:
@@ -166,6 +166,8 @@ def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, e
     out = np.zeros((n, 3))
     weight = np.ones((n, 3))
     rows = np.arange(n)
+    # Gather rays leave diffuse surfaces in air; the glass they enter is tracked from there.
+    medium = np.full(n, AIR, dtype=np.int64)
     first_t = None
     for level in range(max_specular + 1):
         hit = geom.intersect(origin, direction)
@@ -175,7 +177,7 @@ def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, e
             miss = ~hit.hit
             out[rows[miss]] += weight[miss] * environment(direction[miss])
         ok = hit.hit
-        rows, weight, direction = rows[ok], weight[ok], direction[ok]
+        rows, weight, direction, medium = rows[ok], weight[ok], direction[ok], medium[ok]
         point, mat, geo_n = hit.point[ok], hit.material[ok], hit.normal[ok]
         if len(rows) == 0:
             break
@@ -190,20 +192,21 @@ def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, e
         spec = (a_s.max(axis=1) > 0) | (ior > 0)
         if not spec.any():
             break
-        rows, weight, direction = rows[spec], weight[spec], direction[spec]
-        point, normal, geo_n, a_s, ior = point[spec], normal[spec], geo_n[spec], a_s[spec], ior[spec]
+        rows, weight, direction, medium = rows[spec], weight[spec], direction[spec], medium[spec]
+        point, normal, geo_n, a_s, ior, mat = point[spec], normal[spec], geo_n[spec], a_s[spec], ior[spec], mat[spec]
         new_d = reflect(direction, normal)
         weight = weight * np.where((ior > 0)[:, None], 1.0, a_s)
         glass = ior > 0
         if glass.any():
             cos = np.einsum("ij,ij->i", direction[glass], geo_n[glass])
-            eta = np.where(cos < 0, 1.0 / ior[glass], ior[glass])
+            eta, after = glass_crossing(medium[glass], mat[glass], mats.ior)
             f = fresnel(np.abs(cos), eta)
-            t_dir, _ = refract(direction[glass], normal[glass], eta)
-            take_t = rng.random(len(f)) >= f
+            t_dir, tir = refract(direction[glass], normal[glass], eta)
+            take_t = (rng.random(len(f)) >= f) & ~tir
             gd = new_d[glass]
             gd[take_t] = t_dir[take_t]
             new_d[glass] = gd
+            medium[np.flatnonzero(glass)[take_t]] = after[take_t]
         origin = geom.offset_origin(point, geo_n, new_d)
         direction = new_d
     return out, first_t

@@ -17,7 +17,7 @@ import numpy as np
 from ..stages.sampling import cosine_hemisphere, phong_lobe, to_world
 from ..stages.scattering import fresnel, reflect, refract
 from .direct import irradiance_direct
-from .surfaces import emitted_radiance, facing_normal
+from .surfaces import AIR, emitted_radiance, facing_normal, glass_crossing
 
 
 def trace_paths(scene, origin, direction, rng, max_depth=64, environment=None):
@@ -42,6 +42,8 @@ def trace_paths(scene, origin, direction, rng, max_depth=64, environment=None):
     rows = np.arange(n)
     weight = np.ones((n, 3))
     count_emission = np.ones(n, dtype=bool)
+    # The glass each path travels in; eye rays start in air (see surfaces.glass_crossing).
+    medium = np.full(n, AIR, dtype=np.int64)
     for depth in range(max_depth):
         if len(rows) == 0:
             break
@@ -53,7 +55,7 @@ def trace_paths(scene, origin, direction, rng, max_depth=64, environment=None):
             miss = ~hit.hit
             out[rows[miss & count_emission]] += weight[miss & count_emission] * environment(direction[miss & count_emission])
         ok = hit.hit
-        rows, weight, direction = rows[ok], weight[ok], direction[ok]
+        rows, weight, direction, medium = rows[ok], weight[ok], direction[ok], medium[ok]
         point, mat, geo_n = hit.point[ok], hit.material[ok], hit.normal[ok]
         if len(rows) == 0:
             break
@@ -89,11 +91,13 @@ def trace_paths(scene, origin, direction, rng, max_depth=64, environment=None):
         if glass.any():
             s = glass
             cos = np.einsum("ij,ij->i", direction[s], geo_n[s])
-            eta = np.where(cos < 0, 1.0 / ior[s], ior[s])
+            eta, after = glass_crossing(medium[s], mat[s], mats.ior)
             f = fresnel(np.abs(cos), eta)
-            t_dir, _ = refract(direction[s], normal[s], eta)
+            t_dir, tir = refract(direction[s], normal[s], eta)
             r_dir = reflect(direction[s], normal[s])
-            new_d[s] = np.where((u[s, 1] < f)[:, None], r_dir, t_dir)
+            take_t = (u[s, 1] >= f) & ~tir
+            new_d[s] = np.where(take_t[:, None], t_dir, r_dir)
+            medium[np.flatnonzero(s)[take_t]] = after[take_t]
             new_w[s] = weight[s]
         count_emission = ~take_d
         if depth >= 3:
@@ -104,7 +108,7 @@ def trace_paths(scene, origin, direction, rng, max_depth=64, environment=None):
         else:
             keep = np.ones(m, dtype=bool)
         keep &= new_w.max(axis=1) > 0
-        rows, weight, direction = rows[keep], new_w[keep], new_d[keep]
+        rows, weight, direction, medium = rows[keep], new_w[keep], new_d[keep], medium[keep]
         count_emission = count_emission[keep]
         origin = geom.offset_origin(point[keep], geo_n[keep], direction)
     return out

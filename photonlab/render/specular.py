@@ -15,7 +15,7 @@ import numpy as np
 
 from ..stages.sampling import phong_lobe, to_world
 from ..stages.scattering import fresnel, reflect, refract
-from .surfaces import emitted_radiance, environment_radiance, facing_normal, has_environment
+from .surfaces import AIR, emitted_radiance, environment_radiance, facing_normal, glass_crossing, has_environment
 
 
 @dataclass
@@ -95,6 +95,8 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
     parts = []
     em_pix, em_rad, em_depth, em_sky = [], [], [], []
     depth = np.zeros(len(origin), dtype=int)
+    # The glass each ray travels in; the camera is in air (see surfaces.glass_crossing).
+    medium = np.full(len(origin), AIR, dtype=np.int64)
     cutoff = min_weight * throughput.max(initial=0.0)
     sky = has_environment(scene)
     for level in range(max_depth + 1):
@@ -119,6 +121,7 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
             em_sky.append(np.ones(len(miss), dtype=bool))
         ok = hit.hit
         origin, direction, throughput, pixel, depth = origin[ok], direction[ok], throughput[ok], pixel[ok], depth[ok]
+        medium = medium[ok]
         point, mat = hit.point[ok], hit.material[ok]
         surface = geom.object[hit.primitive[ok]]
         normal = facing_normal(hit.normal[ok], direction)
@@ -132,9 +135,9 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
         if level == max_depth:
             break
 
-        new_o, new_d, new_w, new_p, new_depth = [], [], [], [], []
+        new_o, new_d, new_w, new_p, new_depth, new_m = [], [], [], [], [], []
 
-        def push(sel, d, w):
+        def push(sel, d, w, m):
             keep = w.max(axis=1) > cutoff
             sel_idx = np.flatnonzero(sel)[keep]
             if len(sel_idx):
@@ -144,6 +147,7 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
                 new_w.append(w[keep])
                 new_p.append(pixel[sel_idx])
                 new_depth.append(depth[sel_idx] + 1)
+                new_m.append(m[keep])
 
         spec = (a_s.max(axis=1) > 0) & (ior == 0)
         if spec.any():
@@ -155,21 +159,22 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
                 d[glossy] = lobe
             w = throughput[spec] * a_s[spec]
             w[np.einsum("ij,ij->i", d, normal[spec]) <= 0] = 0.0
-            push(spec, d, w)
+            push(spec, d, w, medium[spec])
         glass = ior > 0
         if glass.any():
             cos = np.einsum("ij,ij->i", direction[glass], geo_n[glass])
-            eta = np.where(cos < 0, 1.0 / ior[glass], ior[glass])
+            eta, after = glass_crossing(medium[glass], mat[glass], mats.ior)
             f = fresnel(np.abs(cos), eta)
-            push(glass, reflect(direction[glass], normal[glass]), throughput[glass] * f[:, None])
+            push(glass, reflect(direction[glass], normal[glass]), throughput[glass] * f[:, None], medium[glass])
             t_dir, tir = refract(direction[glass], normal[glass], eta)
             w = throughput[glass] * (1.0 - f)[:, None]
             w[tir] = 0.0
-            push(glass, t_dir, w)
+            push(glass, t_dir, w, after)
         if not new_o:
             break
         origin, direction = np.concatenate(new_o), np.concatenate(new_d)
         throughput, pixel, depth = np.concatenate(new_w), np.concatenate(new_p), np.concatenate(new_depth)
+        medium = np.concatenate(new_m)
 
     emission = (np.concatenate(em_pix) if em_pix else np.zeros(0, int),
                 np.concatenate(em_rad) if em_rad else np.zeros((0, 3)),
