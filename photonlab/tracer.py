@@ -141,6 +141,10 @@ def _emit(scene, pipeline, n, rng, aimed):
                 o, d, pw = pipeline.sun_emission(light.direction, light.irradiance, c, r, int(n_l), rng)
         else:
             o, d, pw = _emit_aimed(scene, light, flux, int(n_l), rng, centers, radii)
+        if isinstance(light, SquareLight):
+            # The quad may also be a surface (its material): start off it, on the side the
+            # photon leaves into, or the first cast may find the light itself at t ≈ 0.
+            o = scene.geometry.offset_origin(o, np.broadcast_to(light.normal, o.shape), d)
         # Multinomial light choice: each photon stands for Φ_l / (N p_l), not Φ_l / n_l.
         parts.append((o, d, pw * (n_l / (n * p_l))))
     return tuple(np.concatenate([p[i] for p in parts]) for i in range(3))

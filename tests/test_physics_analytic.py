@@ -77,11 +77,11 @@ def test_room_lit_from_outside_is_black_inside(scale):
 SUN_DEG = 50.0  # beyond the critical angle of 1.5 seen from inside (41.8°): a flipped slab is black
 
 
-def slab_scene(wind, scale=1.0, floor_half=6.0):
+def slab_scene(wind, scale=1.0, floor_half=6.0, thickness=0.05):
     """A glass slab (ior 1.5, a closed box mesh wound ``wind``) 0.5 above a diffuse floor,
     under a sun 50° from the zenith."""
     s = scale
-    slab = cube_faces([0, 0, 0], 1.0, wind) * np.array([10.0, 0.05, 10.0]) + np.array([-5.0, 0.5, -5.0])
+    slab = cube_faces([0, 0, 0], 1.0, wind) * np.array([10.0, thickness, 10.0]) + np.array([-5.0, 0.5, -5.0])
     h = floor_half
     floor = np.array([[[-h, 0, -h], [-h, 0, h], [h, 0, h]], [[-h, 0, -h], [h, 0, h], [h, 0, -h]]])
     a = np.radians(SUN_DEG)
@@ -115,14 +115,16 @@ def caustic_irradiance(maps, half, scale=1.0):
     return total, np.sqrt(max((y**2).sum() - total**2 / c.emitted, 0.0))
 
 
-@pytest.mark.parametrize("wind", ["out", "in", "mixed"])
-def test_glass_slab_passes_the_same_light_whatever_its_winding(wind):
+@pytest.mark.parametrize("wind,floor,thickness", [("out", 6.0, 0.05), ("in", 6.0, 0.05), ("mixed", 6.0, 0.05),
+                                                   ("out", 1000.0, 0.01), ("in", 1000.0, 1e-3)])
+def test_glass_slab_passes_the_same_light_whatever_its_winding(wind, floor, thickness):
     """Under the slab's middle the caustic irradiance is E cos θ (1 − F)/(1 + F), held to 4σ
     (σ from the photons themselves: 0.53 % with 60 000 photons). The square |x|, |z| < 3.5
     sees only light that entered the top face and left the bottom one: the light shifts
     0.63 sideways on its way down, and light that enters a side face stays in the slab by
-    total internal reflection."""
-    maps = trace_photons(slab_scene(wind), 0, 60_000, rng=3)
+    total internal reflection. Over a floor 2 km wide a slab 1 cm or 1 mm thick must pass
+    the same light: ray offsets do not grow with the scene."""
+    maps = trace_photons(slab_scene(wind, floor_half=floor, thickness=thickness), 0, 60_000, rng=3)
     e, sigma = caustic_irradiance(maps, 3.5)
     expected = np.cos(np.radians(SUN_DEG)) * slab_transmittance()
     assert sigma < 0.01 * expected
@@ -135,3 +137,86 @@ def test_path_traced_slab_is_identical_for_either_winding():
                      workers=1).image for w in ("out", "in")]
     assert images[0].max() > 0
     np.testing.assert_allclose(images[0], images[1], rtol=1e-9, atol=1e-12)
+
+
+RHO = 0.5
+
+
+def closed_room(size, lo=(0.0, 0.0, 0.0), light=None, ground=None):
+    """A closed grey cube of the given size (a box of sizes (3,)) at ``lo``, a point light
+    of flux 1 inside, optionally a large ground far below (a large scene around it)."""
+    size = np.broadcast_to(np.asarray(size, float), (3,))
+    lo = np.asarray(lo, float)
+    tris = cube_faces([0, 0, 0], 1.0) * size + lo
+    meshes = [mesh(tris, "wall", "room")]
+    if ground is not None:
+        g, y = ground
+        meshes.append(mesh(np.array([[[-g, y, -g], [-g, y, g], [g, y, g]], [[-g, y, -g], [g, y, g], [g, y, -g]]]),
+                           "wall", "ground"))
+    light = lo + size * np.array([0.3, 0.55, 0.45]) if light is None else light
+    return parse_scene({
+        "name": "closed_room",
+        "materials": {"wall": {"type": "diffuse", "reflectance": [RHO] * 3}},
+        "meshes": meshes,
+        "lights": [{"type": "point", "position": light.tolist(), "flux": [1.0] * 3}],
+    })
+
+
+def closed_sphere(radius, center=(0.0, 0.0, 0.0)):
+    center = np.asarray(center, float)
+    return parse_scene({
+        "name": "closed_sphere",
+        "materials": {"wall": {"type": "diffuse", "reflectance": [RHO] * 3}},
+        "spheres": [{"material": "wall", "center": center.tolist(), "radius": float(radius)}],
+        "lights": [{"type": "point", "position": (center + radius * np.array([0.2, -0.5, 0.1])).tolist(),
+                    "flux": [1.0] * 3}],
+    })
+
+
+def assert_energy_closure(scene, inside, n=40_000, seed=7):
+    """Every photon stays in the room, and the flux stored on its walls is ``Φ / (1 − ρ)``.
+
+    With survival probability ρ and unchanged power a photon is stored K times, K
+    geometric with mean ``1 / (1 − ρ)`` and variance ``ρ / (1 − ρ)²``; the stored flux of N
+    emitted photons then has ``σ = Φ √ρ / ((1 − ρ) √N)``: 0.5 % here. Held to 4σ.
+    """
+    g = trace_photons(scene, n, 0, rng=seed).global_map
+    assert inside(g.position, g.normal).all(), "photons stored outside the room: light left it"
+    stored = g.power[:, 0].sum()
+    sigma = np.sqrt(RHO) / (1 - RHO) / np.sqrt(g.emitted)
+    assert abs(stored - 1 / (1 - RHO)) < 4 * sigma, f"stored {stored:.4f}, expected {1 / (1 - RHO):.4f} ± {sigma:.4f}"
+
+
+def in_box(lo, size):
+    lo, hi = np.asarray(lo, float), np.asarray(lo, float) + size
+    center = 0.5 * (lo + hi)
+    slack = 1e-12 * (np.abs(lo).max() + np.abs(hi).max())
+
+    def inside(position, normal):
+        within = np.all((position >= lo - slack) & (position <= hi + slack), axis=1)
+        return within & (np.einsum("ij,ij->i", normal, center - position) > 0)
+
+    return inside
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1.0, 1e3])
+def test_energy_closure_in_closed_rooms_at_every_scale(scale):
+    assert_energy_closure(closed_room(scale), in_box([0, 0, 0], scale))
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1.0, 1e3])
+def test_energy_closure_in_a_closed_sphere_at_every_scale(scale):
+    center = np.array([1.0, 2.0, -0.5]) * scale
+
+    def inside(position, normal):
+        r = position - center
+        return (np.abs(np.linalg.norm(r, axis=1) / scale - 1) < 1e-9) & (np.einsum("ij,ij->i", normal, r) < 0)
+
+    assert_energy_closure(closed_sphere(scale, center), inside)
+
+
+@pytest.mark.parametrize("height", [5e-3, 1e-4])
+def test_thin_room_in_a_large_scene_keeps_its_energy(height):
+    """A room 1 m × ``height`` × 1 m, 1 km from the origin, in a scene 2 km across."""
+    lo, size = np.array([1000.0, 0.0, 1000.0]), np.array([1.0, height, 1.0])
+    assert_energy_closure(closed_room(size, lo, ground=(1000.0, -1.0)), in_box(lo, size))

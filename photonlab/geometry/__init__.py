@@ -61,9 +61,17 @@ class SceneGeometry:
         self.sphere_radius = scene.sphere_radius
         self.material = np.concatenate([scene.triangle_material, scene.sphere_material]).astype(np.int64)
         self.object = np.concatenate([scene.triangle_object, scene.sphere_object]).astype(np.int64)
-        # Rays start a little off the surface they leave (see offset_origin); the sphere
-        # test also ignores roots this close.
-        self.epsilon = 1e-6 * scene.scale
+        # Rays start off the surface they leave by the floating-point error of the points of
+        # this scene (see offset_origin). Every coordinate that enters a hit (vertices,
+        # sphere centres, ray origins up to the sun's disk beyond the bounding sphere, hit
+        # points) is at most `magnitude` in size, per axis.
+        lo, hi = scene.bounds
+        center, radius = scene.bounding_sphere
+        self.magnitude = np.maximum(np.abs(lo), np.abs(hi)) + 2.5 * radius
+        self.error = ERROR_GAMMA * self.magnitude
+        # Kept for callers that ask for a length below which nothing is resolved: the
+        # rounding error of a coordinate here, never a fraction of the scene's size.
+        self.epsilon = float(self.error.max())
 
     def intersect(self, origin, direction, t_max=None):
         """Closest hit of each ray.
@@ -87,7 +95,7 @@ class SceneGeometry:
         else:
             t, prim = np.full(n, np.inf), np.full(n, -1, dtype=np.int64)
         if len(self.sphere_radius):
-            ts, si = intersect_spheres(origin, direction, self.sphere_center, self.sphere_radius, self.epsilon)
+            ts, si = intersect_spheres(origin, direction, self.sphere_center, self.sphere_radius)
             if t_max is not None:
                 ts = np.where(ts < t_max, ts, np.inf)
             closer = ts < t
@@ -129,7 +137,7 @@ class SceneGeometry:
         t_max = np.broadcast_to(np.asarray(t_max, dtype=float), (len(origin),))
         blocked = np.zeros(len(origin), dtype=bool)
         if len(self.sphere_radius):
-            ts, _ = intersect_spheres(origin, direction, self.sphere_center, self.sphere_radius, self.epsilon)
+            ts, _ = intersect_spheres(origin, direction, self.sphere_center, self.sphere_radius)
             blocked = ts < t_max
         if self.accelerator is not None:
             rest = np.flatnonzero(~blocked)
@@ -141,8 +149,18 @@ class SceneGeometry:
         """Move ray origins off the surface, to the side ``direction`` leaves into.
 
         A ray that starts exactly on its surface may hit that surface again at t ≈ 0
-        through round-off ("shadow acne"); nudging it by a scene-relative epsilon along the
-        normal avoids that.
+        through round-off ("shadow acne"). Following pbrt-v4 (Pharr, Jakob and Humphreys,
+        *Physically Based Rendering*, 4th ed., 6.8.6) the origin moves along the normal by
+        the floating-point error of the point projected on the normal,
+        ``d = Σ_i |n_i| δ_i``, and then one more ULP away in every coordinate. Here the
+        error bound is ``δ_i = γ_64 · M_i`` (``γ_n = n ε / (1 − n ε)``, ε the unit round-off):
+        ``M_i`` bounds every coordinate that enters a hit (vertices, ray origins, ray
+        lengths), and each of the few dozen operations from the scene's numbers to a hit
+        point, or to the sign of a ray/plane or ray/sphere test from an offset origin,
+        errs by at most ε times such a number. So the offset is a few 1e-15 of the scene's
+        coordinates: a 5 mm room in a 1 km scene and a sub-millimetre detail keep their
+        surfaces, where an offset of a fixed fraction of the scene's size would step
+        through them.
 
         Parameters
         ----------
@@ -152,5 +170,19 @@ class SceneGeometry:
         -------
         ndarray of shape (N, 3)
         """
-        side = np.sign(np.einsum("ij,ij->i", normal, direction))[:, None]
-        return point + (10.0 * self.epsilon) * side * normal
+        side = np.sign(np.einsum("ij,ij->i", normal, direction))
+        d = np.abs(normal) @ self.error
+        offset = (d * side)[:, None] * normal
+        moved = point + offset
+        # One ULP further from the surface per coordinate, so rounding the sum above
+        # towards the surface cannot undo it.
+        away = np.where(offset > 0, np.inf, np.where(offset < 0, -np.inf, moved))
+        return np.nextafter(moved, away)
+
+
+#: n of the error bound γ_n of offset_origin: generous for the ~10 operations of a hit point
+#: and the ~10 of a ray/plane or ray/sphere test, each of which errs by ε times a
+#: coordinate no larger than the bound M.
+ERROR_N = 64
+_EPS = np.finfo(float).eps / 2
+ERROR_GAMMA = ERROR_N * _EPS / (1 - ERROR_N * _EPS)

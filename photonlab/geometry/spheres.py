@@ -3,13 +3,18 @@
 import numpy as np
 
 
-def intersect_spheres(origin, direction, center, radius, t_min):
+def intersect_spheres(origin, direction, center, radius, t_min=0.0):
     """Closest intersection of each ray with a set of spheres.
 
-    Solves ``|o + t d - c|² = r²`` for each sphere: with ``oc = o - c``,
-    ``t = (-b ± sqrt(b² - a (|oc|² - r²))) / a`` where ``a = d·d`` and ``b = oc·d``. The
-    nearer root is used unless it lies behind ``t_min`` (the ray starts inside the sphere,
-    as a photon inside a glass ball does), then the farther one.
+    Solves ``|o + t d - c|² = r²`` for each sphere: with ``oc = o - c``, ``a = d·d``,
+    ``b = oc·d`` and ``c = |oc|² − r²`` the roots are ``q / a`` and ``c / q`` for
+    ``q = −(b + sign(b) √(b² − a c))``. This form never subtracts two nearly equal numbers
+    (the textbook ``(−b ± √disc) / a`` does for the root near 0 of a ray leaving the
+    surface), so the sign of a small root is right whenever the sign of ``c`` is, that is
+    whenever the origin is off the surface by more than the rounding error of ``|oc|²``,
+    which :meth:`~photonlab.geometry.SceneGeometry.offset_origin` guarantees. The nearer
+    root is used unless it lies behind ``t_min`` (the ray starts inside the sphere, as a
+    photon inside a glass ball does), then the farther one.
 
     Parameters
     ----------
@@ -17,7 +22,7 @@ def intersect_spheres(origin, direction, center, radius, t_min):
     center : ndarray of shape (S, 3)
     radius : ndarray of shape (S,)
     t_min : float
-        Hits closer than this are ignored (self-intersection guard).
+        Only hits with ``t > t_min`` count (0: everything in front of the origin).
 
     Returns
     -------
@@ -37,9 +42,10 @@ def intersect_spheres(origin, direction, center, radius, t_min):
         c = np.einsum("ij,ij->i", oc, oc) - radius[s] ** 2
         disc = b * b - a * c
         hit = disc >= 0
-        root = np.sqrt(np.where(hit, disc, 0.0))
-        t_near = (-b - root) / a
-        t_far = (-b + root) / a
+        q = -(b + np.copysign(np.sqrt(np.where(hit, disc, 0.0)), b))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t0, t1 = q / a, c / q
+        t_near, t_far = np.minimum(t0, t1), np.maximum(t0, t1)
         t = np.where(t_near > t_min, t_near, t_far)
         t = np.where(hit & (t > t_min), t, np.inf)
         closer = t < best_t

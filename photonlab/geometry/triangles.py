@@ -30,9 +30,13 @@ of a chunk and all triangles are two matrix products: ``[o, 1] @ M_o`` and ``d @
 
 Conventions shared with :mod:`photonlab.geometry.bvh`
 -----------------------------------------------------
-- *Closest hit* with ``eps < t < t_max``; ``eps = 1e-9 * scale`` (``scale`` is the diagonal
-  of the triangles' bounding box) only stops a ray from re-hitting, at exactly ``t = 0``, the
-  surface it starts on. Callers must offset their origins away from the surface themselves.
+- *Closest hit* with ``0 < t < t_max`` (``eps = T_EPS_REL * scale`` is 0): a ray never
+  re-hits, at exactly ``t = 0``, the surface it starts on, but a ray that starts on a
+  surface may find it again at a rounding-error ``t``. Callers must move their origins off
+  the surface by its floating-point error bound
+  (:meth:`photonlab.geometry.SceneGeometry.offset_origin`); a scene-relative ``eps`` would
+  instead swallow every surface closer than it, such as the ceiling of a thin room in a
+  large scene.
 - ``t`` is measured in units of the direction's length (directions need not be unit).
 - Triangles are *two-sided*: a ray hits from the front or from the back.
 - The inside test is inclusive and slightly generous (``u >= -BARY_TOL`` and so on), so a
@@ -53,8 +57,9 @@ __all__ = ["TriangleSet", "triangle_planes", "scene_scale", "check_triangles", "
 #: below anything visible closes the cracks between neighbouring triangles.
 BARY_TOL = 1e-10
 
-#: Hits closer than ``T_EPS_REL * scale`` are ignored (only to avoid exact self-hits at t = 0).
-T_EPS_REL = 1e-9
+#: Hits closer than ``T_EPS_REL * scale`` are ignored. Zero: only ``t > 0`` counts, and
+#: robust ray origins (``SceneGeometry.offset_origin``) keep rays off their own surface.
+T_EPS_REL = 0.0
 
 #: A triangle whose area is below ``DEGENERATE_REL`` times its longest edge squared is
 #: treated as a line or a point: its barycentric planes would be numerically meaningless.

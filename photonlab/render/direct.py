@@ -18,8 +18,9 @@ from ..scenes.model import PointLight, SpotLight, SquareLight, SunLight
 def _visible(scene, point, normal, to_light, distance):
     geom = scene.geometry
     origin = geom.offset_origin(point, normal, to_light)
-    # Stop just short of the light so its own surface does not shadow it.
-    return ~geom.occluded(origin, to_light, distance * (1 - 1e-6) - 20 * geom.epsilon)
+    # Stop just short of the light so its own surface does not shadow it: a relative
+    # margin, far above the rounding of t and far below any gap between a wall and a light.
+    return ~geom.occluded(origin, to_light, distance * (1 - 1e-6))
 
 
 def stratified_square(n_points, samples, rng):

@@ -85,7 +85,7 @@ def emitted_radiance(scene, origin, direction, hit):
         r = p @ ev / (ev @ ev)
         # Within a hair of the first hit: the light itself, not a light behind a wall.
         sees = (denom < 0) & (s >= 0) & (s <= 1) & (r >= 0) & (r <= 1) & (t > 0)
-        sees &= ~hit.hit | (t <= hit.t * (1 + 1e-6) + 1e-6 * scene.scale)
+        sees &= ~hit.hit | (t <= hit.t * (1 + 1e-6))
         out[sees] += light.radiance
     return out
 
