@@ -28,7 +28,7 @@ from .errors import OptionError
 from .pipeline import Pipeline
 from .scenes.model import PointLight, SkyLight, SpotLight, SquareLight, SunLight
 from .stages.aiming import aim_at_spheres, aim_parallel
-from .render.surfaces import AIR, glass_crossing
+from .render.surfaces import AIR, glass_crossing, open_density, open_side, touching_planes
 from .stages.roulette import REFLECT, TRANSMIT
 
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
@@ -129,10 +129,12 @@ def _emit(scene, pipeline, n, rng, aimed):
         if not aimed:
             if isinstance(light, PointLight):
                 o, d, pw = pipeline.point_emission(light.position, flux, int(n_l), rng)
+                o, d = open_side(scene, light.position, d)
             elif isinstance(light, SquareLight):
                 o, d, pw = pipeline.square_emission(light.corner, light.edge_u, light.edge_v, flux, int(n_l), rng)
             elif isinstance(light, SpotLight):
                 o, d, pw = pipeline.spot_emission(light.position, light.axis, light.cutoff_deg, flux, int(n_l), rng)
+                o, d = open_side(scene, light.position, d)
             elif isinstance(light, SkyLight):
                 c, r = scene.bounding_sphere
                 o, d, pw = pipeline.sky_emission(light.radiance, light.up, c, r, int(n_l), rng)
@@ -170,15 +172,25 @@ def _emit_aimed(scene, light, flux, n, rng, centers, radii):
         p = np.where(direction @ light.axis >= cos_cut, 1.0 / (2 * np.pi * (1 - cos_cut)), 0.0)
     else:
         p = np.maximum(direction @ light.normal, 0.0) / np.pi
+    if isinstance(light, (PointLight, SpotLight)) and len(touching_planes(scene, light.position)):
+        # A light on a wall sends its whole flux into the open side (see open_side).
+        if isinstance(light, PointLight):
+            p = open_density(scene, light.position, direction, lambda w: np.full(len(w), 1.0 / (4 * np.pi)))
+        else:
+            p = open_density(scene, light.position, direction,
+                             lambda w: np.where(w @ light.axis >= cos_cut, 1.0 / (2 * np.pi * (1 - cos_cut)), 0.0))
+        origin, _ = open_side(scene, light.position, direction)
     return origin, direction, np.outer(p / q, flux / n)
 
 
-def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths=None):
+def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths=None, max_rays=None,
+                 stats=None):
     """Trace one batch of photons to the end of their paths.
 
     Returns the stored photons' (position, direction, power, photon index, normal,
     bounces, surface), the number of bounces traced and the number of rays cast (bounces plus the
-    photons that left the scene).
+    photons that left the scene). The walk stops after ``max_bounces`` bounces, or once it
+    has cast ``max_rays`` rays; ``stats["cut"]`` then counts the photons still in flight.
     """
     geom = scene.geometry
     mats = scene.materials
@@ -194,7 +206,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
     any_specular = bool((mats.specular.max(axis=1) > 0).any())
 
     for _ in range(max_bounces):
-        if len(origin) == 0:
+        if len(origin) == 0 or (max_rays is not None and rays >= max_rays):
             break
         hit = geom.intersect(origin, direction)
         rays += len(origin)
@@ -300,6 +312,8 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
         origin = geom.offset_origin(point, normal, new_dir)
         direction = new_dir
 
+    if stats is not None:
+        stats["cut"] = stats.get("cut", 0) + len(origin)
     if not out_pos:
         z = np.zeros((0, 3))
         return (z, z, z, np.zeros(0, dtype=np.int64), z, np.zeros(0, np.int32), np.zeros(0, np.int64)), bounces, rays
@@ -334,18 +348,22 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     """Emit batches until the map holds ``target`` photons; return (StoredPhotons, bounces,
     rays, paths)."""
     chunks, emitted, stored, bounces, rays = [], 0, 0, 0, 0
-    # Cap on emitted photons: a light that reaches nothing, or caustic photons that never
-    # land, must end in a warning, never a hang.
+    # Caps on emitted photons and on rays cast: a light that reaches nothing, caustic
+    # photons that never land, or a closed mirror box that never absorbs must end in a
+    # warning within a bounded time, never a hang. Ordinary scenes cast a few rays per
+    # stored photon, their caustic passes some tens.
     max_emitted = 200 * target + 1_000_000
+    max_rays = 2000 * target + 5_000_000
+    stats = {"cut": 0}
     batch = int(min(max(target, 1000), 50_000))
     recorder = _PathRecorder(record_paths, scene.scale) if record_paths else None
     bar = None
-    if progress and target >= 50_000:
+    if progress:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=target, unit="photon", desc=f"{'caustic' if caustic else 'global'} map",
                    leave=False)
-    while stored < target and emitted < max_emitted:
+    while stored < target and emitted < max_emitted and rays < max_rays:
         o, d, pw = _emit(scene, pipeline, batch, rng, caustic)
         live = (pw[:, 0] > 0) | (pw[:, 1] > 0) | (pw[:, 2] > 0)
         if live.all():
@@ -355,7 +373,7 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
             o, d, pw = o[idx], d[idx], pw[idx]
         (pos, dirs, pow_, pidx, nrm, bnc, srf), nb, nr = _trace_batch(
             scene, pipeline, o, d, pw, rng, caustic, max_bounces,
-            recorder if (recorder and emitted == 0) else None)
+            recorder if (recorder and emitted == 0) else None, max_rays - rays, stats)
         bounces += nb
         rays += nr
         chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch, nrm, bnc, srf))
@@ -363,12 +381,21 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
         stored += len(pos)
         if bar is not None:
             bar.update(min(len(pos), target - bar.n))
+            bar.set_postfix(rays=rays, refresh=False)
         if stored == 0 and emitted >= 100_000:
             break
         rate = max(stored / emitted, 1e-6)
         batch = int(np.clip((target - stored) / rate * 1.05 + 64, 1000, 200_000))
     if bar is not None:
         bar.close()
+    if stats["cut"]:
+        lossless = [n for n, a in zip(scene.materials.names, scene.materials.diffuse + scene.materials.specular)
+                    if a.max() >= 1.0]
+        why = (f"; materials {', '.join(lossless)} reflect all light in a channel and never absorb it"
+               if lossless else "")
+        warnings.warn(f"scene {scene.name!r}: {stats['cut']} photons were still bouncing when the tracer stopped "
+                      f"them (after {max_bounces} bounces or {max_rays} rays); their power is lost{why}",
+                      RuntimeWarning, stacklevel=3)
     paths = recorder.arrays() if recorder else {}
     if stored == 0:
         if target > 0:

@@ -220,3 +220,63 @@ def test_thin_room_in_a_large_scene_keeps_its_energy(height):
     """A room 1 m × ``height`` × 1 m, 1 km from the origin, in a scene 2 km across."""
     lo, size = np.array([1000.0, 0.0, 1000.0]), np.array([1.0, height, 1.0])
     assert_energy_closure(closed_room(size, lo, ground=(1000.0, -1.0)), in_box(lo, size))
+
+
+@pytest.mark.parametrize("where", ["floor", "edge", "corner"])
+def test_point_light_on_a_wall_emits_only_into_the_room(where):
+    """A light exactly on the floor (or on an edge, or in a corner, of the room): every photon
+    stays in the room and the stored flux is still Φ / (1 − ρ) (σ 0.5 %, 4σ)."""
+    light = {"floor": [0.5, 0.0, 0.5], "edge": [0.0, 0.0, 0.5], "corner": [0.0, 0.0, 0.0]}[where]
+    assert_energy_closure(closed_room(1.0, light=np.array(light)), in_box([0, 0, 0], 1.0))
+
+
+def test_point_light_on_the_floor_lights_the_ceiling_with_twice_its_intensity():
+    """All of Φ goes into the half space: ``E = Φ / (2π h²)`` straight above (exact, no
+    noise: a point light's direct term has none); nothing below the floor."""
+    from photonlab.render.direct import irradiance_direct
+
+    scene = closed_room(1.0, light=np.array([0.5, 0.0, 0.5]))
+    e = irradiance_direct(scene, np.array([[0.5, 1.0, 0.5], [0.5, -1e-3, 0.5]]),
+                          np.array([[0.0, -1.0, 0.0], [0.0, 1.0, 0.0]]), np.random.default_rng(0))
+    np.testing.assert_allclose(e[0], 1 / (2 * np.pi), rtol=1e-12)
+    assert (e[1] == 0).all()
+
+
+def mirror_box(reflectance):
+    return {
+        "name": "mirror_box",
+        "materials": {"mirror": {"type": "mirror", "reflectance": [reflectance] * 3}},
+        "meshes": [mesh(cube_faces([0, 0, 0], 1.0), "mirror", "box")],
+        "lights": [{"type": "point", "position": [0.4, 0.5, 0.6], "flux": [1.0] * 3}],
+    }
+
+
+def test_reflectance_one_is_warned_about_with_the_field_named():
+    with pytest.warns(RuntimeWarning, match=r"materials\.mirror\.reflectance: the reflectance is 1"):
+        parse_scene(mirror_box(1.0))
+
+
+def test_reflectance_above_one_is_refused_with_the_field_named():
+    from photonlab.errors import SceneError
+    from photonlab.scenes import Materials
+
+    with pytest.raises(SceneError, match=r"materials\.hot\.reflectance"):
+        Materials(("hot",), ("diffuse",), np.array([[1.2, 0.5, 0.5]]), np.zeros((1, 3)), np.array([[1.0, 0.0]]),
+                  np.array([np.inf]), np.array([0.0]))
+
+
+def test_a_closed_box_of_perfect_mirrors_ends_in_bounded_time_with_a_warning():
+    """Photons in a closed box of reflectance 1 never end and never land on a diffuse
+    surface: the tracer stops at its ray budget (2000 per photon asked for + 5 M) and says
+    why, naming the material."""
+    import time
+
+    with pytest.warns(RuntimeWarning, match="reflectance is 1"):
+        scene = parse_scene(mirror_box(1.0))
+    t0 = time.perf_counter()
+    with pytest.warns(RuntimeWarning) as caught:
+        maps = trace_photons(scene, 400, 0, rng=0)
+    assert time.perf_counter() - t0 < 60
+    assert len(maps.global_map) == 0 and maps.rays <= 2000 * 400 + 5_000_000 + 50_000
+    text = " ".join(str(w.message) for w in caught)
+    assert "still bouncing" in text and "mirror" in text

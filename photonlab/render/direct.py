@@ -13,6 +13,7 @@ spot's cone) intensity over ``|x − y|²``; the sun gives ``E cos θ_x``.
 import numpy as np
 
 from ..scenes.model import PointLight, SpotLight, SquareLight, SunLight
+from .surfaces import open_density
 
 
 def _visible(scene, point, normal, to_light, distance):
@@ -84,12 +85,17 @@ def irradiance_direct(scene, point, normal, rng, light_samples=4):
             dist = np.linalg.norm(d, axis=1)
             w = d / dist[:, None]
             cos_x = np.einsum("ij,ij->i", w, normal)
+            # Intensity over flux, the density of the light's directions; a light on a wall
+            # shines all of its flux into the open side (surfaces.open_side).
             if isinstance(light, PointLight):
-                intensity = np.outer(np.ones(m), light.flux / (4 * np.pi))
+                def density(v):
+                    return np.full(len(v), 1.0 / (4 * np.pi))
             else:
                 cos_c = np.cos(np.radians(light.cutoff_deg))
-                inside = (-w @ light.axis) >= cos_c
-                intensity = np.outer(inside, light.flux / (2 * np.pi * (1 - cos_c)))
+
+                def density(v, axis=light.axis, cos_c=cos_c):
+                    return np.where(v @ axis >= cos_c, 1.0 / (2 * np.pi * (1 - cos_c)), 0.0)
+            intensity = np.outer(open_density(scene, light.position, -w, density), light.flux)
             ok = cos_x > 0
             g = np.zeros(m)
             if ok.any():

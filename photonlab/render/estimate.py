@@ -108,7 +108,7 @@ def irradiance_estimate(photon_map, position, normal, k=50, max_radius=np.inf, f
     cone_k : float
     surface : ndarray of shape (m,) int, optional
         The object each point lies on; with a map that knows its photons' objects, only
-        photons of the same object count.
+        photons of the same object and on the point's tangent plane count.
 
     Returns
     -------
@@ -140,11 +140,13 @@ def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k,
     r2 = np.where(r2 > 0, r2, np.inf)
     # Photons from behind the surface lit its other side.
     facing = np.einsum("mkj,mj->mk", photon_map.direction[safe], normal) < 0
-    use = found & facing & on_surface(photon_map.position[safe] - position[:, None, :], normal)
+    use = found & facing
     if getattr(photon_map, "normal", None) is not None:
         use &= np.einsum("mkj,mj->mk", photon_map.normal[safe], normal) > 0.9
     if surface is not None and getattr(photon_map, "surface", None) is not None:
+        # A scene's photons: the same object, on the tangent plane.
         use &= photon_map.surface[safe] == surface[:, None]
+        use &= on_surface(photon_map.position[safe] - position[:, None, :], normal)
     w = filter_weights(np.where(found, dist2, 0.0), r2, filter, cone_k) * use
     flux = np.einsum("mk,mkj->mj", w, photon_map.power[safe])
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -153,8 +155,7 @@ def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k,
     return e, np.sqrt(np.where(np.isfinite(r2), r2, 0.0))
 
 
-def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np.inf, filter="none", cone_k=1.0,
-                      surface=None):
+def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np.inf, filter="none", cone_k=1.0):
     """Reflected radiance ``L_r = Σ_p f_r Φ_p / (π r²)`` at diffuse surfaces, ``f_r = ρ / π``.
 
     Parameters
@@ -163,12 +164,12 @@ def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np
     position, normal : ndarray of shape (m, 3)
     diffuse : ndarray of shape (m, 3)
         Diffuse albedo ρ at each point.
-    k, max_radius, filter, cone_k, surface
-        As for :func:`irradiance_estimate`.
+    k, max_radius, filter, cone_k
+        As for :func:`irradiance_estimate` (which also takes the points' objects).
 
     Returns
     -------
     ndarray of shape (m, 3)
     """
-    e, _ = irradiance_estimate(photon_map, position, normal, k, max_radius, filter, cone_k, surface)
+    e, _ = irradiance_estimate(photon_map, position, normal, k, max_radius, filter, cone_k)
     return diffuse / np.pi * e

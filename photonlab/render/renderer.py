@@ -222,11 +222,12 @@ def _band(task):
     em_pix, em_rad, em_depth, _ = timed("specular", _supersample_light_edges, scene, s, rng, pixel, emission)
     seen_direct = hits.specular_depth == 0
     if s.method == "global":
-        from .estimate import radiance_estimate
+        from .estimate import irradiance_estimate
 
         if st["global"] is not None:
-            L = timed("global", radiance_estimate, st["global"], hits.point, hits.normal, hits.diffuse,
-                      s.global_k, s.global_radius * scene.scale, "none", 1.0, hits.surface)
+            e, _ = timed("global", irradiance_estimate, st["global"], hits.point, hits.normal, s.global_k,
+                         s.global_radius * scene.scale, "none", 1.0, hits.surface)
+            L = hits.diffuse / np.pi * e
             acc("global", hits.pixel, L * hits.throughput)
         acc("global", em_pix, em_rad)
         return start, stop, images, timings, cache_points
@@ -252,11 +253,11 @@ def _band(task):
         e = timed("direct", irradiance_direct, scene, sub.point, sub.normal, rng, s.light_samples)
         radiance["direct"] = sub.diffuse / np.pi * e
     if ("caustics" in want or "specular" in want) and st["caustic"] is not None:
-        from .estimate import radiance_estimate
+        from .estimate import irradiance_estimate
 
-        radiance["caustics"] = timed("caustics", radiance_estimate, st["caustic"], sub.point, sub.normal,
-                                     sub.diffuse, s.caustic_k, s.caustic_radius * scene.scale, s.caustic_filter,
-                                     1.0, sub.surface)
+        e, _ = timed("caustics", irradiance_estimate, st["caustic"], sub.point, sub.normal, s.caustic_k,
+                     s.caustic_radius * scene.scale, s.caustic_filter, 1.0, sub.surface)
+        radiance["caustics"] = sub.diffuse / np.pi * e
     if ("indirect" in want or "specular" in want) and st["precomputed"] is not None:
         from .gather import gather_irradiance
 

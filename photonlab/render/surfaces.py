@@ -56,6 +56,112 @@ def glass_crossing(medium, material, ior_table):
     return n_from / n_to, np.where(leaving, AIR, material)
 
 
+def touching_planes(scene, position):
+    """The planes a point light at ``position`` lies on, each as the unit normal of its open side.
+
+    A light exactly on a wall (or within ``1e-9`` of the scene's size of it) cannot shine
+    into the wall: its photons would cross it at t ≈ 0 and leave a closed room. Probe rays
+    in the 26 directions of a cube's faces, edges and corners find every surface that
+    touches the light. Which side is open is not in the geometry of one sheet (a room's
+    floor is a single two-sided quad), so it is the side facing the centre of the scene's
+    bounds: the inside of a room's walls, the top of the ground. Computed once per light.
+
+    Parameters
+    ----------
+    scene : Scene
+    position : ndarray of shape (3,)
+
+    Returns
+    -------
+    ndarray of shape (k, 3)
+        ``k`` (usually 0, 1 on a wall, 2 or 3 in a corner) open-side normals.
+    """
+    key = ("touching", tuple(np.asarray(position, float)))
+    if key in scene._cache:
+        return scene._cache[key]
+    axes = np.array([(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if (x, y, z) != (0, 0, 0)],
+                    dtype=float)
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    # Each probe starts a hair behind the light, so that a surface through the light (at
+    # t = 0, which casts do not count) is found at t ≈ reach.
+    reach = 1e-9 * scene.scale
+    origin = np.asarray(position, float) - reach * axes
+    hit = scene.geometry.intersect(origin, axes)
+    near = hit.hit & (hit.t <= 2 * reach)
+    center = scene.bounding_sphere[0]
+    planes = []
+    for n, d in zip(hit.normal[near], axes[near]):
+        toward = float(n @ (center - position))
+        n = n * (np.sign(toward) if toward != 0 else -np.sign(n @ d))
+        if not any(abs(n @ m) > 1 - 1e-9 for m in planes):
+            planes.append(n)
+    out = np.array(planes, dtype=float).reshape(-1, 3)
+    scene._cache[key] = out
+    return out
+
+
+def open_side(scene, position, direction):
+    """Turn a point light's photons away from the surfaces it lies on.
+
+    Each photon heading into a touching plane is mirrored about it, so the whole flux
+    leaves into the open side; the directions stay uniform there, with ``2^k`` times the
+    density for k planes (exact for one wall and for a room's perpendicular corners).
+
+    Parameters
+    ----------
+    scene : Scene
+    position : ndarray of shape (3,)
+    direction : ndarray of shape (n, 3)
+
+    Returns
+    -------
+    origin, direction : ndarray of shape (n, 3)
+        Origins moved off the planes to the open side (by the floating-point error bound),
+        and the turned directions.
+    """
+    planes = touching_planes(scene, position)
+    origin = np.broadcast_to(np.asarray(position, float), direction.shape).copy()
+    for n in planes:
+        cos = direction @ n
+        direction = np.where((cos < 0)[:, None], direction - 2.0 * cos[:, None] * n, direction)
+        origin = scene.geometry.offset_origin(origin, np.broadcast_to(n, origin.shape), np.broadcast_to(n, origin.shape))
+    return origin, direction
+
+
+def open_density(scene, position, towards, density):
+    """A point light's directional density after :func:`open_side` turned its photons.
+
+    A direction ω into the open side receives the photons first emitted along ω and along
+    each of its mirror images in the touching planes, so its density is the sum of
+    ``density`` over them; directions into a plane receive none.
+
+    Parameters
+    ----------
+    scene : Scene
+    position : ndarray of shape (3,)
+    towards : ndarray of shape (m, 3)
+        Unit directions from the light.
+    density : callable
+        ``density(directions (m, 3)) -> (m,)``: the light's own density (per steradian,
+        or any quantity proportional to it, such as the intensity over the flux).
+
+    Returns
+    -------
+    ndarray of shape (m,)
+    """
+    planes = touching_planes(scene, position)
+    if len(planes) == 0:
+        return density(towards)
+    total = np.zeros(len(towards))
+    for signs in range(2 ** len(planes)):
+        image = towards
+        for i, n in enumerate(planes):
+            if signs >> i & 1:
+                image = image - 2.0 * (image @ n)[:, None] * n
+        total += density(image)
+    return total * np.all(towards @ planes.T > 0, axis=1)
+
+
 def emitted_radiance(scene, origin, direction, hit):
     """Radiance emitted towards the ray by the square lights it hits first.
 

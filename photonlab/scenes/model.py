@@ -33,6 +33,9 @@ class Materials:
     exponent: np.ndarray
     ior: np.ndarray
 
+    def __post_init__(self):
+        check_reflectance(self)
+
     def __len__(self):
         return len(self.names)
 
@@ -50,6 +53,35 @@ class Materials:
     def is_specular(self):
         """ndarray of shape (M,) bool: mirror, glossy or glass; caustic photons aim here."""
         return (self.specular.max(axis=1) > 0) | self.is_dielectric
+
+
+def check_reflectance(materials):
+    """Refuse materials that reflect more than they receive; warn about those that reflect all.
+
+    A surface with ``A_d + A_s > 1`` in a channel creates energy; one with exactly 1 never
+    absorbs, so in a closed room of it (or between two such mirrors) a photon's path never
+    ends by Russian roulette and only the tracer's bounce and ray limits stop it.
+
+    Raises
+    ------
+    SceneError
+        Naming the field, when a channel exceeds 1.
+    """
+    import warnings
+
+    from ..errors import SceneError
+
+    total = np.asarray(materials.diffuse, float) + np.asarray(materials.specular, float)
+    for name, kind, a in zip(materials.names, materials.kind, total):
+        where = f"materials.{name}" + ("" if kind == "mixture" else ".reflectance")
+        what = "w1·diffuse + w2·specular" if kind == "mixture" else "the reflectance"
+        if a.max() > 1 + 1e-9:
+            raise SceneError(f"{where}: {what} is {a.max():g} in a channel, above 1, so the surface would "
+                             "reflect more light than it receives; make every channel below 1")
+        if a.max() >= 1.0:
+            warnings.warn(f"{where}: {what} is 1 in a channel, so the surface never absorbs light; photons "
+                          "between such surfaces bounce until the tracer's limits stop them. Use at most "
+                          "0.99 (real mirrors reflect about 0.95)", RuntimeWarning, stacklevel=4)
 
 
 @dataclass(frozen=True)
