@@ -169,3 +169,44 @@ def test_black_scene_warns_instead_of_hanging():
     with pytest.warns(RuntimeWarning, match="black"):
         r = render(dark, settings_for("draft", width=16, height=16, n_global=1000, n_caustic=0))
     assert r.image.max() == 0
+
+
+@pytest.mark.parametrize("w,h,spp", [(512, 512, 256), (4096, 3, 70), (7, 5, 1000), (64, 64, 1)])
+def test_path_tracing_tasks_are_bounded_and_cover_every_sample(w, h, spp):
+    """Path tracing runs in tasks of at most PATH_RAYS_PER_TASK eye paths (bounded memory at
+    any size and spp), and together they give every pixel exactly spp samples."""
+    from photonlab.render.renderer import PATH_RAYS_PER_TASK, RenderSettings, _path_tasks
+
+    s = RenderSettings(width=w, height=h, spp=spp, method="path").validated()
+    tasks = _path_tasks(s, np.random.SeedSequence(0))
+    per_row = np.zeros(h, dtype=int)
+    for start, stop, _, samples in tasks:
+        assert (stop - start) * w * samples <= max(PATH_RAYS_PER_TASK, w)
+        per_row[start:stop] += samples
+    assert (per_row == spp).all()
+
+
+def test_path_render_progress_counts_samples(monkeypatch):
+    """The path tracer's progress bar advances by samples, to width x height x spp."""
+    import photonlab.render.renderer as renderer
+
+    monkeypatch.setattr(renderer, "PATH_RAYS_PER_TASK", 256)
+    seen = []
+
+    class Bar:
+        def __init__(self, total, **kw):
+            seen.append(total)
+
+        def update(self, n=1):
+            seen.append(n)
+
+        def close(self):
+            pass
+
+    import tqdm.auto
+
+    monkeypatch.setattr(tqdm.auto, "tqdm", Bar)
+    r = renderer.render("cornell", renderer.settings_for("draft", width=16, height=8, spp=6, method="path"),
+                        progress=True, workers=1)
+    assert r.image.max() > 0
+    assert seen[0] == 16 * 8 * 6 and sum(seen[1:]) == seen[0] and len(seen) > 3

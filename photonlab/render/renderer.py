@@ -170,7 +170,7 @@ def _band(task):
     """Render rows [start, stop) of the image; run in a worker process (or in-process)."""
     from .camera import adaptive_camera_rays
 
-    start, stop, seed = task
+    start, stop, seed, samples = task
     st = _STATE
     scene, s = st["scene"], st["settings"]
     rng = np.random.default_rng(seed)
@@ -192,17 +192,21 @@ def _band(task):
         timings[name] = timings.get(name, 0.0) + time.perf_counter() - t0
         return out
 
-    edge_spp = s.edge_spp if s.method != "path" else s.spp
-    origin, direction, pixel, weight = timed("camera", adaptive_camera_rays, scene, w, h, s.spp, edge_spp, rng,
-                                             (start, stop))
+    size = _task_size(task, s)
     if s.method == "path":
+        # One task is a few rows and some of the samples (see _path_tasks): memory stays
+        # bounded at any image size and spp.
+        from .camera import camera_rays
         from .path import trace_paths
         from .surfaces import environment_radiance, has_environment
 
+        origin, direction, pixel = timed("camera", camera_rays, scene.camera, w, h, samples, rng, (start, stop))
         env = (lambda d: environment_radiance(scene, d)) if has_environment(scene) else None
         radiance = timed("path", trace_paths, scene, origin, direction, rng, 64, env)
-        acc("path", pixel, radiance * weight[:, None])
-        return start, stop, images, timings, cache_points
+        acc("path", pixel, radiance / s.spp)
+        return start, stop, images, timings, cache_points, size
+    origin, direction, pixel, weight = timed("camera", adaptive_camera_rays, scene, w, h, s.spp, s.edge_spp, rng,
+                                             (start, stop))
     if s.method == "ao":
         from .ao import ambient_occlusion
         from .surfaces import facing_normal
@@ -212,7 +216,7 @@ def _band(task):
         n = facing_normal(hit.normal[ok], direction[ok])
         vis = timed("ao", ambient_occlusion, scene, hit.point[ok], n, rng, s.ao_rays, s.ao_distance * scene.scale)
         acc("ao", pixel[ok], np.repeat((vis * weight[ok])[:, None], 3, axis=1))
-        return start, stop, images, timings, cache_points
+        return start, stop, images, timings, cache_points, size
 
     from .specular import trace_to_diffuse
 
@@ -230,7 +234,7 @@ def _band(task):
             L = hits.diffuse / np.pi * e
             acc("global", hits.pixel, L * hits.throughput)
         acc("global", em_pix, em_rad)
-        return start, stop, images, timings, cache_points
+        return start, stop, images, timings, cache_points, size
 
     want = set(s.terms)
     # Which hits each term needs: seen directly for direct/caustics/indirect, through a
@@ -287,7 +291,30 @@ def _band(task):
         acc("specular", sub.pixel[~sd], total * sub.throughput[~sd])
         d1 = em_depth > 0
         acc("specular", em_pix[d1], em_rad[d1])
-    return start, stop, images, timings, cache_points
+    return start, stop, images, timings, cache_points, size
+
+
+#: Eye paths per path-tracing task: about 150 MB of path state in flight per worker.
+PATH_RAYS_PER_TASK = 1 << 17
+
+
+def _path_tasks(settings, seed):
+    """Split a path-traced image into tasks of at most PATH_RAYS_PER_TASK eye paths: a few
+    rows with all their samples, or one row with some of them. Returns (start row, stop
+    row, seed, samples) per task."""
+    w, h, spp = settings.width, settings.height, settings.spp
+    per_pass = max(1, min(spp, PATH_RAYS_PER_TASK // w))
+    passes = [per_pass] * (spp // per_pass) + ([spp % per_pass] if spp % per_pass else [])
+    rows = max(1, PATH_RAYS_PER_TASK // (w * per_pass))
+    bands = [(a, min(a + rows, h)) for a in range(0, h, rows)]
+    seeds = seed.spawn(len(bands) * len(passes))
+    return [(a, b, seeds[i * len(passes) + j], n) for i, (a, b) in enumerate(bands) for j, n in enumerate(passes)]
+
+
+def _task_size(task, settings):
+    """Progress units of a task: samples for path tracing, one band otherwise."""
+    start, stop, _, samples = task
+    return (stop - start) * settings.width * samples if samples else 1
 
 
 def _supersample_light_edges(scene, s, rng, pixel, emission, samples=256):
@@ -386,7 +413,10 @@ def render(scene, settings=None, *, maps=None, progress=False, **options):
     n_bands = min(n_bands, settings.height)
     edges = np.linspace(0, settings.height, n_bands + 1).astype(int)
     band_seeds = seeds[1].spawn(n_bands)
-    tasks = [(int(a), int(b), band_seeds[i]) for i, (a, b) in enumerate(zip(edges[:-1], edges[1:]))]
+    if settings.method == "path":
+        tasks = _path_tasks(settings, seeds[1])
+    else:
+        tasks = [(int(a), int(b), band_seeds[i], 0) for i, (a, b) in enumerate(zip(edges[:-1], edges[1:]))]
 
     _STATE.clear()
     _STATE.update(state)
@@ -394,7 +424,11 @@ def render(scene, settings=None, *, maps=None, progress=False, **options):
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(tasks), unit="band", desc=f"render {settings.width}x{settings.height}", leave=False)
+        if settings.method == "path":
+            bar = tqdm(total=settings.width * settings.height * settings.spp, unit="sample", unit_scale=True,
+                       desc=f"path {settings.width}x{settings.height}x{settings.spp}", leave=False)
+        else:
+            bar = tqdm(total=len(tasks), unit="band", desc=f"render {settings.width}x{settings.height}", leave=False)
     results = []
     t0 = time.perf_counter()
     try:
@@ -402,7 +436,7 @@ def render(scene, settings=None, *, maps=None, progress=False, **options):
             for task in tasks:
                 results.append(_band(task))
                 if bar:
-                    bar.update()
+                    bar.update(_task_size(task, settings))
         else:
             import multiprocessing as mp
 
@@ -410,7 +444,7 @@ def render(scene, settings=None, *, maps=None, progress=False, **options):
                 for r in pool.imap_unordered(_band, tasks):
                     results.append(r)
                     if bar:
-                        bar.update()
+                        bar.update(r[5])
     finally:
         _STATE.clear()
         if bar:
@@ -421,7 +455,7 @@ def render(scene, settings=None, *, maps=None, progress=False, **options):
     names = {n for r in results for n in r[2]}
     terms = {n: np.zeros((h * w, 3)) for n in names}
     cache_points = []
-    for start, stop, images, t, cp in results:
+    for start, stop, images, t, cp, _ in results:
         for n, img in images.items():
             terms[n][start * w:stop * w] += img
         for k, v in t.items():
