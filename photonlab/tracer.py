@@ -111,7 +111,7 @@ def _emit(scene, pipeline, n, rng, aimed):
     Returns origin, direction, power (n, 3); with ``aimed`` the directions point at the
     specular objects' bounding spheres and the power carries the ``p / q`` correction.
     """
-    lights = [light for light in scene.lights if not (aimed and isinstance(light, SkyLight))]
+    lights = list(scene.lights)
     if not lights:
         z = np.zeros((0, 3))
         return z, z, z
@@ -153,6 +153,17 @@ def _emit(scene, pipeline, n, rng, aimed):
 
 
 def _emit_aimed(scene, light, flux, n, rng, centers, radii):
+    if isinstance(light, SkyLight):
+        # The sky through mirrors and glass (L S+ D from the sky, as the Mies house's
+        # glass and pool need): directions as the unaimed sky's, uniform over the downward
+        # hemisphere, and for each one a start on the specular objects' projected disks.
+        from .stages.sampling import to_world, uniform_cone
+
+        uv = rng.random((n, 2))
+        direction = to_world(uniform_cone(uv[:, 0], uv[:, 1], 0.0), np.broadcast_to(-light.up, (n, 3)))
+        c, r = scene.bounding_sphere
+        origin, w = _aim_parallel_each(direction, c, r, centers, radii, rng)
+        return origin, direction, np.outer(w, flux / n)
     if isinstance(light, SunLight):
         c, r = scene.bounding_sphere
         origin, w = aim_parallel(light.direction, c, r, centers, radii, n, rng)
@@ -181,6 +192,39 @@ def _emit_aimed(scene, light, flux, n, rng, centers, radii):
                              lambda w: np.where(w @ light.axis >= cos_cut, 1.0 / (2 * np.pi * (1 - cos_cut)), 0.0))
         origin, _ = open_side(scene, light.position, direction)
     return origin, direction, np.outer(p / q, flux / n)
+
+
+def _aim_parallel_each(direction, center, radius, centers, radii, rng):
+    """:func:`~photonlab.stages.aiming.aim_parallel` for a direction per photon.
+
+    Photon i crosses the disk of ``radius`` across ``direction[i]`` (density ``1 / (π R²)``
+    there); aimed, it starts on one of the disks the specular spheres project onto it,
+    picked in proportion to their area, with density q = Σ over the disks holding it.
+
+    Returns
+    -------
+    origin : ndarray of shape (n, 3)
+    weight : ndarray of shape (n,)
+        ``p / q``.
+    """
+    from .stages.sampling import orthonormal_basis
+
+    n = len(direction)
+    t, b = orthonormal_basis(direction)
+    rel = centers - center
+    proj = np.stack([t @ rel.T, b @ rel.T], axis=2)  # (n, K, 2)
+    area = np.pi * radii**2
+    choice_p = area / area.sum()
+    pick = np.minimum((rng.random(n)[:, None] > np.cumsum(choice_p)).sum(axis=1), len(radii) - 1)
+    uv = rng.random((n, 2))
+    rr = radii[pick] * np.sqrt(uv[:, 0])
+    phi = 2 * np.pi * uv[:, 1]
+    rows = np.arange(n)
+    xy = proj[rows, pick] + np.stack([rr * np.cos(phi), rr * np.sin(phi)], axis=1)
+    inside = ((xy[:, None, :] - proj) ** 2).sum(axis=2) <= radii[None] ** 2 * (1 + 1e-12)
+    q = (inside * (choice_p / area)[None]).sum(axis=1)
+    origin = center + xy[:, :1] * t + xy[:, 1:] * b - 1.01 * radius * direction
+    return origin, (1.0 / (np.pi * radius**2)) / q
 
 
 def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths=None, max_rays=None,
@@ -274,6 +318,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             a_d, a_s = a_d[live], a_s[live]
             glass = glass[live] if glass is not None else None
         if len(point) == 0:
+            origin = point  # none left in flight
             break
 
         if glass is None or not glass.any():

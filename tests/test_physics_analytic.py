@@ -280,3 +280,55 @@ def test_a_closed_box_of_perfect_mirrors_ends_in_bounded_time_with_a_warning():
     assert len(maps.global_map) == 0 and maps.rays <= 2000 * 400 + 5_000_000 + 50_000
     text = " ".join(str(w.message) for w in caught)
     assert "still bouncing" in text and "mirror" in text
+
+
+MIRROR_W, MIRROR_H, MIRROR_R = 20.0, 1.0, 0.9
+
+
+def mirror_under_sky():
+    """A vertical mirror (x = 0, |z| < 10, 0 < y < 1) standing on a diffuse floor under a
+    uniform sky of radiance 1."""
+    w, h = MIRROR_W / 2, MIRROR_H
+    return parse_scene({
+        "name": "mirror_under_sky",
+        "materials": {"mirror": {"type": "mirror", "reflectance": [MIRROR_R] * 3},
+                      "floor": {"type": "diffuse", "reflectance": [0.5] * 3}},
+        "quads": [{"name": "mirror", "material": "mirror",
+                   "vertices": [[0, 0, -w], [0, h, -w], [0, h, w], [0, 0, w]]},
+                  {"name": "floor", "material": "floor",
+                   "vertices": [[-10, 0, -10], [-10, 0, 10], [10, 0, 10], [10, 0, -10]]}],
+        "lights": [{"type": "sky", "radiance": [1.0, 1.0, 1.0], "up": [0, 1, 0]}],
+        "camera": {"position": [3.0, 1.5, 0.0], "direction": [-1.0, -0.6, 0.0], "up": [0, 1, 0], "fov_deg": 60},
+    })
+
+
+def mirror_form_factor(x, z):
+    """Form factor from a floor point (distance x from the mirror, z along it) to the
+    upright mirror rectangle: two corner rectangles of widths W/2 ∓ z, each
+    ``(1/2π)[atan(a/x) − x/√(x²+H²) · atan(a/√(x²+H²))]``."""
+    s = np.sqrt(x**2 + MIRROR_H**2)
+    total = 0.0
+    for a in (MIRROR_W / 2 - z, MIRROR_W / 2 + z):
+        total = total + (np.arctan(a / x) - x / s * np.arctan(a / s)) / (2 * np.pi)
+    return total
+
+
+def test_sky_reaches_the_floor_by_way_of_a_mirror():
+    """The caustic map holds the sky seen in the mirror: on the floor beside it the
+    irradiance is ``π R L F`` for the mirror's form factor F, averaged over the strip
+    0.1 < x < 1.5, |z| < 5, held to 4σ (σ from the photons, 1.0 %)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # every photon ends: none is cut, no map runs short
+        maps = trace_photons(mirror_under_sky(), 0, 60_000, rng=5)
+    c = maps.caustic_map
+    x0, x1, z0 = 0.1, 1.5, 5.0
+    sel = (c.position[:, 0] > x0) & (c.position[:, 0] < x1) & (np.abs(c.position[:, 2]) < z0)
+    y = c.power[sel, 0] / ((x1 - x0) * 2 * z0)
+    e, sigma = y.sum(), np.sqrt(max((y**2).sum() - y.sum() ** 2 / c.emitted, 0.0))
+    xs = x0 + (x1 - x0) * (np.arange(400) + 0.5) / 400
+    zs = z0 * (2 * (np.arange(200) + 0.5) / 200 - 1)
+    expected = np.pi * MIRROR_R * mirror_form_factor(xs[:, None], zs[None, :]).mean()
+    assert sigma < 0.015 * expected
+    assert abs(e - expected) < 4 * sigma, f"{e:.5f} vs {expected:.5f} (σ {sigma:.5f})"
