@@ -332,3 +332,54 @@ def test_sky_reaches_the_floor_by_way_of_a_mirror():
     expected = np.pi * MIRROR_R * mirror_form_factor(xs[:, None], zs[None, :]).mean()
     assert sigma < 0.015 * expected
     assert abs(e - expected) < 4 * sigma, f"{e:.5f} vs {expected:.5f} (σ {sigma:.5f})"
+
+
+def _gather_directions(normal, strata, seed):
+    from photonlab.render.direct import stratified_square
+    from photonlab.stages.sampling import cosine_hemisphere, to_world
+
+    s2 = strata * strata
+    st = stratified_square(1, s2, np.random.default_rng(seed)).reshape(-1, 2)
+    return to_world(cosine_hemisphere(st[:, 0], st[:, 1]), np.repeat(normal[None], s2, axis=0))
+
+
+def test_rotational_gradient_of_a_linear_sky():
+    """Under radiance ``L(ω) = c + a·ω`` the irradiance is ``E(n) = cπ + (2π/3) a·n``, so
+    ``∇_r E = (2π/3) n × a``. Over 8 seeds the estimate's mean is held to 4σ of its spread."""
+    from photonlab.render.gradients import irradiance_gradients
+
+    n = np.array([0.3, 0.8, -0.2]) / np.linalg.norm([0.3, 0.8, -0.2])
+    a = np.array([0.5, -0.2, 0.7])
+    est = []
+    for seed in range(8):
+        d = _gather_directions(n, 32, seed)
+        L = np.repeat((1.0 + d @ a)[:, None], 3, axis=1)
+        est.append(irradiance_gradients(L[None], np.ones((1, len(d))), n[None], 32)[0][0, :, 0])
+    est = np.array(est)
+    expected = 2 * np.pi / 3 * np.cross(n, a)
+    sigma = est.std(axis=0, ddof=1) / np.sqrt(len(est)) + 1e-3 * np.abs(expected).max()
+    assert (np.abs(est.mean(axis=0) - expected) < 4 * sigma).all(), (est.mean(axis=0), expected)
+
+
+@pytest.mark.parametrize("x,h", [(1.0, 1.0), (0.5, 2.0), (2.0, 0.5)])
+def test_translational_gradient_beside_a_bright_wall(x, h):
+    """A floor point at distance x from a bright wall (radiance 1, height h, endless): the
+    irradiance ``E = (π/2)(1 − x/√(x²+h²))`` grows towards the wall at the rate
+    ``(π/2) h² / (x²+h²)^{3/2}``. Ward and Heckbert's estimate points the right way and,
+    by its min-distance rule, reads 8–31 % high here (measured over 5 seeds); it is held to
+    within 40 % and to no sideways part beyond noise."""
+    from photonlab.render.gradients import irradiance_gradients
+
+    n = np.array([0.0, 1.0, 0.0])
+    est = []
+    for seed in range(5):
+        d = _gather_directions(n, 32, seed)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(d[:, 0] < 0, x / -d[:, 0], np.inf)
+        hit = np.isfinite(t) & (t * d[:, 1] < h)
+        L = np.repeat(hit[:, None].astype(float), 3, axis=1)
+        est.append(irradiance_gradients(L[None], np.where(hit, t, np.inf)[None], n[None], 32)[1][0, :, 0])
+    est = np.array(est).mean(axis=0)
+    expected = -0.5 * np.pi * h**2 / (x**2 + h**2) ** 1.5  # d/dx, and x grows away from the wall
+    assert 0.95 * expected > est[0] > 1.4 * expected
+    assert abs(est[2]) < 0.05 * abs(expected) and est[1] == 0.0

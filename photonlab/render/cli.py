@@ -73,6 +73,8 @@ def register(sub):
     p.add_argument("--no-irradiance-cache", action="store_true",
                    help="final-gather at every eye sample instead of interpolating records")
     p.add_argument("--cache-a", type=_positive_float, help="irradiance cache error bound a (default 0.2)")
+    p.add_argument("--no-gradients", action="store_true",
+                   help="interpolate the irradiance cache without Ward and Heckbert's gradients")
     p.add_argument("--cache-points", metavar="FILE.npy",
                    help="save the irradiance cache's record positions (n, 3)")
     p.add_argument("--ao-rays", type=_positive)
@@ -103,7 +105,7 @@ def _cmd_render(args):
         args.quality, width=args.width, height=args.height, spp=args.spp, n_global=args.n_global,
         n_caustic=args.n_caustic, seed=args.seed, method=args.method, terms=args.terms,
         gather_rays=args.gather_rays, irradiance_cache=False if args.no_irradiance_cache else None,
-        cache_a=args.cache_a, ao_rays=args.ao_rays, ao_distance=args.ao_distance, workers=args.workers)
+        cache_a=args.cache_a, cache_gradients=False if args.no_gradients else None, ao_rays=args.ao_rays, ao_distance=args.ao_distance, workers=args.workers)
     t0 = time.perf_counter()
     result = render(scene, settings, progress=not args.quiet)
     out = args.out or f"{scene.name}.png"

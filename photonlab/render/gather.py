@@ -115,7 +115,7 @@ class PrecomputedIrradiance:
 
 
 def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specular=4, chunk=1 << 17,
-                      environment=None):
+                      environment=None, gradients=False):
     """Indirect irradiance at each point by final gathering, with the harmonic mean distance.
 
     Parameters
@@ -130,6 +130,9 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
         Specular bounces a gather ray may follow.
     environment : callable, optional
         ``environment(direction (k, 3)) -> radiance (k, 3)`` for rays that leave the scene.
+    gradients : bool
+        Also return Ward and Heckbert's irradiance gradients (:mod:`.gradients`), from the
+        ``⌊√n_rays⌋²`` stratified rays.
 
     Returns
     -------
@@ -139,9 +142,16 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
         if all miss. Rays that leave the scene are left out: counted as infinitely far they
         would make R large at the open front of a box even where the nearby floor makes the
         irradiance change quickly.
+    grad_r, grad_t : ndarray of shape (m, 3, 3)
+        With ``gradients``: ``[point, axis, channel]`` rotational and translational gradients.
     """
     m = len(point)
     e = np.zeros((m, 3))
+    strata = int(np.floor(np.sqrt(n_rays)))
+    if gradients:
+        from .gradients import irradiance_gradients
+
+        grad_r, grad_t = np.zeros((m, 3, 3)), np.zeros((m, 3, 3))
     inv_d = np.zeros(m)
     n_hit = np.zeros(m)
     per = max(1, chunk // max(n_rays, 1))
@@ -156,8 +166,14 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
         e[s:s + k] = np.pi * radiance.reshape(k, n_rays, 3).mean(axis=1)
         inv_d[s:s + k] = (1.0 / first_t).reshape(k, n_rays).sum(axis=1)
         n_hit[s:s + k] = np.isfinite(first_t).reshape(k, n_rays).sum(axis=1)
+        if gradients:
+            grad_r[s:s + k], grad_t[s:s + k] = irradiance_gradients(
+                radiance.reshape(k, n_rays, 3), first_t.reshape(k, n_rays), n, strata)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return e, np.where(n_hit > 0, n_hit / inv_d, np.inf)
+        harmonic = np.where(n_hit > 0, n_hit / inv_d, np.inf)
+    if gradients:
+        return e, harmonic, grad_r, grad_t
+    return e, harmonic
 
 
 def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, environment):

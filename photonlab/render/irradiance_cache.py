@@ -11,6 +11,15 @@ and the interpolated irradiance is ``Σ w_i E_i / Σ w_i`` over the records with
 (``(x − x_i) · (n + n_i) / 2 < 0``) are left out, since they see occluders x may not.
 A point that no record covers gets a new record of its own.
 
+With gradients (Ward and Heckbert 1992, :mod:`.gradients`) each record extrapolates its
+irradiance to first order before the average,
+
+    E_i(x, n) = E_i + (n_i × n) · ∇_r E_i + (x − x_i) · ∇_t E_i,
+
+so a record's error grows with the second derivative of E, not the first: fewer records
+give less error, and the average no longer leans towards the side of a record's
+neighbourhood where E is larger (the bias of plain Ward interpolation in a corner).
+
 The cache fills in rounds over a batch of points: interpolate where the cache is valid,
 turn a spread-out subset of the uncovered points into new records (one gather each), repeat
 until every point is covered.
@@ -33,14 +42,18 @@ class IrradianceCache:
     irradiance: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     radius: np.ndarray = field(default_factory=lambda: np.zeros(0))
     surface: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    gradients: bool = False
+    grad_r: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)))
+    grad_t: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)))
     _tree: object = None
 
     def __len__(self):
         return len(self.position)
 
-    def add(self, position, normal, irradiance, harmonic_distance, surface=None):
+    def add(self, position, normal, irradiance, harmonic_distance, surface=None, grad_r=None, grad_t=None):
         """Append records (their R clamped to [r_min, r_max]); ``surface`` (k,) is the object
-        each lies on (``-1``, unknown, matches every object)."""
+        each lies on (``-1``, unknown, matches every object); ``grad_r``, ``grad_t``
+        (k, 3, 3) their gradients ``[record, axis, channel]`` (zero if not given)."""
         from scipy.spatial import cKDTree
 
         r = np.clip(np.nan_to_num(harmonic_distance, posinf=self.r_max), self.r_min, self.r_max)
@@ -50,6 +63,9 @@ class IrradianceCache:
         self.radius = np.concatenate([self.radius, r])
         surface = np.full(len(position), -1, np.int64) if surface is None else np.asarray(surface, np.int64)
         self.surface = np.concatenate([self.surface, surface])
+        zero = np.zeros((len(position), 3, 3))
+        self.grad_r = np.concatenate([self.grad_r, zero if grad_r is None else grad_r])
+        self.grad_t = np.concatenate([self.grad_t, zero if grad_t is None else grad_t])
         self._tree = cKDTree(self.position)
 
     def interpolate(self, point, normal, neighbours=24, surface=None):
@@ -89,7 +105,14 @@ class IrradianceCache:
         w = np.where(valid, w, 0.0)
         total = w.sum(axis=1)
         covered = total > 0
-        e = np.einsum("mk,mkj->mj", w, self.irradiance[safe])
+        e_i = self.irradiance[safe]
+        if self.gradients:
+            axis = np.cross(n_i, normal[:, None, :])
+            e_i = (e_i + np.einsum("mkd,mkdc->mkc", axis, self.grad_r[safe])
+                   + np.einsum("mkd,mkdc->mkc", point[:, None, :] - self.position[safe], self.grad_t[safe]))
+            # A first-order step never makes light negative.
+            e_i = np.maximum(e_i, 0.0)
+        e = np.einsum("mk,mkj->mj", w, e_i)
         e[covered] /= total[covered, None]
         return e, covered
 
@@ -103,7 +126,8 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
     point, normal : ndarray of shape (m, 3)
     gather : callable
         ``gather(point, normal) -> (irradiance (k, 3), harmonic_distance (k,))``: the
-        final-gathering estimate at new records.
+        final-gathering estimate at new records; it may also return the gradients
+        ``grad_r, grad_t`` (k, 3, 3), which a cache with ``gradients`` uses.
     rng : numpy.random.Generator
         Picks which uncovered points become records.
     per_round : float
@@ -137,9 +161,8 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
         cell = np.floor(point[new] / max(0.5 * cache.a * typical_r, 1e-12)).astype(np.int64)
         _, first = np.unique(cell, axis=0, return_index=True)
         new = new[np.sort(first)]
-        e_new, r_new = gather(point[new], normal[new])
-        if surface is None:
-            cache.add(point[new], normal[new], e_new, r_new)
-        else:
-            cache.add(point[new], normal[new], e_new, r_new, surface[new])
+        out = gather(point[new], normal[new])
+        e_new, r_new = out[0], out[1]
+        grads = out[2:] if len(out) > 2 else (None, None)
+        cache.add(point[new], normal[new], e_new, r_new, None if surface is None else surface[new], *grads)
     return e

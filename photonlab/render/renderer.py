@@ -54,6 +54,7 @@ class RenderSettings:
     precompute_stride: int = 4
     gather_rays: int = 256
     irradiance_cache: bool = True
+    cache_gradients: bool = True
     cache_a: float = 0.2
     cache_r_min: float = 0.01
     cache_r_max: float = 0.2
@@ -266,17 +267,19 @@ def _band(task):
         from .gather import gather_irradiance
 
         def gather(p, n):
-            return gather_irradiance(scene, p, n, st["precomputed"], s.gather_rays, rng, environment=None)
+            return gather_irradiance(scene, p, n, st["precomputed"], s.gather_rays, rng, environment=None,
+                                     gradients=s.irradiance_cache and s.cache_gradients)
 
         if s.irradiance_cache:
             from .irradiance_cache import IrradianceCache, cached_irradiance
 
-            cache = IrradianceCache(s.cache_a, s.cache_r_min * scene.scale, s.cache_r_max * scene.scale)
+            cache = IrradianceCache(s.cache_a, s.cache_r_min * scene.scale, s.cache_r_max * scene.scale,
+                                    gradients=s.cache_gradients)
             e = timed("indirect", cached_irradiance, cache, sub.point, sub.normal, gather, rng, 0.05, 64,
                       sub.surface)
             cache_points = cache.position
         else:
-            e, _ = timed("indirect", gather, sub.point, sub.normal)
+            e = timed("indirect", gather, sub.point, sub.normal)[0]
         radiance["indirect"] = sub.diffuse / np.pi * e
 
     sd = seen_direct[sel]
