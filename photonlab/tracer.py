@@ -28,6 +28,7 @@ from .errors import OptionError
 from .pipeline import Pipeline
 from .scenes.model import PointLight, SkyLight, SpotLight, SquareLight, SunLight
 from .stages.aiming import aim_at_spheres, aim_parallel
+from .render.surfaces import AIR, glass_crossing, open_density, open_side, touching_planes
 from .stages.roulette import REFLECT, TRANSMIT
 
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
@@ -53,6 +54,9 @@ class StoredPhotons:
     bounces : ndarray of shape (n,) int
         Reflections and refractions between the light and the surface it was stored on;
         0 for a direct hit.
+    surface : ndarray of shape (n,) int
+        The object (``Scene.objects`` index) the photon was stored on, ``-1`` if unknown:
+        estimates for one object never take another object's photons.
     """
 
     position: np.ndarray
@@ -61,19 +65,23 @@ class StoredPhotons:
     emitted: int
     normal: np.ndarray = None
     bounces: np.ndarray = None
+    surface: np.ndarray = None
 
     def __post_init__(self):
         if self.normal is None:
             self.normal = -self.direction
         if self.bounces is None:
             self.bounces = np.zeros(len(self.position), dtype=np.int32)
+        if self.surface is None:
+            self.surface = np.full(len(self.position), -1, dtype=np.int64)
 
     def __len__(self):
         return len(self.position)
 
     @classmethod
     def empty(cls):
-        return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), 0, np.zeros((0, 3)), np.zeros(0, np.int32))
+        return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), 0, np.zeros((0, 3)), np.zeros(0, np.int32),
+                   np.zeros(0, np.int64))
 
 
 @dataclass
@@ -103,7 +111,7 @@ def _emit(scene, pipeline, n, rng, aimed):
     Returns origin, direction, power (n, 3); with ``aimed`` the directions point at the
     specular objects' bounding spheres and the power carries the ``p / q`` correction.
     """
-    lights = [light for light in scene.lights if not (aimed and isinstance(light, SkyLight))]
+    lights = list(scene.lights)
     if not lights:
         z = np.zeros((0, 3))
         return z, z, z
@@ -121,10 +129,12 @@ def _emit(scene, pipeline, n, rng, aimed):
         if not aimed:
             if isinstance(light, PointLight):
                 o, d, pw = pipeline.point_emission(light.position, flux, int(n_l), rng)
+                o, d = open_side(scene, light.position, d)
             elif isinstance(light, SquareLight):
                 o, d, pw = pipeline.square_emission(light.corner, light.edge_u, light.edge_v, flux, int(n_l), rng)
             elif isinstance(light, SpotLight):
                 o, d, pw = pipeline.spot_emission(light.position, light.axis, light.cutoff_deg, flux, int(n_l), rng)
+                o, d = open_side(scene, light.position, d)
             elif isinstance(light, SkyLight):
                 c, r = scene.bounding_sphere
                 o, d, pw = pipeline.sky_emission(light.radiance, light.up, c, r, int(n_l), rng)
@@ -133,12 +143,27 @@ def _emit(scene, pipeline, n, rng, aimed):
                 o, d, pw = pipeline.sun_emission(light.direction, light.irradiance, c, r, int(n_l), rng)
         else:
             o, d, pw = _emit_aimed(scene, light, flux, int(n_l), rng, centers, radii)
+        if isinstance(light, SquareLight):
+            # The quad may also be a surface (its material): start off it, on the side the
+            # photon leaves into, or the first cast may find the light itself at t ≈ 0.
+            o = scene.geometry.offset_origin(o, np.broadcast_to(light.normal, o.shape), d)
         # Multinomial light choice: each photon stands for Φ_l / (N p_l), not Φ_l / n_l.
         parts.append((o, d, pw * (n_l / (n * p_l))))
     return tuple(np.concatenate([p[i] for p in parts]) for i in range(3))
 
 
 def _emit_aimed(scene, light, flux, n, rng, centers, radii):
+    if isinstance(light, SkyLight):
+        # The sky through mirrors and glass (L S+ D from the sky, as the Mies house's
+        # glass and pool need): directions as the unaimed sky's, uniform over the downward
+        # hemisphere, and for each one a start on the specular objects' projected disks.
+        from .stages.sampling import to_world, uniform_cone
+
+        uv = rng.random((n, 2))
+        direction = to_world(uniform_cone(uv[:, 0], uv[:, 1], 0.0), np.broadcast_to(-light.up, (n, 3)))
+        c, r = scene.bounding_sphere
+        origin, w = _aim_parallel_each(direction, c, r, centers, radii, rng)
+        return origin, direction, np.outer(w, flux / n)
     if isinstance(light, SunLight):
         c, r = scene.bounding_sphere
         origin, w = aim_parallel(light.direction, c, r, centers, radii, n, rng)
@@ -158,28 +183,74 @@ def _emit_aimed(scene, light, flux, n, rng, centers, radii):
         p = np.where(direction @ light.axis >= cos_cut, 1.0 / (2 * np.pi * (1 - cos_cut)), 0.0)
     else:
         p = np.maximum(direction @ light.normal, 0.0) / np.pi
+    if isinstance(light, (PointLight, SpotLight)) and len(touching_planes(scene, light.position)):
+        # A light on a wall sends its whole flux into the open side (see open_side).
+        if isinstance(light, PointLight):
+            p = open_density(scene, light.position, direction, lambda w: np.full(len(w), 1.0 / (4 * np.pi)))
+        else:
+            p = open_density(scene, light.position, direction,
+                             lambda w: np.where(w @ light.axis >= cos_cut, 1.0 / (2 * np.pi * (1 - cos_cut)), 0.0))
+        origin, _ = open_side(scene, light.position, direction)
     return origin, direction, np.outer(p / q, flux / n)
 
 
-def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths=None):
+def _aim_parallel_each(direction, center, radius, centers, radii, rng):
+    """:func:`~photonlab.stages.aiming.aim_parallel` for a direction per photon.
+
+    Photon i crosses the disk of ``radius`` across ``direction[i]`` (density ``1 / (π R²)``
+    there); aimed, it starts on one of the disks the specular spheres project onto it,
+    picked in proportion to their area, with density q = Σ over the disks holding it.
+
+    Returns
+    -------
+    origin : ndarray of shape (n, 3)
+    weight : ndarray of shape (n,)
+        ``p / q``.
+    """
+    from .stages.sampling import orthonormal_basis
+
+    n = len(direction)
+    t, b = orthonormal_basis(direction)
+    rel = centers - center
+    proj = np.stack([t @ rel.T, b @ rel.T], axis=2)  # (n, K, 2)
+    area = np.pi * radii**2
+    choice_p = area / area.sum()
+    pick = np.minimum((rng.random(n)[:, None] > np.cumsum(choice_p)).sum(axis=1), len(radii) - 1)
+    uv = rng.random((n, 2))
+    rr = radii[pick] * np.sqrt(uv[:, 0])
+    phi = 2 * np.pi * uv[:, 1]
+    rows = np.arange(n)
+    xy = proj[rows, pick] + np.stack([rr * np.cos(phi), rr * np.sin(phi)], axis=1)
+    inside = ((xy[:, None, :] - proj) ** 2).sum(axis=2) <= radii[None] ** 2 * (1 + 1e-12)
+    q = (inside * (choice_p / area)[None]).sum(axis=1)
+    origin = center + xy[:, :1] * t + xy[:, 1:] * b - 1.01 * radius * direction
+    return origin, (1.0 / (np.pi * radius**2)) / q
+
+
+def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths=None, max_rays=None,
+                 stats=None):
     """Trace one batch of photons to the end of their paths.
 
     Returns the stored photons' (position, direction, power, photon index, normal,
-    bounces), the number of bounces traced and the number of rays cast (bounces plus the
-    photons that left the scene).
+    bounces, surface), the number of bounces traced and the number of rays cast (bounces plus the
+    photons that left the scene). The walk stops after ``max_bounces`` bounces, or once it
+    has cast ``max_rays`` rays; ``stats["cut"]`` then counts the photons still in flight.
     """
     geom = scene.geometry
     mats = scene.materials
     index = np.arange(len(origin))
     spec_b = np.zeros(len(origin), dtype=np.int32)
     diff_b = np.zeros(len(origin), dtype=np.int32)
-    out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc = [], [], [], [], [], []
+    # The glass each photon travels in (every light is in air): entering or leaving glass is
+    # decided by this, not by the winding of the triangle hit.
+    medium = np.full(len(origin), AIR, dtype=np.int64)
+    out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc, out_srf = [], [], [], [], [], [], []
     bounces = rays = 0
     any_dielectric = bool(mats.is_dielectric.any())
     any_specular = bool((mats.specular.max(axis=1) > 0).any())
 
     for _ in range(max_bounces):
-        if len(origin) == 0:
+        if len(origin) == 0 or (max_rays is not None and rays >= max_rays):
             break
         hit = geom.intersect(origin, direction)
         rays += len(origin)
@@ -188,10 +259,11 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
         keep = hit.hit
         if not keep.all():
             origin, direction, power = origin[keep], direction[keep], power[keep]
-            index, spec_b, diff_b = index[keep], spec_b[keep], diff_b[keep]
+            index, spec_b, diff_b, medium = index[keep], spec_b[keep], diff_b[keep], medium[keep]
             point, normal, material = hit.point[keep], hit.normal[keep], hit.material[keep]
+            primitive = hit.primitive[keep]
         else:
-            point, normal, material = hit.point, hit.normal, hit.material
+            point, normal, material, primitive = hit.point, hit.normal, hit.material, hit.primitive
         n = len(origin)
         if n == 0:
             break
@@ -211,6 +283,7 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             out_idx.append(index)
             out_nrm.append(facing)
             out_bnc.append(spec_b + diff_b)
+            out_srf.append(geom.object[primitive])
         elif stored.any():
             out_pos.append(point[stored])
             out_dir.append(direction[stored])
@@ -218,15 +291,15 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             out_idx.append(index[stored])
             out_nrm.append(facing[stored])
             out_bnc.append((spec_b + diff_b)[stored])
+            out_srf.append(geom.object[primitive[stored]])
 
         a_s = mats.specular[material] if any_specular else np.zeros_like(a_d)
         reflectance = a_d + a_s
         transmittance = np.zeros_like(reflectance)
         glass = mats.ior[material] > 0 if any_dielectric else None
         if glass is not None and glass.any():
-            cos_g = cos[glass]
-            ior = mats.ior[material[glass]]
-            f = pipeline.fresnel(np.abs(cos_g), np.where(cos_g < 0, 1.0 / ior, ior))
+            eta_g, _ = glass_crossing(medium[glass], material[glass], mats.ior)
+            f = pipeline.fresnel(np.abs(cos[glass]), eta_g)
             reflectance[glass] = f[:, None]
             transmittance[glass] = 1.0 - f[:, None]
 
@@ -241,10 +314,11 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             point, normal, direction, material = point[live], normal[live], direction[live], material[live]
             cos, facing = cos[live], facing[live]
             power, scale, event = power[live], scale[live], event[live]
-            index, spec_b, diff_b = index[live], spec_b[live], diff_b[live]
+            index, spec_b, diff_b, medium = index[live], spec_b[live], diff_b[live], medium[live]
             a_d, a_s = a_d[live], a_s[live]
             glass = glass[live] if glass is not None else None
         if len(point) == 0:
+            origin = point  # none left in flight
             break
 
         if glass is None or not glass.any():
@@ -266,9 +340,10 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
                 new_dir[m] = pipeline.reflect(direction[m], facing[m])
             t = glass & (event == TRANSMIT)
             if t.any():
-                ior = mats.ior[material[t]]
-                eta = np.where(cos[t] < 0, 1.0 / ior, ior)
-                new_dir[t], _ = pipeline.refract(direction[t], facing[t], eta)
+                eta, after = glass_crossing(medium[t], material[t], mats.ior)
+                new_dir[t], total = pipeline.refract(direction[t], facing[t], eta)
+                # A photon sent on by total internal reflection stays where it was.
+                medium[t] = np.where(total, medium[t], after)
 
         power = power * scale
         spec_b = spec_b + specular
@@ -278,14 +353,16 @@ def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bo
             alive &= diff_b == 0
         if not alive.all():
             point, normal, new_dir, power = point[alive], normal[alive], new_dir[alive], power[alive]
-            index, spec_b, diff_b = index[alive], spec_b[alive], diff_b[alive]
+            index, spec_b, diff_b, medium = index[alive], spec_b[alive], diff_b[alive], medium[alive]
         origin = geom.offset_origin(point, normal, new_dir)
         direction = new_dir
 
+    if stats is not None:
+        stats["cut"] = stats.get("cut", 0) + len(origin)
     if not out_pos:
         z = np.zeros((0, 3))
-        return (z, z, z, np.zeros(0, dtype=np.int64), z, np.zeros(0, np.int32)), bounces, rays
-    return (tuple(np.concatenate(a) for a in (out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc)),
+        return (z, z, z, np.zeros(0, dtype=np.int64), z, np.zeros(0, np.int32), np.zeros(0, np.int64)), bounces, rays
+    return (tuple(np.concatenate(a) for a in (out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc, out_srf)),
             bounces, rays)
 
 
@@ -316,18 +393,22 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     """Emit batches until the map holds ``target`` photons; return (StoredPhotons, bounces,
     rays, paths)."""
     chunks, emitted, stored, bounces, rays = [], 0, 0, 0, 0
-    # Cap on emitted photons: a light that reaches nothing, or caustic photons that never
-    # land, must end in a warning, never a hang.
+    # Caps on emitted photons and on rays cast: a light that reaches nothing, caustic
+    # photons that never land, or a closed mirror box that never absorbs must end in a
+    # warning within a bounded time, never a hang. Ordinary scenes cast a few rays per
+    # stored photon, their caustic passes some tens.
     max_emitted = 200 * target + 1_000_000
+    max_rays = 2000 * target + 5_000_000
+    stats = {"cut": 0}
     batch = int(min(max(target, 1000), 50_000))
     recorder = _PathRecorder(record_paths, scene.scale) if record_paths else None
     bar = None
-    if progress and target >= 50_000:
+    if progress:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=target, unit="photon", desc=f"{'caustic' if caustic else 'global'} map",
                    leave=False)
-    while stored < target and emitted < max_emitted:
+    while stored < target and emitted < max_emitted and rays < max_rays:
         o, d, pw = _emit(scene, pipeline, batch, rng, caustic)
         live = (pw[:, 0] > 0) | (pw[:, 1] > 0) | (pw[:, 2] > 0)
         if live.all():
@@ -335,22 +416,31 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
         else:
             idx = np.flatnonzero(live)
             o, d, pw = o[idx], d[idx], pw[idx]
-        (pos, dirs, pow_, pidx, nrm, bnc), nb, nr = _trace_batch(
+        (pos, dirs, pow_, pidx, nrm, bnc, srf), nb, nr = _trace_batch(
             scene, pipeline, o, d, pw, rng, caustic, max_bounces,
-            recorder if (recorder and emitted == 0) else None)
+            recorder if (recorder and emitted == 0) else None, max_rays - rays, stats)
         bounces += nb
         rays += nr
-        chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch, nrm, bnc))
+        chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch, nrm, bnc, srf))
         emitted += batch
         stored += len(pos)
         if bar is not None:
             bar.update(min(len(pos), target - bar.n))
+            bar.set_postfix(rays=rays, refresh=False)
         if stored == 0 and emitted >= 100_000:
             break
         rate = max(stored / emitted, 1e-6)
         batch = int(np.clip((target - stored) / rate * 1.05 + 64, 1000, 200_000))
     if bar is not None:
         bar.close()
+    if stats["cut"]:
+        lossless = [n for n, a in zip(scene.materials.names, scene.materials.diffuse + scene.materials.specular)
+                    if a.max() >= 1.0]
+        why = (f"; materials {', '.join(lossless)} reflect all light in a channel and never absorb it"
+               if lossless else "")
+        warnings.warn(f"scene {scene.name!r}: {stats['cut']} photons were still bouncing when the tracer stopped "
+                      f"them (after {max_bounces} bounces or {max_rays} rays); their power is lost{why}",
+                      RuntimeWarning, stacklevel=3)
     paths = recorder.arrays() if recorder else {}
     if stored == 0:
         if target > 0:
@@ -380,7 +470,7 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     # Each batch's photons carried Φ / N_batch; the estimator wants Φ / N_emitted.
     power = np.concatenate([c[2] * (c[4] / n_emitted) for c in chunks])
     return (StoredPhotons(*(np.concatenate([c[i] for c in chunks]) for i in (0, 1)), power, n_emitted,
-                          *(np.concatenate([c[i] for c in chunks]) for i in (5, 6))),
+                          *(np.concatenate([c[i] for c in chunks]) for i in (5, 6, 7))),
             bounces, rays, paths)
 
 

@@ -20,8 +20,8 @@ from ..photonmap import PhotonMap
 from ..stages.sampling import cosine_hemisphere, to_world
 from ..stages.scattering import fresnel, reflect, refract
 from .direct import stratified_square
-from .estimate import irradiance_estimate
-from .surfaces import facing_normal
+from .estimate import irradiance_estimate, on_surface
+from .surfaces import AIR, facing_normal, glass_crossing
 
 
 class PrecomputedIrradiance:
@@ -53,12 +53,15 @@ class PrecomputedIrradiance:
 
         g = global_map
         keep = g.bounces > 0 if scene is not None else np.ones(len(g), dtype=bool)
-        pm = PhotonMap(g.position[keep], g.direction[keep], g.power[keep], normal=g.normal[keep])
+        pm = PhotonMap(g.position[keep], g.direction[keep], g.power[keep], normal=g.normal[keep],
+                       surface=g.surface[keep])
         sel = slice(0, None, stride)
         self.points = np.ascontiguousarray(g.position[sel])
         self.normals = np.ascontiguousarray(g.normal[sel])
+        self.surfaces = np.ascontiguousarray(g.surface[sel])
         if len(self.points):
-            self.irradiance, self.radius = irradiance_estimate(pm, self.points, self.normals, k, max_radius)
+            self.irradiance, self.radius = irradiance_estimate(pm, self.points, self.normals, k, max_radius,
+                                                               surface=self.surfaces)
             if scene is not None:
                 from .direct import irradiance_direct
 
@@ -68,31 +71,51 @@ class PrecomputedIrradiance:
         else:
             self.irradiance, self.radius, self.tree = np.zeros((0, 3)), np.zeros(0), None
 
-    def lookup(self, point, normal, candidates=8):
-        """Irradiance at the nearest precomputed point whose normal agrees with ``normal``.
+    def lookup(self, point, normal, surface=None, candidates=8, widen=64):
+        """Irradiance at the nearest precomputed point on the same side of the same surface.
+
+        A candidate matches when it lies on the same object (``surface``, when given), its
+        normal agrees with ``normal`` (``n_i · n > 0.7``: the
+        same side, not a perpendicular wall in a corner) and it lies on the tangent plane of
+        the point (:func:`~photonlab.render.estimate.on_surface`: not the outside of the
+        ceiling above the inside of a floor). Points with no match among the nearest
+        ``candidates`` look again among ``widen``; where still none matches, no photon
+        reached this side of this surface and the irradiance is zero. Never the nearest
+        point regardless: that is light through a wall.
 
         Parameters
         ----------
         point, normal : ndarray of shape (m, 3)
+        surface : ndarray of shape (m,) int, optional
+            The object each point lies on.
 
         Returns
         -------
         ndarray of shape (m, 3)
         """
-        if self.tree is None or len(point) == 0:
-            return np.zeros((len(point), 3))
-        k = min(candidates, len(self.points))
-        _, idx = self.tree.query(point, k=k)
-        idx = idx.reshape(len(point), k)
-        # The nearest point on the same side of the same surface: a photon on the other
-        # side of a thin wall, or on a perpendicular wall in a corner, must not leak in.
-        agree = np.einsum("mkj,mj->mk", self.normals[idx], normal) > 0.7
-        first = np.where(agree.any(axis=1), agree.argmax(axis=1), 0)
-        return self.irradiance[idx[np.arange(len(point)), first]]
+        m = len(point)
+        out = np.zeros((m, 3))
+        if self.tree is None or m == 0:
+            return out
+        rows = np.arange(m)
+        for k in dict.fromkeys((min(candidates, len(self.points)), min(widen, len(self.points)))):
+            _, idx = self.tree.query(point[rows], k=k)
+            idx = idx.reshape(len(rows), k)
+            agree = np.einsum("mkj,mj->mk", self.normals[idx], normal[rows]) > 0.7
+            agree &= on_surface(self.points[idx] - point[rows, None, :], normal[rows])
+            if surface is not None:
+                agree &= (self.surfaces[idx] == surface[rows, None]) | (self.surfaces[idx] < 0)
+            found = agree.any(axis=1)
+            first = agree.argmax(axis=1)
+            out[rows[found]] = self.irradiance[idx[found, first[found]]]
+            rows = rows[~found]
+            if len(rows) == 0:
+                break
+        return out
 
 
 def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specular=4, chunk=1 << 17,
-                      environment=None):
+                      environment=None, gradients=False):
     """Indirect irradiance at each point by final gathering, with the harmonic mean distance.
 
     Parameters
@@ -107,6 +130,9 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
         Specular bounces a gather ray may follow.
     environment : callable, optional
         ``environment(direction (k, 3)) -> radiance (k, 3)`` for rays that leave the scene.
+    gradients : bool
+        Also return Ward and Heckbert's irradiance gradients (:mod:`.gradients`), from the
+        ``⌊√n_rays⌋²`` stratified rays.
 
     Returns
     -------
@@ -116,9 +142,16 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
         if all miss. Rays that leave the scene are left out: counted as infinitely far they
         would make R large at the open front of a box even where the nearby floor makes the
         irradiance change quickly.
+    grad_r, grad_t : ndarray of shape (m, 3, 3)
+        With ``gradients``: ``[point, axis, channel]`` rotational and translational gradients.
     """
     m = len(point)
     e = np.zeros((m, 3))
+    strata = int(np.floor(np.sqrt(n_rays)))
+    if gradients:
+        from .gradients import irradiance_gradients
+
+        grad_r, grad_t = np.zeros((m, 3, 3)), np.zeros((m, 3, 3))
     inv_d = np.zeros(m)
     n_hit = np.zeros(m)
     per = max(1, chunk // max(n_rays, 1))
@@ -133,8 +166,14 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
         e[s:s + k] = np.pi * radiance.reshape(k, n_rays, 3).mean(axis=1)
         inv_d[s:s + k] = (1.0 / first_t).reshape(k, n_rays).sum(axis=1)
         n_hit[s:s + k] = np.isfinite(first_t).reshape(k, n_rays).sum(axis=1)
+        if gradients:
+            grad_r[s:s + k], grad_t[s:s + k] = irradiance_gradients(
+                radiance.reshape(k, n_rays, 3), first_t.reshape(k, n_rays), n, strata)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return e, np.where(n_hit > 0, n_hit / inv_d, np.inf)
+        harmonic = np.where(n_hit > 0, n_hit / inv_d, np.inf)
+    if gradients:
+        return e, harmonic, grad_r, grad_t
+    return e, harmonic
 
 
 def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, environment):
@@ -143,6 +182,8 @@ def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, e
     out = np.zeros((n, 3))
     weight = np.ones((n, 3))
     rows = np.arange(n)
+    # Gather rays leave diffuse surfaces in air; the glass they enter is tracked from there.
+    medium = np.full(n, AIR, dtype=np.int64)
     first_t = None
     for level in range(max_specular + 1):
         hit = geom.intersect(origin, direction)
@@ -152,7 +193,7 @@ def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, e
             miss = ~hit.hit
             out[rows[miss]] += weight[miss] * environment(direction[miss])
         ok = hit.hit
-        rows, weight, direction = rows[ok], weight[ok], direction[ok]
+        rows, weight, direction, medium = rows[ok], weight[ok], direction[ok], medium[ok]
         point, mat, geo_n = hit.point[ok], hit.material[ok], hit.normal[ok]
         if len(rows) == 0:
             break
@@ -160,27 +201,28 @@ def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, e
         a_d, a_s, ior = mats.diffuse[mat], mats.specular[mat], mats.ior[mat]
         dif = a_d.max(axis=1) > 0
         if dif.any():
-            e = precomputed.lookup(point[dif], normal[dif])
+            e = precomputed.lookup(point[dif], normal[dif], geom.object[hit.primitive[ok][dif]])
             out[rows[dif]] += weight[dif] * a_d[dif] / np.pi * e
         if level == max_specular:
             break
         spec = (a_s.max(axis=1) > 0) | (ior > 0)
         if not spec.any():
             break
-        rows, weight, direction = rows[spec], weight[spec], direction[spec]
-        point, normal, geo_n, a_s, ior = point[spec], normal[spec], geo_n[spec], a_s[spec], ior[spec]
+        rows, weight, direction, medium = rows[spec], weight[spec], direction[spec], medium[spec]
+        point, normal, geo_n, a_s, ior, mat = point[spec], normal[spec], geo_n[spec], a_s[spec], ior[spec], mat[spec]
         new_d = reflect(direction, normal)
         weight = weight * np.where((ior > 0)[:, None], 1.0, a_s)
         glass = ior > 0
         if glass.any():
             cos = np.einsum("ij,ij->i", direction[glass], geo_n[glass])
-            eta = np.where(cos < 0, 1.0 / ior[glass], ior[glass])
+            eta, after = glass_crossing(medium[glass], mat[glass], mats.ior)
             f = fresnel(np.abs(cos), eta)
-            t_dir, _ = refract(direction[glass], normal[glass], eta)
-            take_t = rng.random(len(f)) >= f
+            t_dir, tir = refract(direction[glass], normal[glass], eta)
+            take_t = (rng.random(len(f)) >= f) & ~tir
             gd = new_d[glass]
             gd[take_t] = t_dir[take_t]
             new_d[glass] = gd
+            medium[np.flatnonzero(glass)[take_t]] = after[take_t]
         origin = geom.offset_origin(point, geo_n, new_d)
         direction = new_d
     return out, first_t

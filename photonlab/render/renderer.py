@@ -54,6 +54,7 @@ class RenderSettings:
     precompute_stride: int = 4
     gather_rays: int = 256
     irradiance_cache: bool = True
+    cache_gradients: bool = True
     cache_a: float = 0.2
     cache_r_min: float = 0.01
     cache_r_max: float = 0.2
@@ -151,12 +152,12 @@ def _prepare(scene, settings, maps):
     pm_caustic = None
     if settings.method == "photon" and "caustics" in settings.terms or "specular" in settings.terms:
         c = maps.caustic_map
-        pm_caustic = PhotonMap(c.position, c.direction, c.power, normal=c.normal) if len(c) else None
+        pm_caustic = PhotonMap(c.position, c.direction, c.power, normal=c.normal, surface=c.surface) if len(c) else None
     pm_global = None
     precomputed = None
     if settings.method == "global":
         g = maps.global_map
-        pm_global = PhotonMap(g.position, g.direction, g.power, normal=g.normal) if len(g) else None
+        pm_global = PhotonMap(g.position, g.direction, g.power, normal=g.normal, surface=g.surface) if len(g) else None
     if settings.method == "photon" and ("indirect" in settings.terms or "specular" in settings.terms):
         precomputed = PrecomputedIrradiance(maps.global_map, settings.global_k, settings.global_radius * scale,
                                             settings.precompute_stride, scene=scene,
@@ -170,7 +171,7 @@ def _band(task):
     """Render rows [start, stop) of the image; run in a worker process (or in-process)."""
     from .camera import adaptive_camera_rays
 
-    start, stop, seed = task
+    start, stop, seed, samples = task
     st = _STATE
     scene, s = st["scene"], st["settings"]
     rng = np.random.default_rng(seed)
@@ -192,17 +193,21 @@ def _band(task):
         timings[name] = timings.get(name, 0.0) + time.perf_counter() - t0
         return out
 
-    edge_spp = s.edge_spp if s.method != "path" else s.spp
-    origin, direction, pixel, weight = timed("camera", adaptive_camera_rays, scene, w, h, s.spp, edge_spp, rng,
-                                             (start, stop))
+    size = _task_size(task, s)
     if s.method == "path":
+        # One task is a few rows and some of the samples (see _path_tasks): memory stays
+        # bounded at any image size and spp.
+        from .camera import camera_rays
         from .path import trace_paths
         from .surfaces import environment_radiance, has_environment
 
+        origin, direction, pixel = timed("camera", camera_rays, scene.camera, w, h, samples, rng, (start, stop))
         env = (lambda d: environment_radiance(scene, d)) if has_environment(scene) else None
         radiance = timed("path", trace_paths, scene, origin, direction, rng, 64, env)
-        acc("path", pixel, radiance * weight[:, None])
-        return start, stop, images, timings, cache_points
+        acc("path", pixel, radiance / s.spp)
+        return start, stop, images, timings, cache_points, size
+    origin, direction, pixel, weight = timed("camera", adaptive_camera_rays, scene, w, h, s.spp, s.edge_spp, rng,
+                                             (start, stop))
     if s.method == "ao":
         from .ao import ambient_occlusion
         from .surfaces import facing_normal
@@ -212,7 +217,7 @@ def _band(task):
         n = facing_normal(hit.normal[ok], direction[ok])
         vis = timed("ao", ambient_occlusion, scene, hit.point[ok], n, rng, s.ao_rays, s.ao_distance * scene.scale)
         acc("ao", pixel[ok], np.repeat((vis * weight[ok])[:, None], 3, axis=1))
-        return start, stop, images, timings, cache_points
+        return start, stop, images, timings, cache_points, size
 
     from .specular import trace_to_diffuse
 
@@ -222,14 +227,15 @@ def _band(task):
     em_pix, em_rad, em_depth, _ = timed("specular", _supersample_light_edges, scene, s, rng, pixel, emission)
     seen_direct = hits.specular_depth == 0
     if s.method == "global":
-        from .estimate import radiance_estimate
+        from .estimate import irradiance_estimate
 
         if st["global"] is not None:
-            L = timed("global", radiance_estimate, st["global"], hits.point, hits.normal, hits.diffuse,
-                      s.global_k, s.global_radius * scene.scale)
+            e, _ = timed("global", irradiance_estimate, st["global"], hits.point, hits.normal, s.global_k,
+                         s.global_radius * scene.scale, "none", 1.0, hits.surface)
+            L = hits.diffuse / np.pi * e
             acc("global", hits.pixel, L * hits.throughput)
         acc("global", em_pix, em_rad)
-        return start, stop, images, timings, cache_points
+        return start, stop, images, timings, cache_points, size
 
     want = set(s.terms)
     # Which hits each term needs: seen directly for direct/caustics/indirect, through a
@@ -252,24 +258,28 @@ def _band(task):
         e = timed("direct", irradiance_direct, scene, sub.point, sub.normal, rng, s.light_samples)
         radiance["direct"] = sub.diffuse / np.pi * e
     if ("caustics" in want or "specular" in want) and st["caustic"] is not None:
-        from .estimate import radiance_estimate
+        from .estimate import irradiance_estimate
 
-        radiance["caustics"] = timed("caustics", radiance_estimate, st["caustic"], sub.point, sub.normal,
-                                     sub.diffuse, s.caustic_k, s.caustic_radius * scene.scale, s.caustic_filter)
+        e, _ = timed("caustics", irradiance_estimate, st["caustic"], sub.point, sub.normal, s.caustic_k,
+                     s.caustic_radius * scene.scale, s.caustic_filter, 1.0, sub.surface)
+        radiance["caustics"] = sub.diffuse / np.pi * e
     if ("indirect" in want or "specular" in want) and st["precomputed"] is not None:
         from .gather import gather_irradiance
 
         def gather(p, n):
-            return gather_irradiance(scene, p, n, st["precomputed"], s.gather_rays, rng, environment=None)
+            return gather_irradiance(scene, p, n, st["precomputed"], s.gather_rays, rng, environment=None,
+                                     gradients=s.irradiance_cache and s.cache_gradients)
 
         if s.irradiance_cache:
             from .irradiance_cache import IrradianceCache, cached_irradiance
 
-            cache = IrradianceCache(s.cache_a, s.cache_r_min * scene.scale, s.cache_r_max * scene.scale)
-            e = timed("indirect", cached_irradiance, cache, sub.point, sub.normal, gather, rng)
+            cache = IrradianceCache(s.cache_a, s.cache_r_min * scene.scale, s.cache_r_max * scene.scale,
+                                    gradients=s.cache_gradients)
+            e = timed("indirect", cached_irradiance, cache, sub.point, sub.normal, gather, rng, 0.05, 64,
+                      sub.surface)
             cache_points = cache.position
         else:
-            e, _ = timed("indirect", gather, sub.point, sub.normal)
+            e = timed("indirect", gather, sub.point, sub.normal)[0]
         radiance["indirect"] = sub.diffuse / np.pi * e
 
     sd = seen_direct[sel]
@@ -284,7 +294,30 @@ def _band(task):
         acc("specular", sub.pixel[~sd], total * sub.throughput[~sd])
         d1 = em_depth > 0
         acc("specular", em_pix[d1], em_rad[d1])
-    return start, stop, images, timings, cache_points
+    return start, stop, images, timings, cache_points, size
+
+
+#: Eye paths per path-tracing task: about 150 MB of path state in flight per worker.
+PATH_RAYS_PER_TASK = 1 << 17
+
+
+def _path_tasks(settings, seed):
+    """Split a path-traced image into tasks of at most PATH_RAYS_PER_TASK eye paths: a few
+    rows with all their samples, or one row with some of them. Returns (start row, stop
+    row, seed, samples) per task."""
+    w, h, spp = settings.width, settings.height, settings.spp
+    per_pass = max(1, min(spp, PATH_RAYS_PER_TASK // w))
+    passes = [per_pass] * (spp // per_pass) + ([spp % per_pass] if spp % per_pass else [])
+    rows = max(1, PATH_RAYS_PER_TASK // (w * per_pass))
+    bands = [(a, min(a + rows, h)) for a in range(0, h, rows)]
+    seeds = seed.spawn(len(bands) * len(passes))
+    return [(a, b, seeds[i * len(passes) + j], n) for i, (a, b) in enumerate(bands) for j, n in enumerate(passes)]
+
+
+def _task_size(task, settings):
+    """Progress units of a task: samples for path tracing, one band otherwise."""
+    start, stop, _, samples = task
+    return (stop - start) * settings.width * samples if samples else 1
 
 
 def _supersample_light_edges(scene, s, rng, pixel, emission, samples=256):
@@ -383,7 +416,10 @@ def render(scene, settings=None, *, maps=None, progress=False, **options):
     n_bands = min(n_bands, settings.height)
     edges = np.linspace(0, settings.height, n_bands + 1).astype(int)
     band_seeds = seeds[1].spawn(n_bands)
-    tasks = [(int(a), int(b), band_seeds[i]) for i, (a, b) in enumerate(zip(edges[:-1], edges[1:]))]
+    if settings.method == "path":
+        tasks = _path_tasks(settings, seeds[1])
+    else:
+        tasks = [(int(a), int(b), band_seeds[i], 0) for i, (a, b) in enumerate(zip(edges[:-1], edges[1:]))]
 
     _STATE.clear()
     _STATE.update(state)
@@ -391,7 +427,11 @@ def render(scene, settings=None, *, maps=None, progress=False, **options):
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(tasks), unit="band", desc=f"render {settings.width}x{settings.height}", leave=False)
+        if settings.method == "path":
+            bar = tqdm(total=settings.width * settings.height * settings.spp, unit="sample", unit_scale=True,
+                       desc=f"path {settings.width}x{settings.height}x{settings.spp}", leave=False)
+        else:
+            bar = tqdm(total=len(tasks), unit="band", desc=f"render {settings.width}x{settings.height}", leave=False)
     results = []
     t0 = time.perf_counter()
     try:
@@ -399,7 +439,7 @@ def render(scene, settings=None, *, maps=None, progress=False, **options):
             for task in tasks:
                 results.append(_band(task))
                 if bar:
-                    bar.update()
+                    bar.update(_task_size(task, settings))
         else:
             import multiprocessing as mp
 
@@ -407,7 +447,7 @@ def render(scene, settings=None, *, maps=None, progress=False, **options):
                 for r in pool.imap_unordered(_band, tasks):
                     results.append(r)
                     if bar:
-                        bar.update()
+                        bar.update(r[5])
     finally:
         _STATE.clear()
         if bar:
@@ -418,7 +458,7 @@ def render(scene, settings=None, *, maps=None, progress=False, **options):
     names = {n for r in results for n in r[2]}
     terms = {n: np.zeros((h * w, 3)) for n in names}
     cache_points = []
-    for start, stop, images, t, cp in results:
+    for start, stop, images, t, cp, _ in results:
         for n, img in images.items():
             terms[n][start * w:stop * w] += img
         for k, v in t.items():
