@@ -255,3 +255,120 @@ def _(out, seed, ctx):
             raise Fail("with edge_u = (0, 0, 2) and edge_v = (2, 0, 0) the square emits towards +y "
                        "(edge_u × edge_v); some directions do not")
     return "n = 0, 1 and 7 work"
+
+
+# ------------------------------------------------------------- the whole domain (hidden)
+
+N_LIGHTS = 30
+N_EACH = 4000
+
+
+def _lights(seed):
+    """Parallelogram lights facing every axis sign and tilted ways, of sizes 1e-3 to 1e3."""
+    from .. import domain
+
+    rng = np.random.default_rng(seed)
+    normal = domain.normals(rng, N_LIGHTS)
+    scale = domain.scales(rng, N_LIGHTS)
+    lights = []
+    for nrm, s in zip(normal, scale):
+        edge_u, edge_v = domain.parallelogram(rng, nrm, s)
+        corner = s * rng.uniform(-20, 20, 3)
+        flux = rng.uniform(0.1, 50.0, 3) * s**2
+        lights.append((corner, edge_u, edge_v, flux, nrm, s))
+    return lights
+
+
+@SUITE.test("square light: any parallelogram, facing any way (±x, ±y, ±z), of any size", points=2,
+            uses=("square_emission",), stats=2, visibility="hidden")
+def square_domain(student, seed):
+    rng = np.random.default_rng(seed)
+    out = {}
+    for i, (corner, edge_u, edge_v, flux, _, _) in enumerate(_lights(seed)):
+        o, d, p = student.square_emission(corner, edge_u, edge_v, flux, N_EACH, rng)
+        out[f"o{i}"], out[f"d{i}"], out[f"p{i}"] = o, d, p
+    return out
+
+
+def _axis_name(normal):
+    from .. import domain
+
+    hit = np.flatnonzero(np.all(np.isclose(domain.AXES, normal, atol=1e-12), axis=1))
+    return f"along {domain.AXIS_NAMES[hit[0]]}" if len(hit) else f"({', '.join(f'{x:.2f}' for x in normal)})"
+
+
+@square_domain.judge
+def _(out, seed, ctx):
+    from .. import domain
+
+    cells = 8
+    counts = np.zeros(cells * cells)
+    local = []
+    per_light = []
+    for i, (corner, edge_u, edge_v, flux, nrm, s) in enumerate(_lights(seed)):
+        o, d, p = out[f"o{i}"], out[f"d{i}"], out[f"p{i}"]
+        size = f"{s:.2g}"
+        _check_power(p, flux, N_EACH, f"light facing {_axis_name(nrm)}")
+        rel = o - corner
+        off = np.abs(rel @ nrm)
+        if off.max() > 1e-6 * s:
+            raise Fail(f"photons of a light of size {size} facing {_axis_name(nrm)} start off its plane (up to "
+                       f"{off.max():.3g} away): p = corner + s·edge_u + t·edge_v")
+        st = np.linalg.lstsq(np.stack([edge_u, edge_v], axis=1), rel.T, rcond=None)[0]
+        if (st < -1e-6).any() or (st > 1 + 1e-6).any():
+            lengths = np.linalg.norm(edge_u), np.linalg.norm(edge_v)
+            raise Fail(f"photons start outside a parallelogram light (edges of lengths {lengths[0]:.3g} and "
+                       f"{lengths[1]:.3g}, not perpendicular): in its coordinates s, t range over "
+                       f"[{st.min():.3g}, {st.max():.3g}]; use p = corner + s·edge_u + t·edge_v with s, t in [0, 1)")
+        idx = np.clip((st * cells).astype(int), 0, cells - 1)
+        counts += np.bincount(idx[0] * cells + idx[1], minlength=cells**2)
+        t, b = domain.frame(nrm)
+        loc = np.stack([d @ t[0], d @ b[0], d @ nrm], axis=1)
+        local.append(loc)
+        per_light.append((nrm, loc[:, 2]))
+    p_o = multinomial_pvalue(counts, np.full(cells**2, 1 / cells**2))
+    ctx.require(p_o, lambda: (f"photons do not start uniformly on parallelogram lights (chi-square p = {p_o:.2g}): "
+                              "p = corner + s·edge_u + t·edge_v with s, t independent and uniform in [0, 1)"),
+                "domain origins")
+    loc = np.concatenate(local)
+    p_d = direction_pvalue(loc, COSINE)
+
+    def why():
+        # The light whose directions are furthest from cos θ/π about its normal (mean cos θ = 2/3).
+        worst = max(per_light, key=lambda x: abs(x[1].mean() - 2 / 3))
+        nrm, cos = worst
+        if (cos < 0).mean() > 0.01:
+            return (f"for a light facing {_axis_name(nrm)}, {100 * (cos < 0).mean():.0f}% of the directions point "
+                    "behind it: rotate the local directions into the frame of the normal edge_u × edge_v -- a "
+                    "frame built for +z only, or one that leaves ±z unrotated, fails for other normals")
+        hint = closest(loc, SQUARE_MISTAKES)
+        if hint:
+            return hint
+        return (f"directions are not cosine-weighted about the light's normal for every light (chi-square "
+                f"p = {p_d:.2g}); worst, the light facing {_axis_name(nrm)}: mean cos θ = {cos.mean():.3f} where 2/3 "
+                "is expected")
+
+    ctx.require(p_d, why, "domain directions")
+    return f"uniform on every light (p = {p_o:.2g}), cosine-weighted about each normal (p = {p_d:.2g})"
+
+
+def _point_stream(student, rng):
+    o, d, p = student.point_emission(POINT, FLUX, 500, rng)
+    return {"direction": d}
+
+
+def _square_stream(student, rng):
+    o, d, p = student.square_emission(CORNER, EDGE_U, EDGE_V, FLUX, 500, rng)
+    return {"origin": o, "direction": d}
+
+
+def _declare_streams():
+    from ..domain import declare_stream_test
+
+    declare_stream_test(SUITE, "point_stream", "point light: random numbers from the rng it is given",
+                        ("point_emission",), _point_stream, what="directions")
+    declare_stream_test(SUITE, "square_stream", "square light: random numbers from the rng it is given",
+                        ("square_emission",), _square_stream, what="photons")
+
+
+_declare_streams()
