@@ -311,3 +311,125 @@ def _(out, seed, ctx):
     from .scattering import judge_caustics
 
     return judge_caustics(out, ctx, "with your roulette")
+
+
+# ------------------------------------------------------------- the whole domain (hidden)
+
+def _domain(seed, n=N):
+    """Coloured reflectance and transmittance per channel; a third with R + T over one in
+    some channel sum (P_R + P_T > 1), some opaque (T = 0), some black (R = 0)."""
+    rng = np.random.default_rng(seed)
+    refl = rng.uniform(0.0, 1.0, (n, 3)) * rng.uniform(0.1, 1.0, (n, 1))
+    trans = rng.uniform(0.0, 1.0, (n, 3)) * rng.uniform(0.1, 1.0, (n, 1))
+    kind = rng.integers(0, 4, n)
+    trans[kind == 0] = 0.0                               # opaque
+    refl[kind == 1] *= 0.0                               # black and transparent
+    # kind 2: as drawn (often P_R + P_T > 1); kind 3: a lossy dielectric, R + T < 1.
+    refl[kind == 3] *= 0.4
+    trans[kind == 3] *= 0.4
+    return refl, trans, rng.random(n)
+
+
+def _domain_probabilities(refl, trans):
+    pr, pt = refl.max(axis=1), trans.max(axis=1)
+    over = np.maximum(pr + pt, 1.0)
+    return pr / over, pt / over
+
+
+def _scale_feedback(i, scale, comp, other, name, sym, pr, pt):
+    """Raise the feedback for survivors whose power scale is not C/P_C (C = R or T)."""
+    got, c, o = scale[i], comp[i], other[i]
+    tiny = 1e-300
+    candidates = [
+        (f"where P_R + P_T > 1 a {name} photon's power was divided by max({sym}) instead of the scaled-down "
+         f"P_{sym} = max({sym})/(P_R + P_T): divide by the probability you chose the event with", c.max(axis=1)),
+        (f"a {name} photon's power was divided by the mean of {sym}'s channels: P_{sym} = max({sym}_r, {sym}_g, "
+         f"{sym}_b), and each channel gets {sym}_c/P_{sym}",
+         c.mean(axis=1) / np.maximum(c.mean(axis=1) + o.max(axis=1), 1.0)),
+        (f"a {name} photon's power was divided by the mean of {sym}'s channels: P_{sym} = max({sym}_r, {sym}_g, "
+         f"{sym}_b), and each channel gets {sym}_c/P_{sym}", c.mean(axis=1)),
+        (f"a {name} photon's power was divided by the red channel of {sym}: P_{sym} = max({sym}_r, {sym}_g, {sym}_b)",
+         c[:, 0] / np.maximum(c[:, 0] + o.max(axis=1), 1.0)),
+    ]
+    for message, prob in candidates:
+        if np.allclose(got, c / np.maximum(prob, tiny)[:, None], rtol=1e-6):
+            raise Fail(message)
+    if np.allclose(got, 1.0):
+        raise Fail(f"a {name} photon of a coloured {sym} kept its power: multiply each channel by {sym}_c/P_{sym}")
+    if np.allclose(got, c, rtol=1e-6):
+        raise Fail(f"a {name} photon's power was multiplied by {sym} instead of {sym}/P_{sym}: dividing by the "
+                   "probability of the event is what keeps the expected power")
+    k = i[0]
+    want = c[0] / (pr if sym == "R" else pt)[k]
+    raise Fail(f"a {name} photon with {sym} = {np.round(c[0], 3)} (P_R = {pr[k]:.3f}, P_T = {pt[k]:.3f}) got "
+               f"power_scale {np.round(got[0], 3)}, where {sym}/P_{sym} = {np.round(want, 3)}")
+
+
+@SUITE.test("coloured reflectance and transmittance, P_R + P_T above and below one: events and power per channel",
+            points=2, uses=("russian_roulette",), stats=2, visibility="hidden")
+def domain_events(student, seed):
+    refl, trans, xi = _domain(seed)
+    event, scale = student.russian_roulette(refl, trans, xi)
+    return {"event": event, "scale": scale}
+
+
+@domain_events.judge
+def _(out, seed, ctx):
+    refl, trans, _ = _domain(seed)
+    pr, pt = _domain_probabilities(refl, trans)
+    event, scale = out["event"], out["scale"]
+    if not np.isin(event, (ABSORB, REFLECT, TRANSMIT)).all():
+        raise Fail(f"events must be ABSORB (0), REFLECT (1) or TRANSMIT (2); got {sorted(set(event.tolist()) - {0, 1, 2})[:5]}")
+    r, t = event == REFLECT, event == TRANSMIT
+    if (r & (pr == 0)).any():
+        raise Fail("a photon reflected off a surface of reflectance zero (P_R = 0)")
+    if (t & (pt == 0)).any():
+        raise Fail("a photon was transmitted by an opaque surface (T = 0)")
+    # Given the event, the power scale is exact: R/P_R or T/P_T, per channel.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        want_r = refl / pr[:, None]
+        want_t = trans / pt[:, None]
+    bad_r = r & ~np.all(np.isclose(scale, want_r, rtol=1e-6, atol=1e-12), axis=1)
+    bad_t = t & ~np.all(np.isclose(scale, want_t, rtol=1e-6, atol=1e-12), axis=1)
+    for bad, comp, other, name, sym in ((bad_t, trans, refl, "transmitted", "T"), (bad_r, refl, trans, "reflected", "R")):
+        if bad.any():
+            _scale_feedback(np.flatnonzero(bad), scale, comp, other, name, sym, pr, pt)
+    p_r = bernoulli_pvalue(r, pr)
+    ctx.require(p_r, lambda: _probability_hint(r, pr, [
+        ("photons reflect with max(R), not scaled down where P_R + P_T > 1: divide both by P_R + P_T",
+         np.clip(refl.max(axis=1), 0, 1)),
+    ]), "domain reflect")
+    p_t = bernoulli_pvalue(t, pt)
+
+    def why_t():
+        hints = [("photons are transmitted with probability max(T) where P_R + P_T > 1: divide both "
+                  "probabilities by P_R + P_T", np.clip(np.minimum(trans.max(axis=1), 1 - pr), 0, 1)),
+                 ("photons are transmitted with the mean of T's channels: P_T = max(T_r, T_g, T_b)",
+                  np.minimum(trans.mean(axis=1) / np.maximum(refl.max(axis=1) + trans.mean(axis=1), 1), 1 - pr)),
+                 ("photons are transmitted with the red channel of T only: P_T = max(T_r, T_g, T_b)",
+                  np.minimum(trans[:, 0] / np.maximum(refl.max(axis=1) + trans[:, 0], 1), 1 - pr))]
+        for message, alt in hints:
+            if bernoulli_pvalue(t, np.clip(alt, 0, 1)) > 1e-6:
+                return message
+        return (f"photons are transmitted {100 * t.mean():.2f}% of the time where {100 * pt.mean():.2f}% is expected "
+                "(P_T = max(T), both probabilities divided by P_R + P_T where that is over one)")
+
+    ctx.require(p_t, why_t, "domain transmit")
+    return f"reflect (p = {p_r:.2g}) and transmit (p = {p_t:.2g}) with the right probabilities, power exact"
+
+
+def _xi_call(student, xi):
+    n = len(xi)
+    refl = np.tile([0.5, 0.3, 0.2], (n, 1))
+    trans = np.tile([0.1, 0.3, 0.2], (n, 1))
+    event, scale = student.russian_roulette(refl, trans, xi)
+    return {"event": event, "scale": scale}
+
+
+def _declare_streams():
+    from ..domain import declare_xi_test
+
+    declare_xi_test(SUITE, "xi_stream", "the events are chosen with the xi given", ("russian_roulette",), _xi_call)
+
+
+_declare_streams()
