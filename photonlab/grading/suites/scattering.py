@@ -20,6 +20,9 @@ def _incoming(seed, n=3000):
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
     d = rng.standard_normal((n, 3))
     d /= np.linalg.norm(d, axis=1, keepdims=True)
+    # Normals along every axis sign too: a frame or a formula that treats ±z specially fails.
+    normal[10:40] = np.repeat(np.array([[1.0, 0, 0], [-1.0, 0, 0], [0, 1.0, 0], [0, -1.0, 0], [0, 0, 1.0],
+                                        [0, 0, -1.0]]), 5, axis=0)
     d = np.where((np.einsum("ij,ij->i", d, normal) > 0)[:, None], -d, d)
     d[:10] = -normal[:10]                                   # head-on
     return d, normal
@@ -151,6 +154,12 @@ def _(out, seed, ctx):
                        "total_internal")
         raise Fail(f"refract returned NaN for {int(nan.sum())} photons leaving glass")
     t, tir = out["t"], out["tir"]
+    ok = ~expected & clear
+    _, sin_t = _sines(d, n, t)
+    if np.allclose(sin_t[ok], sin_i[ok] / 1.5, atol=1e-6) and (~tir[expected & clear]).all():
+        raise Fail("leaving glass (η = 1.5) sin θ_t = sin θ_i / η: η is used upside down when the photon leaves the "
+                   "denser medium (η₂/η₁ instead of η₁/η₂), so it bends towards the normal and never reaches the "
+                   "critical angle. Use eta as given, sin θ_t = η sin θ_i, on either side")
     if not tir.any():
         raise Fail("no photon is flagged as totally internally reflected, but leaving glass (η = 1.5) every photon "
                    "beyond the critical angle, sin θ_i > 1/1.5, is: Snell's law without total internal reflection")
