@@ -4,7 +4,7 @@ power of the chosen component, the mirror and the glossy lobe, and reflections i
 import numpy as np
 
 from .. import scenes
-from ..checks import (CosCDF, bernoulli_pvalue, closest, describe_cos_theta, describe_voxels, direction_pvalue,
+from ..checks import (CosCDF, bernoulli_pvalue, multinomial_pvalue, closest, describe_cos_theta, describe_voxels, direction_pvalue,
                       homogeneity_pvalue, mean_pvalue, z_pvalue)
 from ..framework import Fail, Suite
 
@@ -339,3 +339,170 @@ def _(out, seed, ctx):
     ctx.require(p, "with coloured components the expected power_scale is not 1 in each channel that reflects",
                 "colour channels")
     return f"every channel's expectation kept (p = {p:.2g})"
+
+
+# ------------------------------------------------------------- the whole domain (hidden)
+
+N_SURFACES = 24
+N_EACH = 4000
+EXPONENTS = (1.0, 3.0, 12.0, np.inf)
+
+
+def _domain(seed):
+    """Surfaces facing every axis sign and tilted ways, coloured diffuse + glossy or mirror
+    components of random weights; wide lobes (n = 1, 3) reach below the surface."""
+    from .. import domain
+
+    rng = np.random.default_rng(seed + 11)
+    normals = domain.normals(rng, N_SURFACES)
+    n = N_SURFACES * N_EACH
+    normal = np.repeat(normals, N_EACH, axis=0)
+    d = domain.unit(rng.standard_normal((n, 3)))
+    d = np.where((_dot(d, normal) > 0)[:, None], -d, d)
+    a_d = rng.uniform(0.0, 0.6, (N_SURFACES, 3))
+    a_s = rng.uniform(0.0, 0.4, (N_SURFACES, 3))
+    a_d[0], a_s[1] = 0.0, 0.0                    # a pure glossy and a pure diffuse surface
+    w = rng.uniform(0.1, 2.0, (N_SURFACES, 2))
+    w[0], w[1] = [0.0, 1.0], [1.0, 0.0]
+    e = np.array([EXPONENTS[i % len(EXPONENTS)] for i in range(N_SURFACES)])
+    rep = lambda x: np.repeat(x, N_EACH, axis=0)  # noqa: E731
+    return d, normal, rep(a_d), rep(a_s), rep(w), rep(e), np.repeat(np.arange(N_SURFACES), N_EACH)
+
+
+@SUITE.test("any surface: diffuse + glossy, coloured, facing any way (±x, ±y, ±z), lobes below the surface",
+            points=2, uses=("sample_brdf",), stats=3, visibility="hidden", timeout=20)
+def domain_surfaces(student, seed):
+    d, normal, a_d, a_s, w, e, _ = _domain(seed)
+    out, scale, spec = student.sample_brdf(d, normal, a_d, a_s, w, e, np.random.default_rng(seed))
+    return {"direction": out, "scale": scale, "specular": spec}
+
+
+def _surface_name(normal):
+    from .. import domain
+
+    hit = np.flatnonzero(np.all(np.isclose(domain.AXES, normal, atol=1e-12), axis=1))
+    return f"normal along {domain.AXIS_NAMES[hit[0]]}" if len(hit) else "a tilted normal"
+
+
+@domain_surfaces.judge
+def _(out, seed, ctx):
+    from .. import domain
+
+    d, normal, a_d, a_s, w, e, surface = _domain(seed)
+    direction, scale, spec = out["direction"], out["scale"], out["specular"]
+    if (spec & (w[:, 1] == 0)).any() or (~spec & (w[:, 0] == 0)).any():
+        pure_glossy = (w[:, 0] == 0) & np.isfinite(e)
+        if (~spec[pure_glossy]).all():
+            raise Fail("is_specular is False for the photons of glossy (Phong) components: it says the specular "
+                       "component was taken, a mirror or a glossy lobe alike")
+        raise Fail("is_specular is wrong where only one component has weight: it is True exactly for the photons "
+                   "that took the specular (mirror or glossy) component")
+    # The choice first: the flag says which component each photon took.
+    prob = w[:, 1] / w.sum(axis=1)
+    p_choice = bernoulli_pvalue(spec, prob)
+
+    def why_choice():
+        glossy = np.isfinite(e) & (w[:, 1] > 0)
+        if spec[glossy].mean() < 0.02 < prob[glossy].mean():
+            return ("is_specular is False for the photons of glossy (Phong) components: it says the specular "
+                    "component was taken, a mirror or a glossy lobe alike")
+        return (f"{100 * spec.mean():.1f}% of photons are flagged is_specular where {100 * prob.mean():.1f}% "
+                "(w2/(w1 + w2)) took the specular component on average")
+
+    ctx.require(p_choice, why_choice, "domain choice")
+    cos_out = _dot(direction, normal)
+    total = a_d + a_s
+    with np.errstate(divide="ignore", invalid="ignore"):
+        share = np.where(total > 0, np.where(spec[:, None], a_s, a_d) / total, 0.0)
+        want = share / (np.where(spec, w[:, 1], w[:, 0]) / w.sum(axis=1))[:, None]
+    want = np.where((cos_out <= 0)[:, None], 0.0, want)
+    bad = ~np.all(np.isclose(scale, want, rtol=1e-6, atol=1e-9), axis=1)
+    if bad.any():
+        below = cos_out <= 0
+        if (bad & below).any() and not (bad & ~below).any():
+            raise Fail(f"{int((bad & below).sum())} glossy photons whose lobe sample fell below the surface kept their "
+                       "power: such a photon is absorbed (power_scale 0), or the lobe's energy would leak through")
+        glossy = spec & np.isfinite(e) & ~below
+        if bad[glossy].all() and not bad[~spec].any():
+            raise Fail("glossy (Phong) photons get the wrong power: like a mirror's, it is the specular share "
+                       "A_s/(A_d + A_s) over the probability w2/(w1 + w2)")
+        i = int(np.flatnonzero(bad)[0])
+        raise Fail(f"a photon on a surface with A_d = {np.round(a_d[i], 3)}, A_s = {np.round(a_s[i], 3)}, weights "
+                   f"{np.round(w[i], 3)} that took the {'specular' if spec[i] else 'diffuse'} component got "
+                   f"power_scale {np.round(scale[i], 4)} where {np.round(want[i], 4)} is expected")
+    mirror_dir = d - 2 * _dot(d, normal)[:, None] * normal
+    m = spec & ~np.isfinite(e)
+    if not np.allclose(direction[m], mirror_dir[m], atol=1e-6):
+        raise Fail("mirror photons (exponent inf) on mixed surfaces leave in another direction than ω − 2(ω·n)n")
+    # Diffuse photons: cos θ/π about each surface's normal, in local frames pooled.
+    dif = ~spec
+    t, b = domain.frame(normal[dif])
+    loc = np.stack([_dot(direction[dif], t), _dot(direction[dif], b), cos_out[dif]], axis=1)
+    p_d = direction_pvalue(loc, COSINE)
+
+    def why_diffuse():
+        worst, gap = None, 0.0
+        for k in range(N_SURFACES):
+            sel = surface[dif] == k
+            if sel.sum() > 50 and abs(loc[sel, 2].mean() - 2 / 3) > gap:
+                worst, gap = k, abs(loc[sel, 2].mean() - 2 / 3)
+        name = _surface_name(normal[surface == worst][0]) if worst is not None else "some surface"
+        below = (loc[:, 2] < 0).mean()
+        if below > 0.01:
+            return (f"{100 * below:.0f}% of the diffuse directions go into the surface; worst, the surface with "
+                    f"{name}: rotate the cosine-weighted directions into the frame of each photon's normal (a frame "
+                    "that leaves ±z unrotated fails for normals along −z)")
+        hint = closest(loc, DIFFUSE_MISTAKES)
+        return hint or (f"diffuse directions are not cosine-weighted about the normal on every surface (chi-square "
+                        f"p = {p_d:.2g}); worst, the surface with {name}")
+
+    ctx.require(p_d, why_diffuse, "domain diffuse")
+    # Glossy photons: with cos α the angle to the mirror direction, cos^(n+1) α is uniform.
+    g = spec & np.isfinite(e)
+    cos_a = np.clip(_dot(direction[g], mirror_dir[g]), -1, 1)
+    u = np.where(cos_a > 0, np.clip(cos_a, 0, 1) ** (e[g] + 1), -1.0)
+    tm, bm = domain.frame(mirror_dir[g])
+    phi = np.arctan2(_dot(direction[g], bm), _dot(direction[g], tm))
+    cells = 8
+    iu = np.clip((u * cells).astype(int), -1, cells - 1)
+    ip = np.clip(((phi + np.pi) / (2 * np.pi) * cells).astype(int), 0, cells - 1)
+    counts = np.bincount(np.where(iu < 0, cells * cells, iu * cells + ip), minlength=cells * cells + 1)
+    probs = np.append(np.full(cells * cells, 1 / cells**2), 0.0)
+    p_g = multinomial_pvalue(counts, probs) if counts[-1] == 0 else 0.0
+
+    def why_glossy():
+        if counts[-1]:
+            return (f"{int(counts[-1])} glossy directions are more than 90° from the mirror direction: sample the "
+                    "Phong lobe about ω − 2(ω·n)n, cos α = u^(1/(n+1))")
+        about_n = np.clip(_dot(direction[g], normal[g]), 0, 1) ** (e[g] + 1)
+        if multinomial_pvalue(np.bincount(np.clip((about_n * cells).astype(int), 0, cells - 1), minlength=cells),
+                              np.full(cells, 1 / cells)) > 1e-6:
+            return "the glossy lobe is centred on the normal; it belongs around the mirror direction ω − 2(ω·n)n"
+        for k, what in ((-1, "cos^(n−1) α: cos α = u^(1/n) where u^(1/(n+1)) belongs"),
+                        (1, "cos^(n+1) α: cos α = u^(1/(n+2)) where u^(1/(n+1)) belongs")):
+            alt = np.clip(cos_a, 0, 1) ** (e[g] + 1 + k)
+            if multinomial_pvalue(np.bincount(np.clip((alt * cells).astype(int), 0, cells - 1), minlength=cells),
+                                  np.full(cells, 1 / cells)) > 1e-6:
+                return f"the glossy lobe is {what}"
+        return (f"glossy directions do not follow (n + 1)/(2π)·cos^n α about the mirror direction for every "
+                f"exponent n in {EXPONENTS[:-1]} (chi-square p = {p_g:.2g})")
+
+    ctx.require(p_g, why_glossy, "domain glossy")
+    return (f"choice (p = {p_choice:.2g}), power exact, diffuse (p = {p_d:.2g}) and glossy (p = {p_g:.2g}) "
+            "directions right on every surface")
+
+
+def _brdf_stream(student, rng):
+    d, normal, a_d, a_s, w, e = _mixed_inputs(3, 500)
+    out, scale, spec = student.sample_brdf(d, normal, a_d, a_s, w, np.full(500, 10.0), rng)
+    return {"direction": out, "specular": spec}
+
+
+def _declare_streams():
+    from ..domain import declare_stream_test
+
+    declare_stream_test(SUITE, "brdf_stream", "sample_brdf: random numbers from the rng it is given",
+                        ("sample_brdf",), _brdf_stream, what="directions")
+
+
+_declare_streams()
