@@ -274,7 +274,10 @@ def _variants(node):
             out.append(g)
         if name in _DROPPED_CALLS and node.args and isinstance(f, ast.Attribute):
             out.append(copy.deepcopy(node.args[0]))
-        for i in range(len(node.args) - 1 if name not in _COMMUTATIVE else 0):
+        symmetric = name in _COMMUTATIVE or (
+            name == "einsum" and node.args and isinstance(node.args[0], ast.Constant)
+            and len(set(str(node.args[0].value).split("->")[0].split(","))) == 1)
+        for i in range(len(node.args) - 1 if not symmetric else 0):
             if ast.dump(node.args[i]) != ast.dump(node.args[i + 1]) and \
                     not any(isinstance(a, ast.Starred) for a in node.args[i:i + 2]):
                 g = copy.deepcopy(node)

@@ -173,6 +173,13 @@ def judge_knn(photons, points, k, max_radius, dist2, index):
                    "index −1 and dist2 inf, together")
     if (index >= len(photons)).any():
         raise Fail(f"indices up to {index.max()} for {len(photons)} photons")
+    srt = np.sort(np.where(found, index, -1 - np.arange(index.shape[1])[None, :]), axis=1)
+    twice = (np.diff(srt, axis=1) == 0).any(axis=1)
+    if twice.any():
+        r = int(np.argmax(twice))
+        raise Fail(f"{int(twice.sum())} of {m} rows hold the same photon twice (row {r}: indices "
+                   f"{index[r][:8].tolist()}...): when photons are at equal distances (ties), each photon must still be "
+                   "taken once -- is a node visited twice, or a candidate inserted without replacing the worst?")
     safe = np.where(found, index, 0)
     true_d2 = ((points[:, None, :] - photons[safe]) ** 2).sum(axis=2)
     if not np.allclose(np.where(found, dist2, 0), np.where(found, true_d2, 0), rtol=1e-9, atol=1e-12):
@@ -250,3 +257,57 @@ def _(out, seed, ctx):
     judge_knn(photons, points, 10, np.inf, out["d2"], out["idx"])
     judge_knn(photons[:1], points, 3, np.inf, out["d2_1"], out["idx_1"])
     return "padded rows when k exceeds the photons"
+
+
+# ------------------------------------------------------------- the whole domain (hidden)
+
+def _domain_cases(seed):
+    """(name, photons, points, k, max_radius): k = 1, scales 1e-3 and 1e3 far from the origin,
+    ties on a grid, a dense cloud with a finite radius and k above the photons in range,
+    a flat and an elongated cloud."""
+    rng = np.random.default_rng(seed)
+    cases = []
+    for s in (1e-3, 1e3):
+        photons = (rng.random((3000, 3)) + 5.0) * s
+        points = (rng.uniform(-0.1, 1.1, (150, 3)) + 5.0) * s
+        cases.append((f"k = 1 at scale {s:g}", photons, points, 1, np.inf))
+        cases.append((f"k = 8 within radius {0.06 * s:g} at scale {s:g}", photons, points, 8, 0.06 * s))
+    g = np.arange(12, dtype=float)
+    grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+    centres = rng.integers(1, 10, (120, 3)) + np.where(rng.random((120, 1)) < 0.5, 0.5, 0.0)
+    cases.append(("photons on a grid, many at equal distances (ties)", grid, centres.astype(float), 9, np.inf))
+    cases.append(("ties within a radius", grid, centres.astype(float), 30, 1.5))
+    dense = rng.random((20_000, 3))
+    cases.append(("a dense cloud, k = 50 above the photons within max_radius", dense, rng.random((150, 3)), 50, 0.03))
+    flat = np.column_stack([rng.random(4000) * 100, rng.random(4000) * 100, rng.random(4000) * 1e-3])
+    cases.append(("a flat cloud, 100 × 100 × 0.001", flat, flat[rng.integers(0, 4000, 150)] +
+                  rng.normal(0, 0.5, (150, 3)), 6, np.inf))
+    line = np.column_stack([rng.random(3000) * 1e3, rng.normal(0, 1e-2, 3000), rng.normal(0, 1e-2, 3000)])
+    cases.append(("an elongated cloud along x", line, rng.random((150, 3)) * [1e3, 0.1, 0.1], 5, 2.0))
+    return cases
+
+
+@SUITE.test("kd-tree: k = 1, scales 1e-3 and 1e3, ties, dense clouds with a finite radius, flat clouds", points=2,
+            uses=("locate_photons",), visibility="hidden", timeout=60)
+def knn_domain(student, seed):
+    out = {}
+    for i, (_, photons, points, k, r) in enumerate(_domain_cases(seed)):
+        out[f"d2_{i}"], out[f"idx_{i}"] = _locate(student, photons, points, k, r)
+    return out
+
+
+@knn_domain.judge
+def _(out, seed, ctx):
+    failed = []
+    for i, (name, photons, points, k, r) in enumerate(_domain_cases(seed)):
+        try:
+            judge_knn(photons, points, k, r, out[f"d2_{i}"], out[f"idx_{i}"])
+        except Fail as exc:
+            failed.append((name, str(exc)))
+    if failed:
+        name, message = failed[0]
+        if any("scale 1000" in n for n, _ in failed) and not any("scale 0.001" in n for n, _ in failed):
+            raise Fail(f"{name}: {message} -- right at scale 0.001, wrong at large distances: a squared distance is compared with an unsquared "
+                       "one somewhere (δ² with r instead of r², or d² with max_radius)")
+        raise Fail(f"{name}: {message}")
+    return "right at every scale, with ties, dense and flat clouds, k = 1"

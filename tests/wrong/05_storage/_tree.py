@@ -5,7 +5,8 @@ import heapq
 import numpy as np
 
 
-def make(size_offset=0, far_side=True, return_nodes=False, radius_squared=True, sort=True, squared=True):
+def make(size_offset=0, far_side=True, return_nodes=False, radius_squared=True, sort=True, squared=True,
+         prune_with_radius=False, pad_with_last=False):
     def locate_photons(tree, points, k, max_radius=np.inf):
         photon = tree.node_photon
         pos = tree.position[photon]
@@ -27,7 +28,8 @@ def make(size_offset=0, far_side=True, return_nodes=False, radius_squared=True, 
                 left, right = 2 * i + 1, 2 * i + 2
                 near, far = (left, right) if delta < 0 else (right, left)
                 visit(near)
-                if far_side and delta * delta <= bound[0]:
+                limit = np.sqrt(bound[0]) if prune_with_radius else bound[0]
+                if far_side and delta * delta <= limit:
                     visit(far)
                 d = pos[i] - x
                 d2 = float(d @ d)
@@ -46,6 +48,9 @@ def make(size_offset=0, far_side=True, return_nodes=False, radius_squared=True, 
             for j, (d2, node) in enumerate(found):
                 dist2[q, j] = d2 if squared else np.sqrt(d2)
                 index[q, j] = node if return_nodes else photon[node]
+            if pad_with_last and 0 < len(found) < k:
+                dist2[q, len(found):] = dist2[q, len(found) - 1]
+                index[q, len(found):] = index[q, len(found) - 1]
         return dist2, index
 
     return locate_photons
