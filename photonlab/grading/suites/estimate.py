@@ -364,3 +364,127 @@ def _(out, seed, ctx):
     ctx.require(p, f"on a tilted plane with k = 20 the estimate is {ratio.mean():.3f} times the radiance where "
                    f"{20 / 19:.3f} is expected", "tilted")
     return f"right on a tilted plane (p = {p:.2g})"
+
+
+# ------------------------------------------------------------- the whole domain (hidden)
+
+def _domain_cases(seed):
+    """Photon maps on planes facing every axis sign and tilted ways, of sizes 1e-3 to 1e3,
+    photons of unequal coloured powers (some from behind), k from 1 to above the photons
+    in range, finite and infinite radii, every filter."""
+    from .. import domain
+
+    rng = np.random.default_rng(seed + 3)
+    normals = domain.normals(rng, 18)
+    sizes = domain.scales(rng, 18)
+    ks = (1, 7, 50, 200)
+    filters = (("none", 1.0), ("cone", 1.0), ("cone", 1.7), ("gaussian", 1.0))
+    cases = []
+    for i, (nrm, s) in enumerate(zip(normals, sizes)):
+        t, b = domain.frame(nrm)
+        n = 3000
+        uv = rng.random((n, 2)) * s
+        origin = s * rng.uniform(-10, 10, 3)
+        position = origin + uv[:, :1] * t + uv[:, 1:] * b + rng.normal(0, 1e-4 * s, (n, 1)) * nrm
+        incoming = domain.unit(rng.standard_normal((n, 3)))
+        front = rng.random(n) < 0.8
+        sign = np.where(front, -1.0, 1.0) * np.where(incoming @ nrm >= 0, 1.0, -1.0)
+        direction = incoming * sign[:, None]
+        power = rng.uniform(0.2, 1.0, (n, 3)) * 10.0 ** rng.uniform(-1, 1, (n, 1)) * s**2 / n
+        m = 80
+        q = origin + (rng.uniform(0.1, 0.9, (m, 2)) * s) @ np.stack([t[0], b[0]])
+        normal = np.tile(nrm, (m, 1))
+        diffuse = rng.uniform(0.05, 0.9, (m, 3))
+        k = ks[i % len(ks)]
+        radius = np.inf if i % 3 == 0 else s * (0.02, 0.06)[i % 2]
+        filt, ck = filters[i % len(filters)]
+        name = (f"a map of size {s:.2g} facing {_facing(nrm)}, k = {k}, max_radius = {radius:.3g}, "
+                f"filter {filt}" + (f" (k_f = {ck})" if filt == "cone" else ""))
+        cases.append((name, (position, direction, power), q, normal, diffuse, k, radius, filt, ck))
+    return cases
+
+
+def _facing(normal):
+    from .. import domain
+
+    hit = np.flatnonzero(np.all(np.isclose(domain.AXES, normal, atol=1e-12), axis=1))
+    return domain.AXIS_NAMES[hit[0]] if len(hit) else "a tilted normal"
+
+
+def _variant(photon_map, q, normal, diffuse, k, radius, filt, ck, variant="right"):
+    """The estimate as the reference makes it, or with one known mistake."""
+    from ...render.estimate import filter_weights
+
+    dist2, index = photon_map.nearest(q, k, radius)
+    found = index >= 0
+    safe = np.where(found, index, 0)
+    far = np.where(found, dist2, -np.inf).max(axis=1)
+    full = found[:, -1]
+    if variant == "r of farthest":
+        r2 = far
+    elif variant == "r is max_radius":
+        r2 = np.full(len(q), radius**2) if np.isfinite(radius) else far
+    else:
+        r2 = np.where(full | ~np.isfinite(radius), far, radius**2)
+    r2 = np.where(r2 > 0, r2, np.inf)
+    use = found & (np.einsum("mkj,mj->mk", photon_map.direction[safe], normal) < 0)
+    if variant == "counts behind":
+        use = found
+    w = filter_weights(np.where(found, dist2, 0.0), r2, filt, ck) * use
+    power = photon_map.power[safe]
+    if variant == "equal powers":
+        power = np.broadcast_to(photon_map.power[0], power.shape)
+    flux = np.einsum("mk,mkj->mj", w, power)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        area = np.pi * (np.sqrt(r2) if variant == "over r" else r2)
+        e = flux / area[:, None]
+    return diffuse / np.pi * np.where(np.isfinite(e), e, 0.0)
+
+
+DOMAIN_MISTAKES = [
+    ("equal powers", "the estimate assumes photons of equal power: sum each photon's own power Φ_p (photons of a "
+                     "map carry different powers once they have been scaled by roulette and BRDFs)"),
+    ("r of farthest", "with fewer than k photons within max_radius, r must be max_radius (the disk searched), not "
+                      "the distance of the farthest photon found"),
+    ("r is max_radius", "r is max_radius even where k photons were found closer: r is the distance of the k-th "
+                        "photon, and max_radius only when fewer than k lie within it"),
+    ("counts behind", "photons that arrived from behind the surface (direction · n > 0) are counted: leave them out"),
+    ("over r", "the estimate is divided by π r instead of π r², the area of the disk"),
+]
+
+
+@SUITE.test("any photon map: unequal powers, sizes 1e-3 to 1e3, any orientation, k = 1 to 200, finite radii, "
+            "every filter", points=2, uses=("radiance_estimate",), visibility="hidden", timeout=30)
+def domain_maps(student, seed):
+    from ...photonmap import PhotonMap
+
+    out = {}
+    for i, (_, photons, q, normal, diffuse, k, radius, filt, ck) in enumerate(_domain_cases(seed)):
+        out[f"L{i}"] = student.radiance_estimate(PhotonMap(*photons), q, normal, diffuse, k, radius, filt, ck)
+    return out
+
+
+@domain_maps.judge
+def _(out, seed, ctx):
+    from ...photonmap import PhotonMap
+
+    # The estimate is a deterministic function of the map: it must match the reference's.
+    for i, (name, photons, q, normal, diffuse, k, radius, filt, ck) in enumerate(_domain_cases(seed)):
+        pm = PhotonMap(*photons)
+        got = out[f"L{i}"]
+        want = _variant(pm, q, normal, diffuse, k, radius, filt, ck)
+        tol = 1e-6 * np.abs(want) + 1e-9 * np.abs(want).max()
+        if np.all(np.abs(got - want) <= tol):
+            continue
+        for variant, message in DOMAIN_MISTAKES:
+            alt = _variant(pm, q, normal, diffuse, k, radius, filt, ck, variant)
+            if not np.allclose(alt, want, rtol=1e-6) and np.allclose(got, alt, rtol=1e-6, atol=1e-9 * np.abs(alt).max()):
+                raise Fail(f"{name}: {message}")
+        bad = np.flatnonzero(np.any(np.abs(got - want) > tol, axis=1))
+        j = bad[0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = got[bad] / want[bad]
+        med = np.nanmedian(ratio[np.isfinite(ratio)]) if np.isfinite(ratio).any() else float("nan")
+        raise Fail(f"{name}: {len(bad)} of {len(q)} estimates differ from L = (ρ/π) Σ w_p Φ_p / (π r²); at "
+                   f"{np.round(q[j], 6)} yours is {got[j]} where {want[j]} is expected (median ratio {med:.4g})")
+    return "the reference's estimate on every map"

@@ -5,7 +5,7 @@ B = 1.953
 MEAN = 1 - (1 - (2 / B) * (1 - np.exp(-B / 2))) / (1 - np.exp(-B))
 
 
-def make(area="pi r2", drop_last=False, facing=True, radiance=True, r_from="rule", cone_norm=True):
+def make(area="pi r2", drop_last=False, facing=True, radiance=True, r_from="rule", cone_norm=True, equal_power=False):
     def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np.inf, filter="none", cone_k=1.0):
         dist2, index = photon_map.nearest(position, k, max_radius)
         found = index >= 0
@@ -32,7 +32,10 @@ def make(area="pi r2", drop_last=False, facing=True, radiance=True, r_from="rule
             w = (1 - (1 - np.exp(-B * d2 / (2 * r2[:, None]))) / (1 - np.exp(-B))) / MEAN
         else:
             w = np.ones_like(d2)
-        flux = np.einsum("mk,mkj->mj", w * use, photon_map.power[safe])
+        power = photon_map.power[safe]
+        if equal_power:                           # "every photon carries the same power"
+            power = np.broadcast_to(photon_map.power[0], power.shape)
+        flux = np.einsum("mk,mkj->mj", w * use, power)
         with np.errstate(divide="ignore", invalid="ignore"):
             denominator = {"pi r2": np.pi * r2, "pi r": np.pi * np.sqrt(r2), "r2": r2}[area]
             e = flux / denominator[:, None]
