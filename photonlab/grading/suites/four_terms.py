@@ -10,7 +10,7 @@ a margin of several times, so it needs no statistical level.
 
 import numpy as np
 
-from ..checks import direction_pvalue, mean_pvalue
+from ..checks import direction_pvalue, mean_pvalue, multinomial_pvalue
 from ..framework import Fail, Suite
 
 SUITE = Suite("07_four_terms")
@@ -364,3 +364,353 @@ def _(out, seed, ctx):
     ctx.require(p, lambda: (f"with 10 samples the estimate is {ratio.mean():.4f} times the exact irradiance "
                             f"(p = {p:.2g}): stratify the first ⌊√N⌋² samples, draw the rest uniformly"), "ten samples")
     return f"right with 10 samples (p = {p:.2g})"
+
+
+# ------------------------------------------------------------- the whole domain (hidden)
+
+N_LIGHTS = 12
+M_EACH = 40
+R_EACH = 25
+SAMPLE_COUNTS = (1, 2, 5, 9, 10, 16)
+
+
+def _clip(vertices, point, normal):
+    """The part of a polygon above the plane through ``point`` with ``normal``
+    (Sutherland-Hodgman against one plane)."""
+    h = (vertices - point) @ normal
+    out = []
+    for i in range(len(vertices)):
+        a, b, ha, hb = vertices[i], vertices[(i + 1) % len(vertices)], h[i], h[(i + 1) % len(vertices)]
+        if ha >= 0:
+            out.append(a)
+        if (ha >= 0) != (hb >= 0):
+            out.append(a + (b - a) * (ha / (ha - hb)))
+    return np.array(out)
+
+
+def exact_direct(point, normal, corner, edge_u, edge_v):
+    """Irradiance from a one-sided Lambertian parallelogram of radiance 1 at every point:
+    zero behind the light, Lambert's formula on the part above the tangent plane elsewhere."""
+    vertices = np.array([corner, corner + edge_u, corner + edge_u + edge_v, corner + edge_v])
+    n_light = np.cross(edge_u, edge_v)
+    out = np.zeros(len(point))
+    for i, (x, n) in enumerate(zip(point, normal)):
+        if (x - corner) @ n_light <= 0:
+            continue
+        poly = _clip(vertices, x, n)
+        if len(poly) >= 3:
+            out[i] = polygon_irradiance(x[None], n[None], poly)[0, 0]
+    return out
+
+
+def _domain_lights(seed):
+    """Parallelogram lights facing every axis sign and tilted ways, sizes 1e-3 to 1e3, with
+    shading points in front of them, beside them (the light partly below the tangent plane)
+    and behind them, normals along the axes among them."""
+    from .. import domain
+
+    rng = np.random.default_rng(seed + 21)
+    lights = []
+    for i, (nl, s) in enumerate(zip(domain.normals(rng, N_LIGHTS), domain.scales(rng, N_LIGHTS))):
+        edge_u, edge_v = domain.parallelogram(rng, nl, s)
+        corner = s * rng.uniform(-5, 5, 3)
+        centre = corner + 0.5 * (edge_u + edge_v)
+        t, b = domain.frame(nl)
+        kind = rng.choice(3, M_EACH, p=[0.5, 0.25, 0.25])        # 0 front, 1 beside, 2 behind
+        offset = rng.uniform(-1.5, 1.5, (M_EACH, 2))
+        height = np.select([kind == 0, kind == 1], [rng.uniform(0.3, 2.0, M_EACH), rng.uniform(0.05, 0.6, M_EACH)],
+                           -rng.uniform(0.2, 2.0, M_EACH))
+        offset[kind == 1] = np.sign(offset[kind == 1]) * rng.uniform(1.5, 2.5, ((kind == 1).sum(), 2))
+        point = centre + s * (offset[:, :1] * t + offset[:, 1:] * b + height[:, None] * nl)
+        towards = domain.unit(centre - point)
+        normal = domain.unit(towards + 0.7 * rng.standard_normal((M_EACH, 3)))
+        axis = domain.AXES[rng.integers(0, 6, M_EACH)]
+        axis = np.where((np.einsum("ij,ij->i", axis, towards) < 0)[:, None], -axis, axis)
+        normal = np.where((rng.random(M_EACH) < 0.3)[:, None], axis, normal)
+        radiance = rng.uniform(0.2, 3.0, 3)
+        n_samples = SAMPLE_COUNTS[i % len(SAMPLE_COUNTS)]
+        lights.append(dict(corner=corner, edge_u=edge_u, edge_v=edge_v, normal_light=nl, size=s, point=point,
+                           normal=normal, kind=kind, radiance=radiance, n_samples=n_samples))
+    return lights
+
+
+def _light_name(light):
+    from .. import domain
+
+    nl = light["normal_light"]
+    hit = np.flatnonzero(np.all(np.isclose(domain.AXES, nl, atol=1e-12), axis=1))
+    facing = domain.AXIS_NAMES[hit[0]] if len(hit) else "a tilted normal"
+    lu, lv = np.linalg.norm(light["edge_u"]), np.linalg.norm(light["edge_v"])
+    return (f"a parallelogram light of edges {lu:.3g} and {lv:.3g} facing {facing}, {light['n_samples']} "
+            f"sample{'s' if light['n_samples'] > 1 else ''}")
+
+
+def _direct_variant(light, variant, n=40):
+    """The mean of an estimator variant at the light's points, by a midpoint rule."""
+    c, eu, ev = light["corner"], light["edge_u"], light["edge_v"]
+    u = (np.arange(n) + 0.5) / n
+    uu, vv = (g.reshape(-1, 1) for g in np.meshgrid(u, u, indexing="ij"))
+    if variant == "edges swapped":
+        lu, lv = np.linalg.norm(eu), np.linalg.norm(ev)
+        eu, ev = eu / lu * lv, ev / lv * lu
+    y = c + uu * eu + vv * ev
+    cross = np.cross(light["edge_u"], light["edge_v"])
+    area = np.linalg.norm(cross)
+    if variant == "area |u||v|":
+        area = np.linalg.norm(eu) * np.linalg.norm(ev)
+    nl = cross / np.linalg.norm(cross)
+    out = []
+    for x, nx in zip(light["point"], light["normal"]):
+        d = y - x
+        dist = np.linalg.norm(d, axis=1)
+        w = d / dist[:, None]
+        cx, cy = w @ nx, -(w @ nl)
+        front = (cx > 0) & (cy > 0)
+        g = {"right": np.where(front, cx * cy / dist**2, 0.0),
+             "edges swapped": np.where(front, cx * cy / dist**2, 0.0),
+             "area |u||v|": np.where(front, cx * cy / dist**2, 0.0),
+             "two-sided": np.where(cx > 0, cx * np.abs(cy) / dist**2, 0.0),
+             "over d": np.where(front, cx * cy / dist, 0.0),
+             "no cos_y": np.where(front, cx / dist**2, 0.0)}[variant]
+        out.append(area * g.mean())
+    return np.array(out)
+
+
+DIRECT_MISTAKES = [
+    ("two-sided", "points behind the light receive light: a square light is one-sided and emits only on the side "
+                  "of its normal edge_u × edge_v, so a shadow ray with cos θ_y = −ω · n_light ≤ 0 contributes nothing"),
+    ("edges swapped", "the samples cover another parallelogram than the light: each edge's length went with the "
+                      "other edge's direction; a point of the light is y = corner + s·edge_u + t·edge_v"),
+    ("area |u||v|", "the light's area is taken as |edge_u|·|edge_v|, which is a rectangle's: a parallelogram's area "
+                    "is |edge_u × edge_v|"),
+    ("over d", "the estimate is divided by the distance |x − y| instead of its square |x − y|² (right only for "
+               "lights at distance about 1)"),
+    ("no cos_y", "the cosine at the light, cos θ_y = −ω · n_light, is missing"),
+]
+
+
+@SUITE.test("direct light: parallelogram lights facing any way, sizes 1e-3 to 1e3, points in front, beside and "
+            "behind, 1 to 16 samples", points=2, uses=("direct_irradiance",), stats=2, visibility="hidden",
+            timeout=30)
+def direct_domain(student, seed):
+    rng = np.random.default_rng(seed)
+    out = {}
+    for i, L in enumerate(_domain_lights(seed)):
+        point = np.repeat(L["point"], R_EACH, axis=0)
+        normal = np.repeat(L["normal"], R_EACH, axis=0)
+        samples = []
+
+        def visible(origin, direction, distance):
+            # Where the shadow rays end: the student's samples on the light.
+            o, d, t = (np.asarray(a, float) for a in (origin, direction, distance))
+            samples.append(np.concatenate([o, o + d / np.linalg.norm(d, axis=1, keepdims=True) * t[:, None]], axis=1))
+            return np.ones(len(o), dtype=bool)
+
+        out[f"E{i}"] = student.direct_irradiance(point, normal, L["corner"], L["edge_u"], L["edge_v"],
+                                                 L["radiance"], visible, L["n_samples"], rng)
+        out[f"y{i}"] = np.concatenate(samples) if samples else np.zeros((0, 6))
+    return out
+
+
+def _sample_uniformity(out, lights, ctx):
+    """The shadow rays' ends, in each light's (s, t): on the light, and uniform over it."""
+    cells = 6
+    counts = np.zeros(cells * cells)
+    from scipy.spatial import cKDTree
+
+    for i, L in enumerate(lights):
+        rays = out[f"y{i}"]
+        # Only the points that see the whole light above their tangent plane: elsewhere an
+        # estimator may well skip the samples below it before it casts their shadow rays.
+        vertices = np.array([L["corner"], L["corner"] + L["edge_u"], L["corner"] + L["edge_u"] + L["edge_v"],
+                             L["corner"] + L["edge_v"]])
+        whole = (L["kind"] != 2) & (np.einsum("mkj,mj->mk", vertices[None] - L["point"][:, None],
+                                              L["normal"]).min(axis=1) > 0)
+        rays = rays[np.isfinite(rays).all(axis=1)]
+        if not len(rays) or not whole.any():
+            continue
+        dist, which = cKDTree(L["point"]).query(rays[:, :3])
+        y = rays[whole[which] & (dist < 1e-3 * L["size"]), 3:]
+        if not len(y):
+            continue
+        basis = np.stack([L["edge_u"], L["edge_v"]], axis=1)
+        st = np.linalg.lstsq(basis, (y - L["corner"]).T, rcond=None)[0]
+        off = np.abs((y - L["corner"]) @ L["normal_light"])
+        if off.max() > 1e-6 * L["size"] or (st < -1e-6).any() or (st > 1 + 1e-6).any():
+            lu, lv = np.linalg.norm(L["edge_u"]), np.linalg.norm(L["edge_v"])
+            swapped = np.stack([L["edge_u"] / lu * lv, L["edge_v"] / lv * lu], axis=1)
+            st2 = np.linalg.lstsq(swapped, (y - L["corner"]).T, rcond=None)[0]
+            if off.max() <= 1e-6 * L["size"] and (st2 > -1e-6).all() and (st2 < 1 + 1e-6).all():
+                raise Fail(f"{_light_name(L)}: {DIRECT_MISTAKES[1][1]}")
+            raise Fail(f"{_light_name(L)}: shadow rays end off the light (visible(x, ω, |x − y|) was called with "
+                       f"points y up to {off.max():.3g} from its plane, at s, t from {st.min():.3g} to "
+                       f"{st.max():.3g}): sample y = corner + s·edge_u + t·edge_v with s, t in [0, 1)")
+        idx = np.clip((st * cells).astype(int), 0, cells - 1)
+        counts += np.bincount(idx[0] * cells + idx[1], minlength=cells * cells)
+    p = multinomial_pvalue(counts, np.full(cells * cells, 1 / cells**2))
+
+    def why():
+        worst = int(np.argmax(np.abs(counts - counts.sum() / cells**2)))
+        return (f"the samples do not cover the lights uniformly (chi-square p = {p:.2g}): the cell s, t in "
+                f"[{worst // cells / cells:.2f}, {(worst // cells + 1) / cells:.2f}) × [{worst % cells / cells:.2f}, "
+                f"{(worst % cells + 1) / cells:.2f}) of the light gets {counts[worst]:.0f} where "
+                f"{counts.sum() / cells**2:.0f} are expected. With N samples and s = ⌊√N⌋, stratify the first s² over "
+                "an s × s grid and draw the other N − s² uniformly over the whole light")
+
+    ctx.require(p, why, "direct domain samples")
+    return p
+
+
+@direct_domain.judge
+def _(out, seed, ctx):
+    lights = _domain_lights(seed)
+    p_samples = _sample_uniformity(out, lights, ctx)
+    diffs, per_light = [], []
+    for i, L in enumerate(lights):
+        e = out[f"E{i}"].reshape(M_EACH, R_EACH, 3)
+        exact = exact_direct(L["point"], L["normal"], L["corner"], L["edge_u"], L["edge_v"])
+        ratio = e / L["radiance"]
+        if not np.allclose(ratio, ratio[..., :1], rtol=1e-6, atol=1e-12):
+            raise Fail(f"{_light_name(L)}: the three channels are not in the ratio of the light's RGB radiance L_e")
+        est = ratio[..., 0]
+        behind = L["kind"] == 2
+        if (est[behind] != 0).any():
+            raise Fail(f"{_light_name(L)}: {DIRECT_MISTAKES[0][1]}")
+        below = (exact == 0) & ~behind
+        if (est[below] != 0).any():
+            raise Fail(f"{_light_name(L)}: points whose tangent plane has the whole light below it receive light: a "
+                       "shadow ray with cos θ_x = ω · n ≤ 0 contributes nothing")
+        # In units of π L: the irradiance of the whole sky, the same at every scale.
+        d = (est - exact[:, None]) / np.pi
+        diffs.append(d.ravel())
+        per_light.append((L, est.mean(axis=1), exact))
+    diffs = np.concatenate(diffs)
+    p = mean_pvalue(diffs, 0.0)
+
+    def why():
+        worst = max(per_light, key=lambda x: abs(np.sum(x[1] - x[2])) / (np.abs(x[2]).sum() + 1e-300))
+        L, got, exact = worst
+        for variant, message in DIRECT_MISTAKES[1:]:
+            want = _direct_variant(L, variant)
+            right = _direct_variant(L, "right")
+            if abs(np.sum(got - want)) < 0.2 * abs(np.sum(got - right)):
+                return f"{_light_name(L)}: {message}"
+        front = exact > 0
+        return (f"{_light_name(L)}: the estimates are {np.sum(got[front]) / np.sum(exact[front]):.4f} times the exact "
+                f"irradiance on average (Lambert's formula for the part of the light above each point's tangent "
+                f"plane), where 1 is expected (p = {p:.2g} over all lights)")
+
+    ctx.require(p, why, "direct domain")
+    return f"samples uniform on every light (p = {p_samples:.2g}), the exact irradiance on average (p = {p:.2g})"
+
+
+M_GATHER_DOMAIN = 3000
+AXIS_A = np.array([0.48, -0.6, 0.64])
+
+
+def _gather_domain(seed):
+    """Shading points of sizes 1e-3 to 1e3 with normals along every axis sign and tilted
+    ways, under an incoming radiance that varies from point to point and is zero at a third
+    of them."""
+    from .. import domain
+
+    rng = np.random.default_rng(seed + 31)
+    m = M_GATHER_DOMAIN
+    point = rng.uniform(-1, 1, (m, 3)) * domain.scales(rng, m)[:, None]
+    normal = domain.normals(rng, m)
+    strength = rng.uniform(0.5, 2.0, (m, 3)) * (rng.random((m, 1)) > 1 / 3)
+    return point, normal, strength
+
+
+def _field_incoming(point, strength, rays=None):
+    """L(x, ω) = c(x) (2 + ω · a): c(x) the strength of the shading point x the ray leaves."""
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(point)
+
+    def incoming(origin, direction):
+        o = np.asarray(origin, float)
+        d = np.asarray(direction, float)
+        dist, which = tree.query(o)
+        if rays is not None:
+            rays.append(np.column_stack([which, d]))
+        # Rays from nowhere near a shading point see nothing (and are reported by the judge).
+        c = np.where((dist <= 1e-6 * (1 + np.abs(point[which]).max(axis=1)))[:, None], strength[which], 0.0)
+        return c * (2.0 + d @ AXIS_A)[:, None]
+
+    return incoming
+
+
+@SUITE.test("final gathering: normals along every axis sign, an incoming radiance that varies from point to point "
+            "and is zero at some", points=2, uses=("final_gather",), stats=2, visibility="hidden", timeout=30)
+def gather_domain(student, seed):
+    point, normal, strength = _gather_domain(seed)
+    rays = []
+    e = student.final_gather(point, normal, _field_incoming(point, strength, rays), 10, np.random.default_rng(seed))
+    r = np.concatenate(rays) if rays else np.zeros((0, 4))
+    return {"E": e, "rays": r[:300_000]}
+
+
+@gather_domain.judge
+def _(out, seed, ctx):
+    from .. import domain
+
+    point, normal, strength = _gather_domain(seed)
+    e, rays = out["E"], out["rays"]
+    # ∫ (2 + ω · a) cos θ dω over the hemisphere of n = 2π + (2π/3) n · a.
+    exact = strength * (2 * np.pi + 2 * np.pi / 3 * (normal @ AXIS_A))[:, None]
+    dark = strength[:, 0] == 0
+    if (e[dark] != 0).any():
+        frac = (e[dark] != 0).mean()
+        raise Fail(f"{100 * frac:.0f}% of the points whose incoming radiance is zero everywhere got light: the "
+                   "radiance of another point's rays was averaged into theirs. If the rays are built with "
+                   "np.repeat(point, n_rays, axis=0) (each point's rays together), reshape the answers as "
+                   "(m, n_rays, 3); np.tile puts them point after point, which mixes the points up")
+    if len(rays) == 0:
+        raise Fail("final_gather never called incoming(origin, direction)")
+    which, d = rays[:, 0].astype(int), rays[:, 1:]
+    cos = np.einsum("ij,ij->i", d, normal[which])
+    if (cos < -1e-9).any():
+        bad = normal[which[cos < -1e-9]]
+        names = {domain.AXIS_NAMES[k] for k in range(6) if np.all(np.isclose(bad, domain.AXES[k]), axis=1).any()}
+        where = f" (among them normals along {', '.join(sorted(names))})" if names else ""
+        raise Fail(f"{100 * (cos < -1e-9).mean():.1f}% of the gather rays point below the surface{where}: rotate "
+                   "the local directions into the frame of each point's own normal")
+    t, b = domain.frame(normal[which])
+    local = np.stack([np.einsum("ij,ij->i", d, t), np.einsum("ij,ij->i", d, b), cos], axis=1)
+    p_dir = direction_pvalue(local, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0))
+    ctx.require(p_dir, lambda: (f"the gather directions are not cosine-weighted about each point's normal when the "
+                                f"normals point along every axis and in between (chi-square p = {p_dir:.2g})"),
+                "gather domain directions")
+    lit = ~dark
+    ratio = e[lit, 0] / exact[lit, 0]
+    if not np.allclose(e[lit] / exact[lit], ratio[:, None], rtol=1e-6):
+        raise Fail("the three channels of the gathered irradiance are not in the ratio of the incoming radiance's")
+    p = mean_pvalue(ratio, 1.0)
+    ctx.require(p, lambda: (f"with an incoming radiance that differs from point to point the gathered irradiance is "
+                            f"{ratio.mean():.4f} times ∫ L cos θ dω on average, where 1 is expected (p = {p:.2g})"),
+                "gather domain mean")
+    return f"each point gathers its own radiance (p = {p:.2g}), directions right (p = {p_dir:.2g})"
+
+
+def _direct_stream(student, rng):
+    point, normal = _points(5, 100)
+    return {"E": student.direct_irradiance(point, normal, CORNER, EDGE_U, EDGE_V, L_E, _open, 4, rng)}
+
+
+def _gather_stream(student, rng):
+    incoming, _ = _recorder()
+    point = np.zeros((100, 3))
+    return {"E": student.final_gather(point, np.tile(NORMAL_G, (100, 1)), incoming, 4, rng)}
+
+
+def _declare_streams():
+    from ..domain import declare_stream_test
+
+    declare_stream_test(SUITE, "direct_stream", "direct light: random numbers from the rng it is given",
+                        ("direct_irradiance",), _direct_stream, what="irradiance")
+    declare_stream_test(SUITE, "gather_stream", "final gathering: random numbers from the rng it is given",
+                        ("final_gather",), _gather_stream, what="irradiance")
+
+
+_declare_streams()
