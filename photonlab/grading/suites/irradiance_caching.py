@@ -261,3 +261,112 @@ def _(out, seed, ctx):
             raise Fail(f"with a = {a} the cache made {n} records where the reference makes {n_ref}")
     worst = [f"{100 * np.quantile(err, 0.99):.1f}%" for err, _, _ in errors]
     return f"{', '.join(map(str, counts))} records for a = {', '.join(map(str, CACHE_A))}; 99% of errors below {', '.join(worst)}"
+
+
+# ------------------------------------------------------------- the whole domain (hidden)
+
+def _domain(seed, m=300, k=80):
+    """Records and points at scales 1e-3 to 1e3, normals along every axis sign and tilted
+    ways; a quarter of the pairs share one tilted normal exactly (1 − n · n_i may round below
+    zero), some points sit on a record."""
+    from .. import domain
+
+    rng = np.random.default_rng(seed + 41)
+    s = domain.scales(rng, 1)[0] if seed % 2 else 10.0 ** rng.choice([-3.0, 3.0])
+    normals = domain.normals(rng, 12)
+    tilted = domain.unit(np.array([[0.3, 0.4, 0.866], [-0.57, 0.57, -0.59], [0.1, -0.7, 0.7], [1.0, 1.0, 1.0]]))
+    normals = np.concatenate([normals, tilted])
+    pos = rng.uniform(0, 1, (k, 3)) * s
+    nrm = normals[rng.integers(0, len(normals), k)]
+    radius = rng.uniform(0.1, 0.6, k) * s
+    irr = rng.uniform(0.2, 2.0, (k, 3))
+    point = rng.uniform(0, 1, (m, 3)) * s
+    near = rng.integers(0, k, m)
+    # Points near a record, with its normal or one close to it: valid records to interpolate.
+    point[: m // 2] = pos[near[: m // 2]] + rng.normal(0, 0.05, (m // 2, 3)) * radius[near[: m // 2], None]
+    point[:10] = pos[near[:10]]
+    normal = domain.unit(nrm[near] + rng.normal(0, 0.05, (m, 3)))
+    same = rng.random(m) < 0.5
+    normal[same] = nrm[near[same]]
+    return s, point, normal, pos, nrm, radius, irr
+
+
+@SUITE.test("Ward's weight at scales 1e-3 to 1e3, normals along every axis, equal tilted normals", points=1,
+            uses=("ward_weight",), visibility="hidden")
+def weight_domain(student, seed):
+    _, point, normal, pos, nrm, radius, _ = _domain(seed)
+    return {"w": student.call_raw("ward_weight", point, normal, pos, nrm, radius)[0]}
+
+
+@weight_domain.judge
+def _(out, seed, ctx):
+    s, point, normal, pos, nrm, radius, _ = _domain(seed)
+    w = out["w"]
+    want = _reference().ward_weight(point, normal, pos, nrm, radius)
+    if w.shape != want.shape:
+        raise Fail(f"ward_weight returned shape {w.shape}, where (points, records) = {want.shape} is expected")
+    nan = np.isnan(w)
+    if nan.any():
+        i, j = np.argwhere(nan)[0]
+        dot = normal[i] @ nrm[j]
+        if abs(dot - 1) < 1e-12:
+            raise Fail(f"NaN where the point's normal equals the record's (n · n_i = {float(dot)!r}): rounding can make "
+                       "1 − n · n_i a tiny negative number, and its square root NaN; clip n · n_i to [−1, 1] first")
+        raise Fail(f"NaN weights ({int(nan.sum())} of {w.size})")
+    # Compare the error terms ε = 1/w: rounding in n · n_i moves √(1 − n · n_i) by up to ~3e-8
+    # (the square root of a few ulps), so equal normals may give 1/w = 0 or 1/w = 1e-8.
+    with np.errstate(divide="ignore"):
+        eps, want_eps = 1 / w, 1 / want
+    finite = np.isfinite(want)
+    close = np.abs(eps - want_eps) <= 1e-6 * np.abs(want_eps) + 1e-7
+    if close.all():
+        return f"right at scale {s:.2g}, equal normals included"
+    sq = _weights(point, normal, pos, nrm, radius, over_r=False)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        alt = 1 / (np.linalg.norm(point[:, None] - pos[None], axis=2) ** 2 / radius[None] ** 2
+                   + np.sqrt(np.maximum(0, 1 - np.clip(normal @ nrm.T, -1, 1))))
+        alt2 = 1 / (np.linalg.norm(point[:, None] - pos[None], axis=2) ** 2 / radius[None]
+                    + np.sqrt(np.maximum(0, 1 - np.clip(normal @ nrm.T, -1, 1))))
+    no_sqrt = _weights(point, normal, pos, nrm, radius, sqrt=False)
+    for cand, message in ((no_sqrt, "the normal term lacks its square root: w = 1 / (|x − x_i| / R_i + √(1 − n · n_i))"),
+                          (sq, "the distance is not divided by the record's radius R_i (right only for R_i ≈ 1)"),
+                          (alt2, "the squared distance |x − x_i|² is divided by R_i: the distance term is "
+                                 "|x − x_i| / R_i, not squared"),
+                          (alt, "the distance term is squared, (|x − x_i| / R_i)²: Ward's weight uses |x − x_i| / R_i")):
+        with np.errstate(divide="ignore"):
+            if np.allclose(eps, 1 / cand, rtol=1e-4, atol=1e-6):
+                raise Fail(f"at scale {s:.2g}: {message}")
+    i, j = np.argwhere(~close)[0]
+    raise Fail(f"at scale {s:.2g} the weight of record {j} at point {i} is {w[i, j]:.6g} where {want[i, j]:.6g} is "
+               f"expected (|x − x_i| = {np.linalg.norm(point[i] - pos[j]):.4g}, R_i = {radius[j]:.4g}, "
+               f"n · n_i = {normal[i] @ nrm[j]:.6f})")
+
+
+@SUITE.test("interpolation at scales 1e-3 to 1e3, normals along every axis, equal tilted normals", points=1,
+            uses=("interpolate_irradiance",), visibility="hidden")
+def interpolate_domain(student, seed):
+    _, point, normal, pos, nrm, radius, irr = _domain(seed)
+    e, covered = student.interpolate_irradiance(point, normal, pos, nrm, irr, radius, A)
+    return {"E": e, "covered": covered}
+
+
+@interpolate_domain.judge
+def _(out, seed, ctx):
+    s, point, normal, pos, nrm, radius, irr = _domain(seed)
+    want_e, want_c = _reference().interpolate_irradiance(point, normal, pos, nrm, irr, radius, A)
+    e, c = out["E"], out["covered"]
+    # Leave out the points where a record sits on the validity thresholds: a rounding there may go either way.
+    w = _reference().ward_weight(point, normal, pos, nrm, radius)
+    front = np.einsum("mkj,mkj->mk", point[:, None] - pos[None], 0.5 * (nrm[None] + normal[:, None]))
+    clear = ((np.abs(w * A - 1) > 1e-6) & ((np.abs(front) > 1e-6 * radius[None]) | (front == 0))).all(axis=1)
+    c_ok = c[clear] == want_c[clear]
+    if c_ok.all() and np.allclose(e[clear], want_e[clear], rtol=1e-5, atol=1e-12):
+        return f"right at scale {s:.2g} ({int(want_c.sum())} of {len(point)} points covered)"
+    why = _interp_why(e[clear], c[clear], point[clear], normal[clear], pos, nrm, radius, irr, A)
+    if why:
+        raise Fail(f"at scale {s:.2g}: {why}")
+    i = np.flatnonzero(clear)[int(np.argmin(c_ok))] if not c_ok.all() else \
+        np.flatnonzero(clear)[int(np.argmax(np.abs(e[clear] - want_e[clear]).max(axis=1)))]
+    raise Fail(f"at scale {s:.2g}, at point {i} you return E = {e[i].round(6).tolist()}, covered = {bool(c[i])}, where "
+               f"E = {want_e[i].round(6).tolist()}, covered = {bool(want_c[i])} is expected (records within R_i: "
+               f"{int((np.linalg.norm(pos - point[i], axis=1) < radius).sum())})")

@@ -2,11 +2,12 @@
 import numpy as np
 
 
-def make(sqrt=True, over_r=True, threshold=True, normalise=True, in_front=True):
+def make(sqrt=True, over_r=True, threshold=True, normalise=True, in_front=True, clip=True):
     def ward_weight(point, normal, rec_position, rec_normal, rec_radius):
         d = np.sqrt(((point[:, None, :] - rec_position[None]) ** 2).sum(axis=2))
-        one = 1 - np.clip(np.einsum("mj,kj->mk", normal, rec_normal), -1, 1)
-        with np.errstate(divide="ignore"):
+        dot = np.einsum("mj,kj->mk", normal, rec_normal)
+        one = 1 - (np.clip(dot, -1, 1) if clip else dot)
+        with np.errstate(divide="ignore", invalid="ignore"):
             return 1 / ((d / rec_radius if over_r else d) + (np.sqrt(one) if sqrt else one))
 
     def interpolate_irradiance(point, normal, rec_position, rec_normal, rec_irradiance, rec_radius, a):
