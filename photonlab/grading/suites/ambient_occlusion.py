@@ -189,3 +189,132 @@ def _(out, seed, ctx):
     ctx.require(p, f"with the wall 3/4 of max_distance away AO is {out['ao'].mean():.4f} where {want:.4f} is expected",
                 "wall far")
     return f"AO = {out['ao'].mean():.4f} (p = {p:.2g})"
+
+
+# ------------------------------------------------------------- the whole domain (hidden)
+
+RAY_COUNTS = (1, 3, 7, 10, 25)
+M_EACH = 600
+
+
+def _domain(seed):
+    """Points of sizes 1e-3 to 1e3 facing every axis sign and tilted ways, ray counts other
+    than 16; a third fully occluded (AO = 0), a third open (AO = 1), a third under a
+    ceiling parallel to the surface at distance c·d_max (AO = c²)."""
+    from .. import domain
+
+    rng = np.random.default_rng(seed + 51)
+    m = M_EACH * len(RAY_COUNTS)
+    scale = domain.scales(rng, m)
+    point = rng.uniform(-1, 1, (m, 3)) * scale[:, None]
+    normal = domain.normals(rng, m)
+    kind = rng.integers(0, 3, m)                   # 0 blocked, 1 open, 2 ceiling
+    c = rng.uniform(0.2, 0.95, m)
+    max_distance = rng.uniform(0.5, 2.0) * 10.0 ** rng.choice([-2.0, 0.0, 2.0])
+    return point, normal, kind, c, max_distance
+
+
+def _domain_scene(point, normal, kind, c, max_distance, rays=None):
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(point)
+
+    def hit_distance(origin, direction):
+        o, d = np.asarray(origin, float), np.asarray(direction, float)
+        dist, which = tree.query(o)
+        if rays is not None:
+            rays.append(np.column_stack([which, d]))
+        cos = np.einsum("ij,ij->i", d, normal[which])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ceiling = np.where(cos > 0, c[which] * max_distance / cos, np.inf)
+        t = np.select([kind[which] == 0, kind[which] == 1], [np.full(len(o), 0.5 * max_distance), np.inf], ceiling)
+        return np.where(dist <= 1e-6 * (1 + np.abs(point[which]).max(axis=1)), t, np.inf)
+
+    return hit_distance
+
+
+@SUITE.test("any point: sizes 1e-3 to 1e3, normals along every axis sign, 1 to 25 rays, occluders that differ from "
+            "point to point", points=2, uses=("ambient_occlusion",), stats=2, visibility="hidden", timeout=30)
+def ao_domain(student, seed):
+    point, normal, kind, c, dmax = _domain(seed)
+    rng = np.random.default_rng(seed)
+    out = {}
+    for g, n_rays in enumerate(RAY_COUNTS):
+        sel = slice(g * M_EACH, (g + 1) * M_EACH)
+        rays = []
+        scene = _domain_scene(point[sel], normal[sel], kind[sel], c[sel], dmax, rays)
+        out[f"ao{g}"] = student.ambient_occlusion(point[sel], normal[sel], scene, n_rays, dmax, rng)
+        out[f"rays{g}"] = np.concatenate(rays) if rays else np.zeros((0, 4))
+    return out
+
+
+@ao_domain.judge
+def _(out, seed, ctx):
+    from .. import domain
+
+    point, normal, kind, c, dmax = _domain(seed)
+    diffs, local = [], []
+    for g, n_rays in enumerate(RAY_COUNTS):
+        sel = slice(g * M_EACH, (g + 1) * M_EACH)
+        ao, rays = out[f"ao{g}"], out[f"rays{g}"]
+        k, nrm = kind[sel], normal[sel]
+        if (ao[k == 0] == 1).all() and (ao[k == 1] == 0).all():
+            raise Fail("points whose every ray is blocked get AO = 1 and open ones AO = 0: AO is the fraction of rays "
+                       "that travel max_distance unblocked, not the fraction that hit something")
+        if (ao[k == 0] != 0).any():
+            raise Fail(f"with {n_rays} rays, {int((ao[k == 0] != 0).sum())} points that every ray finds blocked within "
+                       "max_distance got AO > 0: each point's rays must be counted for that point (rays built with "
+                       "np.repeat(point, n_rays, axis=0) are reshaped as (m, n_rays); np.tile mixes the points up)")
+        if (ao[k == 1] != 1).any():
+            raise Fail(f"with {n_rays} rays, points where nothing occludes got AO < 1: a point's AO comes from its own "
+                       "rays only (repeat versus tile?)")
+        counts = np.bincount(rays[:, 0].astype(int), minlength=M_EACH) if len(rays) else np.zeros(M_EACH)
+        if not (counts == n_rays).all():
+            raise Fail(f"with n_rays = {n_rays}, the points cast {int(counts.min())} to {int(counts.max())} rays each: "
+                       f"cast exactly n_rays rays per point (not 16, nor ⌊√n⌋² when n is not a square)")
+        if not np.allclose(ao * n_rays, np.round(ao * n_rays), atol=1e-9):
+            raise Fail(f"with n_rays = {n_rays} AO is not a fraction of the rays, k / n_rays")
+        which, d = rays[:, 0].astype(int), rays[:, 1:]
+        cos = np.einsum("ij,ij->i", d, nrm[which])
+        if (cos < -1e-9).any():
+            bad = nrm[which[cos < -1e-9]]
+            names = {domain.AXIS_NAMES[i] for i in range(6) if np.all(np.isclose(bad, domain.AXES[i]), axis=1).any()}
+            where = f" (among them normals along {', '.join(sorted(names))})" if names else ""
+            raise Fail(f"{100 * (cos < -1e-9).mean():.1f}% of the AO rays point below the surface{where}: rotate the "
+                       "local directions into the frame of each point's own normal")
+        t, b = domain.frame(nrm[which])
+        local.append(np.stack([np.einsum("ij,ij->i", d, t), np.einsum("ij,ij->i", d, b), cos], axis=1))
+        ceil = k == 2
+        diffs.append(ao[ceil] - c[sel][ceil] ** 2)
+    local = np.concatenate(local)
+    p_dir = direction_pvalue(local, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0))
+    ctx.require(p_dir, lambda: (f"the AO rays are not cosine-weighted about each point's normal when normals point "
+                                f"along every axis and in between (chi-square p = {p_dir:.2g})"), "ao domain directions")
+    diffs = np.concatenate(diffs)
+    p = mean_pvalue(diffs, 0.0)
+    def why_mean():
+        ceilings = np.concatenate([c[g * M_EACH:(g + 1) * M_EACH][kind[g * M_EACH:(g + 1) * M_EACH] == 2]
+                                   for g in range(len(RAY_COUNTS))])
+        if abs(diffs.mean() + (ceilings**2).mean()) < 0.01:
+            return ("under a ceiling every ray finds it at some distance, and AO comes out 0: a ray is occluded only "
+                    "if it hits something within max_distance (t < max_distance)")
+        return (f"under a ceiling at distance c·max_distance, where a fraction c² of cosine-weighted rays "
+                f"escapes, AO is {diffs.mean():+.4f} from c² on average (p = {p:.2g})")
+
+    ctx.require(p, why_mean, "ao domain mean")
+    return f"exact where fully open or blocked, c² under ceilings (p = {p:.2g}), directions right (p = {p_dir:.2g})"
+
+
+def _ao_stream(student, rng):
+    point, normal = _floor(2, 100)
+    return {"ao": student.ambient_occlusion(point, normal, _wall(1.0), 5, D_MAX, rng)}
+
+
+def _declare_streams():
+    from ..domain import declare_stream_test
+
+    declare_stream_test(SUITE, "ao_stream", "ambient occlusion: random numbers from the rng it is given",
+                        ("ambient_occlusion",), _ao_stream, what="occlusion")
+
+
+_declare_streams()
