@@ -33,7 +33,7 @@ from . import scenes
 COMMAND = "python -m photonlab.grading.reference_data"
 
 
-def generate(scale=1.0, seed=20240601, progress=print):
+def generate(scale=1.0, seed=20240601, progress=print, only=None):
     """Trace every experiment with the reference pipeline.
 
     Parameters
@@ -51,6 +51,8 @@ def generate(scale=1.0, seed=20240601, progress=print):
 
     out = {}
     for i, (name, (_, _, n)) in enumerate(scenes.EXPERIMENTS.items()):
+        if only is not None and name not in only:
+            continue
         t0 = time.perf_counter()
         rng = np.random.default_rng([seed, i])
         stats = scenes.run_experiment(name, Pipeline(), int(n * scale), rng)
@@ -84,6 +86,8 @@ def main(argv=None):
     parser.add_argument("--scale", type=float, default=1.0, help="photon counts times this (default 1)")
     parser.add_argument("--out", default=str(scenes.DATA), help=f"output file (default {scenes.DATA})")
     parser.add_argument("--render", action="store_true", help="only regenerate lesson 10's reference renderings")
+    parser.add_argument("--only", help="comma-separated experiments to regenerate, keeping the others' stored data "
+                                       "(and the renderings) as they are")
     args = parser.parse_args(argv)
     if args.check:
         ok = is_current()
@@ -93,6 +97,20 @@ def main(argv=None):
 
     from .suites.two_passes import RENDER_DATA, generate_render_reference
 
+    if args.only:
+        only = args.only.split(",")
+        unknown = [x for x in only if x not in scenes.EXPERIMENTS]
+        if unknown:
+            print(f"no experiment {unknown[0]!r}; the experiments are: {', '.join(scenes.EXPERIMENTS)}", file=sys.stderr)
+            return 2
+        with np.load(args.out, allow_pickle=False) as old:
+            data = {k: old[k] for k in old.files if k.split("/", 1)[0] not in only}
+        data.update(generate(args.scale, only=only))
+        tmp = Path(args.out).with_suffix(".tmp.npz")
+        np.savez_compressed(tmp, **data)
+        tmp.replace(args.out)
+        print(f"wrote {args.out}")
+        return 0
     if not args.render:
         data = generate(args.scale)
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -62,6 +62,30 @@ def box_point_light():
     return parse_scene(data, origin="box_point_light")
 
 
+def box_three_lights():
+    """The Box lit by three lights of three kinds: its own square light in the ceiling, a
+    point light low in the front right, and a tilted parallelogram light (unequal edges, not
+    at right angles) on the left wall facing +x and a little down.
+
+    The lights' fluxes are of one order, so each emits a good share of the photons and a
+    stage that gets one kind of light wrong changes the maps.
+    """
+    from ..scenes import parse_scene
+
+    data = _box_json()
+    square = data.pop("light")
+    data["name"] = "box_three_lights"
+    corner = np.array([60.0, 300.0, 150.0])
+    edge_u, edge_v = np.array([25.0, 90.0, 40.0]), np.array([0.0, -30.0, 110.0])
+    quad = [corner, corner + edge_u, corner + edge_u + edge_v, corner + edge_v]
+    data["lights"] = [
+        {"type": "area", "quad": square["quad"], "radiance": square["radiance"]},
+        {"type": "point", "position": [450.0, 380.0, 120.0], "flux": [300000.0, 200000.0, 100000.0]},
+        {"type": "area", "quad": [[float(x) for x in q] for q in quad], "radiance": [8.0, 10.0, 14.0]},
+    ]
+    return parse_scene(data, origin="box_three_lights")
+
+
 def closed_box(albedo, flux=(10.0, 20.0, 30.0), size=1.0):
     """A closed cube ``[0, size]³`` of one diffuse RGB albedo with a point light inside.
 
@@ -218,9 +242,10 @@ EXPERIMENTS = {
     "box_point_first_hit": ("box_point_light", "first_hit", 4_000_000),
     "box_global": ("box", "global", 2_000_000),
     "box_caustic": ("box", "caustic", 2_000_000),
+    "box_three_lights_global": ("box_three_lights", "global", 1_500_000),
 }
 
-_SCENES = {"box": box, "box_point_light": box_point_light}
+_SCENES = {"box": box, "box_point_light": box_point_light, "box_three_lights": box_three_lights}
 
 
 def experiment_scene(name):

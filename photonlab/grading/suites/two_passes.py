@@ -226,3 +226,55 @@ def _(out, seed, ctx):
 
     ctx.require(p, why, "render mean")
     return f"as bright as the reference's (indirect light {mine_lit / lit.mean():.3f} times, p = {p:.2g})"
+
+
+# ------------------------------------------------------------- the whole domain (hidden)
+
+N_THREE = 60_000
+
+
+@SUITE.test("the Box lit by three lights -- its square light, a point light and a tilted parallelogram on a wall: "
+            "the global map as the reference's", points=2, uses=ALL, stats=3, visibility="hidden", timeout=40)
+def three_lights(student, seed):
+    rng = np.random.default_rng(seed)
+    keys = ("first", "count", "energy_sum", "energy_sumsq", "n")
+    g = scenes.run_experiment("box_three_lights_global", _pipeline(student), N_THREE, rng)
+    out = {k: g[k] for k in keys}
+    try:
+        # For the diagnosis: lesson 01's emission alone in the reference pipeline.
+        alone = scenes.run_experiment("box_three_lights_global", _pipeline(student, ("01_emission",)), N_ALONE, rng)
+        out.update({f"alone/{k}": alone[k] for k in keys})
+    except Exception:   # noqa: BLE001 - the diagnosis is optional; the full run already worked
+        pass
+    return out
+
+
+def _three_suspect(out, ref):
+    """Whether lesson 01's emission alone already changes the three-light Box (no level)."""
+    alone = {k[6:]: v for k, v in out.items() if k.startswith("alone/")}
+    if not alone:
+        return ""
+    ps = [homogeneity_pvalue(alone["first"], ref["first"]), _energy_p(alone, ref)[0]]
+    if min(ps) < 1e-6:
+        return ("; with only lesson 01's emission yours the scene already differs: check point_emission and "
+                "square_emission with several lights, any parallelogram, and the power Φ/N of each")
+    return ("; with only lesson 01's emission yours this scene is traced as the reference does, so the difference "
+            "comes from the later stages (the photon_maps test names which)")
+
+
+@three_lights.judge
+def _(out, seed, ctx):
+    scene = scenes.experiment_scene("box_three_lights_global")
+    ref = scenes.load_reference("box_three_lights_global", scene)
+    p = homogeneity_pvalue(out["first"], ref["first"])
+    ctx.require(p, lambda: (f"with three lights (the Box's square light, a point light, and a parallelogram of "
+                            f"unequal edges on the left wall facing +x) the photons are first stored elsewhere than "
+                            f"the reference's (p = {p:.2g}): {describe_voxels(out['first'], ref['first'], scene)}"
+                            f"{_three_suspect(out, ref)}"), "three first")
+    pc = homogeneity_pvalue(out["count"], ref["count"])
+    ctx.require(pc, lambda: (f"with three lights each photon is stored another number of times than the reference's "
+                             f"(p = {pc:.2g}){_three_suspect(out, ref)}"), "three count")
+    pe, ratio = _energy_p(out, ref)
+    ctx.require(pe, lambda: (f"with three lights the global map holds {ratio:.3f} times the reference's energy "
+                             f"(p = {pe:.2g}){_three_suspect(out, ref)}"), "three energy")
+    return f"the reference's map with three lights (p = {p:.2g}, {pc:.2g}, {pe:.2g})"
