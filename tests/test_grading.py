@@ -344,3 +344,70 @@ def test_false_failure_rate_over_many_seeds():
 
     results = measure(LESSONS, runs=40)
     assert sum(len(r["failed"]) for r in results.values()) == 0
+
+
+# ----------------------------------------------------------------------- mutation testing
+
+def test_mutation_bundles_are_self_contained_and_pass_their_lesson(tmp_path):
+    # The unmutated bundle is a student-style file holding all the code the lesson's
+    # functions run; it must get full marks, or no mutant's verdict would mean anything.
+    from photonlab.grading import mutation
+
+    for name in ("03_roulette", "08_irradiance_caching"):
+        lesson = find_lesson(name)
+        tree = mutation.bundle(lesson)
+        source = __import__("ast").unparse(tree)
+        assert "from photonlab" not in source and "import photonlab" not in source
+        verdict = mutation.grade(lesson, tree, None, tmp_path)
+        assert not verdict.killed, (name, verdict.by, verdict.feedback)
+
+
+def test_mutants_are_made_and_a_plain_mistake_is_killed(tmp_path):
+    from photonlab.grading import mutation
+
+    lesson = find_lesson("03_roulette")
+    tree = mutation.bundle(lesson)
+    found = {m.id: m for m in mutation.mutants(lesson, tree)}
+    assert len(found) > 30 and len({m.path for m in found.values()}) > 10
+    # Reflect when ξ ≥ P_R: the events' probabilities are swapped, a visible test fails.
+    flipped = found["russian_roulette+25: xi < p_reflect -> xi >= p_reflect"]
+    verdict = mutation.grade(lesson, tree, flipped, tmp_path)
+    assert verdict.killed and verdict.by
+    # An infinite loop is stopped by the time limit and counts as killed.
+    loop = mutation.Mutant(lesson.folder, "russian_roulette", 0, "", "", flipped.path,
+                           __import__("ast").parse("(lambda: [None for _ in iter(int, 1)])()").body[0].value)
+    saved = mutation.TEST_TIMEOUT
+    mutation.TEST_TIMEOUT = 0.5
+    try:
+        verdict = mutation.grade(lesson, tree, loop, tmp_path)
+    finally:
+        mutation.TEST_TIMEOUT = saved
+    assert verdict.killed
+
+
+def test_equivalent_mutants_are_listed_with_a_reason_and_exist():
+    # Each line names a mutant the tool still makes, so the list stays true to the code.
+    from photonlab.grading import mutation
+
+    listed = mutation.load_equivalent()
+    assert listed, "photonlab/grading/data/equivalent_mutants.txt is empty"
+    made = {}
+    for (folder, mid), reason in listed.items():
+        if folder not in made:
+            made[folder] = {m.id for m in mutation.mutants(find_lesson(folder))}
+        assert mid in made[folder], (folder, mid)
+        assert len(reason) > 10, (folder, mid)
+
+
+def test_stream_tests_catch_code_that_draws_from_np_random():
+    # The random stream is the student's argument: np.random fails every stochastic stage.
+    for folder, name, test in (("01_emission", "global_random", "point_stream"),
+                               ("03_roulette", "global_random", "xi_stream"),
+                               ("09_ambient_occlusion", "global_random", "ao_stream")):
+        (o,) = _graded(WRONG / folder / f"{name}.py", [test]).values()
+        assert not o.passed and "np.random" in o.feedback
+    for lesson in LESSONS:
+        suite = lesson.suite()
+        streams = [t for t in suite.tests if t.name.endswith("_stream")]
+        outcomes = run_tests(streams, lesson.solution, sandbox=False)
+        assert all(o.passed for o in outcomes), [(o.name, o.feedback) for o in outcomes]

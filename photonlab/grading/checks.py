@@ -302,3 +302,49 @@ def describe_voxels(counts, reference, scene, what="photons"):
         layer = {0: "near the floor", VOXELS - 1: "near the ceiling"}.get(int(cell[1]), "at mid height")
         where = (f"in the cell around ({center[0]:.0f}, {center[1]:.0f}, {center[2]:.0f}), {layer}")
     return f"{percent(pa[i])} of your {what} are {where}, where the reference has {percent(pb[i])}"
+
+
+def azimuth_hint(directions, cos_cdf, axis=(0.0, 0.0, 1.0), what="the normal", threshold=1e-6, bins=16):
+    """Feedback for directions whose polar angle is right but whose azimuth is not, or None.
+
+    A wrong azimuth (φ = π·v, or φ from the same number as θ) leaves the distribution of
+    cos θ intact: it must not be reported as "not cosine-weighted". The two marginals are
+    tested apart (at the diagnosis ``threshold``, not at the lesson's level).
+
+    Parameters
+    ----------
+    directions : ndarray of shape (N, 3)
+    cos_cdf : CosCDF
+        The expected distribution of cos θ about ``axis``.
+    axis : array_like of shape (3,)
+    what : str
+        The axis's name in the feedback.
+
+    Returns
+    -------
+    str or None
+    """
+    local = _local(directions, axis)
+    n = len(local)
+    if n < 50 * bins:
+        return None
+    edges = np.linspace(-1, 1, bins + 1)
+    cos_counts, _ = np.histogram(np.clip(local[:, 2], -1, 1), bins=edges)
+    p_cos = multinomial_pvalue(cos_counts, np.diff(np.asarray(cos_cdf.cdf(edges), dtype=float)))
+    phi = np.arctan2(local[:, 1], local[:, 0])
+    phi_counts = np.bincount(np.clip(((phi + np.pi) / (2 * np.pi) * bins).astype(int), 0, bins - 1), minlength=bins)
+    p_phi = multinomial_pvalue(phi_counts, np.full(bins, 1 / bins))
+    if not (p_cos > threshold and p_phi < threshold):
+        # The azimuth may also be right on its own but tied to θ (φ and θ from one number).
+        tied = abs(np.corrcoef(local[:, 2], np.cos(phi))[0, 1]) + abs(np.corrcoef(local[:, 2], np.sin(phi))[0, 1])
+        if p_cos > threshold and p_phi > threshold and tied > 0.2:
+            return (f"cos θ about {what} and the azimuth φ each have the right distribution, but they are not "
+                    "independent: draw φ = 2π·v and θ from two different random numbers u and v")
+        return None
+    i = int(np.argmax(np.abs(phi_counts - n / bins)))
+    lo, hi = np.degrees(-np.pi + 2 * np.pi * i / bins), np.degrees(-np.pi + 2 * np.pi * (i + 1) / bins)
+    empty = int((phi_counts < 0.05 * n / bins).sum())
+    more = f"; {empty} of {bins} equal sectors are (almost) empty" if empty else ""
+    return (f"the angle to {what} is right (cos θ has the expected distribution), but the azimuth φ about it is "
+            f"not uniform in [0, 2π): {percent(phi_counts[i] / n)} of the directions have φ between {lo:.0f}° and "
+            f"{hi:.0f}° where {percent(1 / bins)} are expected{more}. Use φ = 2π·v with v uniform in [0, 1)")

@@ -9,7 +9,7 @@ over the hemisphere would block (1 − c) / 2 instead, so the test tells the two
 
 import numpy as np
 
-from ..checks import direction_pvalue, mean_pvalue
+from ..checks import CosCDF, azimuth_hint, direction_pvalue, mean_pvalue
 from ..framework import Fail, Suite
 
 SUITE = Suite("09_ambient_occlusion")
@@ -165,6 +165,9 @@ def _(out, seed, ctx):
         uni = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, 1 / (2 * np.pi), 0.0), NORMAL)
         if uni > 1e-6:
             return "the rays are uniform over the hemisphere, not cosine-weighted (density cos θ / π about the normal)"
+        hint = azimuth_hint(d, CosCDF(lambda z: np.clip(z, 0, 1) ** 2), NORMAL)
+        if hint:
+            return hint
         return f"the rays are not cosine-weighted about the normal (chi-square p = {p:.2g})"
 
     ctx.require(p, why, "directions")
@@ -288,8 +291,9 @@ def _(out, seed, ctx):
         diffs.append(ao[ceil] - c[sel][ceil] ** 2)
     local = np.concatenate(local)
     p_dir = direction_pvalue(local, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0))
-    ctx.require(p_dir, lambda: (f"the AO rays are not cosine-weighted about each point's normal when normals point "
-                                f"along every axis and in between (chi-square p = {p_dir:.2g})"), "ao domain directions")
+    ctx.require(p_dir, lambda: azimuth_hint(local, CosCDF(lambda z: np.clip(z, 0, 1) ** 2)) or (
+        f"the AO rays are not cosine-weighted about each point's normal when normals point along every axis and in "
+        f"between (chi-square p = {p_dir:.2g})"), "ao domain directions")
     diffs = np.concatenate(diffs)
     p = mean_pvalue(diffs, 0.0)
     def why_mean():

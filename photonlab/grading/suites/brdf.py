@@ -4,7 +4,7 @@ power of the chosen component, the mirror and the glossy lobe, and reflections i
 import numpy as np
 
 from .. import scenes
-from ..checks import (CosCDF, bernoulli_pvalue, multinomial_pvalue, closest, describe_cos_theta, describe_voxels, direction_pvalue,
+from ..checks import (CosCDF, azimuth_hint, bernoulli_pvalue, multinomial_pvalue, closest, describe_cos_theta, describe_voxels, direction_pvalue,
                       homogeneity_pvalue, mean_pvalue, z_pvalue)
 from ..framework import Fail, Suite
 
@@ -73,7 +73,7 @@ def _(out, seed, ctx):
     p = direction_pvalue(d, COSINE, axis=NORMAL)
 
     def why():
-        hint = closest(d, DIFFUSE_MISTAKES, axis=NORMAL)
+        hint = closest(d, DIFFUSE_MISTAKES, axis=NORMAL) or azimuth_hint(d, COSINE, NORMAL)
         if hint:
             return hint
         incoming, _ = _against(NORMAL, seed, N)
@@ -452,7 +452,7 @@ def _(out, seed, ctx):
             return (f"{100 * below:.0f}% of the diffuse directions go into the surface; worst, the surface with "
                     f"{name}: rotate the cosine-weighted directions into the frame of each photon's normal (a frame "
                     "that leaves ±z unrotated fails for normals along −z)")
-        hint = closest(loc, DIFFUSE_MISTAKES)
+        hint = closest(loc, DIFFUSE_MISTAKES) or azimuth_hint(loc, COSINE)
         return hint or (f"diffuse directions are not cosine-weighted about the normal on every surface (chi-square "
                         f"p = {p_d:.2g}); worst, the surface with {name}")
 

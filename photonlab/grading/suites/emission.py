@@ -3,7 +3,7 @@
 import numpy as np
 
 from .. import scenes
-from ..checks import CosCDF, closest, describe_cos_theta, describe_voxels, direction_pvalue, homogeneity_pvalue, multinomial_pvalue
+from ..checks import CosCDF, azimuth_hint, closest, describe_cos_theta, describe_voxels, direction_pvalue, homogeneity_pvalue, multinomial_pvalue
 from ..framework import Fail, Suite
 
 SUITE = Suite("01_emission")
@@ -165,7 +165,7 @@ def _(out, seed, ctx):
     p = direction_pvalue(d, COSINE, axis=NORMAL)
 
     def why():
-        hint = closest(d, SQUARE_MISTAKES, axis=NORMAL)
+        hint = closest(d, SQUARE_MISTAKES, axis=NORMAL) or azimuth_hint(d, COSINE, NORMAL)
         if hint:
             return hint
         for axis, name in ((np.array([0.0, 0.0, 1.0]), "+z"), (np.array([0.0, -1.0, 0.0]), "-y")):
@@ -341,7 +341,7 @@ def _(out, seed, ctx):
             return (f"for a light facing {_axis_name(nrm)}, {100 * (cos < 0).mean():.0f}% of the directions point "
                     "behind it: rotate the local directions into the frame of the normal edge_u × edge_v -- a "
                     "frame built for +z only, or one that leaves ±z unrotated, fails for other normals")
-        hint = closest(loc, SQUARE_MISTAKES)
+        hint = closest(loc, SQUARE_MISTAKES) or azimuth_hint(loc, COSINE)
         if hint:
             return hint
         return (f"directions are not cosine-weighted about the light's normal for every light (chi-square "

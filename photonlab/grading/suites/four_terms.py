@@ -10,7 +10,7 @@ a margin of several times, so it needs no statistical level.
 
 import numpy as np
 
-from ..checks import direction_pvalue, mean_pvalue, multinomial_pvalue
+from ..checks import CosCDF, azimuth_hint, direction_pvalue, mean_pvalue, multinomial_pvalue
 from ..framework import Fail, Suite
 
 SUITE = Suite("07_four_terms")
@@ -22,6 +22,10 @@ EDGE_U = np.array([0.5, 0.0, 0.0])
 EDGE_V = np.array([0.0, -0.5, 0.0])
 L_E = np.array([2.0, 1.0, 0.5])
 N_SAMPLES = 16
+
+
+#: cos θ/π about the normal: P(cos θ ≤ z) = z² for z ≥ 0.
+COSINE = CosCDF(lambda z: np.clip(z, 0, 1) ** 2)
 
 
 def polygon_irradiance(point, normal, vertices, radiance=1.0):
@@ -290,6 +294,9 @@ def _(out, seed, ctx):
         if uniform > 1e-6:
             return ("the gather rays are uniform over the hemisphere, not cosine-weighted: E = π/N Σ L needs "
                     "directions of density cos θ / π (the cosine warp of lesson 01)")
+        hint = azimuth_hint(d, COSINE, NORMAL_G)
+        if hint:
+            return hint
         return f"the gather directions are not cosine-weighted about the normal (chi-square p = {p_dir:.2g})"
 
     ctx.require(p_dir, why_dir, "gather directions")
@@ -679,9 +686,9 @@ def _(out, seed, ctx):
     t, b = domain.frame(normal[which])
     local = np.stack([np.einsum("ij,ij->i", d, t), np.einsum("ij,ij->i", d, b), cos], axis=1)
     p_dir = direction_pvalue(local, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0))
-    ctx.require(p_dir, lambda: (f"the gather directions are not cosine-weighted about each point's normal when the "
-                                f"normals point along every axis and in between (chi-square p = {p_dir:.2g})"),
-                "gather domain directions")
+    ctx.require(p_dir, lambda: azimuth_hint(local, COSINE) or (
+        f"the gather directions are not cosine-weighted about each point's normal when the normals point along every "
+        f"axis and in between (chi-square p = {p_dir:.2g})"), "gather domain directions")
     lit = ~dark
     ratio = e[lit, 0] / exact[lit, 0]
     if not np.allclose(e[lit] / exact[lit], ratio[:, None], rtol=1e-6):
