@@ -274,7 +274,7 @@ def _variants(node):
             out.append(g)
         if name in _DROPPED_CALLS and node.args and isinstance(f, ast.Attribute):
             out.append(copy.deepcopy(node.args[0]))
-        symmetric = name in _COMMUTATIVE or (
+        symmetric = name in _COMMUTATIVE or (isinstance(f, ast.Name) and name in ("max", "min")) or (
             name == "einsum" and node.args and isinstance(node.args[0], ast.Constant)
             and len(set(str(node.args[0].value).split("->")[0].split(","))) == 1)
         for i in range(len(node.args) - 1 if not symmetric else 0):

@@ -436,8 +436,10 @@ def _domain_lights(seed):
         normal = np.where((rng.random(M_EACH) < 0.3)[:, None], axis, normal)
         radiance = rng.uniform(0.2, 3.0, 3)
         n_samples = SAMPLE_COUNTS[i % len(SAMPLE_COUNTS)]
+        # Some points in front are in full shadow: visible() is False for every ray from them.
+        shadowed = (kind != 2) & (rng.random(M_EACH) < 0.2)
         lights.append(dict(corner=corner, edge_u=edge_u, edge_v=edge_v, normal_light=nl, size=s, point=point,
-                           normal=normal, kind=kind, radiance=radiance, n_samples=n_samples))
+                           normal=normal, kind=kind, radiance=radiance, n_samples=n_samples, shadowed=shadowed))
     return lights
 
 
@@ -480,7 +482,7 @@ def _direct_variant(light, variant, n=40):
              "over d": np.where(front, cx * cy / dist, 0.0),
              "no cos_y": np.where(front, cx / dist**2, 0.0)}[variant]
         out.append(area * g.mean())
-    return np.array(out)
+    return np.where(light["shadowed"], 0.0, np.array(out))
 
 
 DIRECT_MISTAKES = [
@@ -500,18 +502,22 @@ DIRECT_MISTAKES = [
             "behind, 1 to 16 samples", points=2, uses=("direct_irradiance",), stats=2, visibility="hidden",
             timeout=30)
 def direct_domain(student, seed):
+    from scipy.spatial import cKDTree
+
     rng = np.random.default_rng(seed)
     out = {}
     for i, L in enumerate(_domain_lights(seed)):
         point = np.repeat(L["point"], R_EACH, axis=0)
         normal = np.repeat(L["normal"], R_EACH, axis=0)
         samples = []
+        tree = cKDTree(L["point"])
 
-        def visible(origin, direction, distance):
+        def visible(origin, direction, distance, tree=tree, shadowed=L["shadowed"], size=L["size"], samples=samples):
             # Where the shadow rays end: the student's samples on the light.
             o, d, t = (np.asarray(a, float) for a in (origin, direction, distance))
             samples.append(np.concatenate([o, o + d / np.linalg.norm(d, axis=1, keepdims=True) * t[:, None]], axis=1))
-            return np.ones(len(o), dtype=bool)
+            gap, which = tree.query(o)
+            return ~(shadowed[which] & (gap < 1e-3 * size))
 
         out[f"E{i}"] = student.direct_irradiance(point, normal, L["corner"], L["edge_u"], L["edge_v"],
                                                  L["radiance"], visible, L["n_samples"], rng)
@@ -571,25 +577,33 @@ def _sample_uniformity(out, lights, ctx):
 @direct_domain.judge
 def _(out, seed, ctx):
     lights = _domain_lights(seed)
-    p_samples = _sample_uniformity(out, lights, ctx)
-    diffs, per_light = [], []
+    diffs, per_light, exacts = [], [], []
+    # Exact zeros first (shadowed points, points behind the light), then where the shadow
+    # rays end, then the means: each check names a mistake only the earlier ones left open.
     for i, L in enumerate(lights):
         e = out[f"E{i}"].reshape(M_EACH, R_EACH, 3)
-        exact = exact_direct(L["point"], L["normal"], L["corner"], L["edge_u"], L["edge_v"])
         ratio = e / L["radiance"]
         if not np.allclose(ratio, ratio[..., :1], rtol=1e-6, atol=1e-12):
             raise Fail(f"{_light_name(L)}: the three channels are not in the ratio of the light's RGB radiance L_e")
         est = ratio[..., 0]
-        behind = L["kind"] == 2
-        if (est[behind] != 0).any():
+        dark = L["shadowed"]
+        if (est[dark] != 0).any():
+            raise Fail(f"{_light_name(L)}: points for which visible() is False on every shadow ray got light: each "
+                       "point's estimate must sum its own shadow rays only (rays built with np.repeat(point, N, "
+                       "axis=0) are reshaped as (m, N); np.tile mixes the points up)")
+        if (est[L["kind"] == 2] != 0).any():
             raise Fail(f"{_light_name(L)}: {DIRECT_MISTAKES[0][1]}")
-        below = (exact == 0) & ~behind
+    p_samples = _sample_uniformity(out, lights, ctx)
+    for i, L in enumerate(lights):
+        est = (out[f"E{i}"].reshape(M_EACH, R_EACH, 3) / L["radiance"])[..., 0]
+        exact = exact_direct(L["point"], L["normal"], L["corner"], L["edge_u"], L["edge_v"])
+        exact = np.where(L["shadowed"], 0.0, exact)
+        below = (exact == 0) & (L["kind"] != 2) & ~L["shadowed"]
         if (est[below] != 0).any():
             raise Fail(f"{_light_name(L)}: points whose tangent plane has the whole light below it receive light: a "
                        "shadow ray with cos θ_x = ω · n ≤ 0 contributes nothing")
         # In units of π L: the irradiance of the whole sky, the same at every scale.
-        d = (est - exact[:, None]) / np.pi
-        diffs.append(d.ravel())
+        diffs.append(((est - exact[:, None]) / np.pi).ravel())
         per_light.append((L, est.mean(axis=1), exact))
     diffs = np.concatenate(diffs)
     p = mean_pvalue(diffs, 0.0)

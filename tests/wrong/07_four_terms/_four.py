@@ -4,7 +4,7 @@ import numpy as np
 
 def make(cos_y=True, power=2, stratify=True, use_distance=True, gather_factor=np.pi, gather_uniform=False,
          two_sided=False, swap_lengths=False, rect_area=False, gather_tile=False,
-         ceil_strata=False):
+         ceil_strata=False, direct_tile=False):
     def direct_irradiance(point, normal, corner, edge_u, edge_v, radiance, visible, n_samples, rng):
         m, n = len(point), n_samples
         s = int(np.ceil(np.sqrt(n))) if ceil_strata else int(np.sqrt(n))
@@ -20,7 +20,12 @@ def make(cos_y=True, power=2, stratify=True, use_distance=True, gather_factor=np
         y = corner + u[..., :1] * eu + u[..., 1:] * ev                       # (m, n, 3)
         cross = np.cross(edge_u, edge_v)
         area = np.linalg.norm(edge_u) * np.linalg.norm(edge_v) if rect_area else np.linalg.norm(cross)
-        d = y - point[:, None, :]
+        if direct_tile:       # the points laid out with np.tile, the samples as if by np.repeat
+            point = np.tile(point, (n, 1)).reshape(m, n, 3)
+            d = y - point
+            point = point[:, 0]
+        else:
+            d = y - point[:, None, :]
         dist = np.linalg.norm(d, axis=2)
         w = d / dist[..., None]
         cx = np.einsum("mnj,mj->mn", w, normal)
