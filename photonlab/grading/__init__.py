@@ -26,6 +26,7 @@ Modules
 :mod:`.catalog`         the lessons, their functions, stubs and reference solutions
 :mod:`.framework`       :class:`~.framework.Suite`, :class:`~.framework.Fail`, the context of a judge
 :mod:`.checks`          the statistical tests with diagnoses for feedback
+:mod:`.domain`          inputs over a stage's whole domain; the tests that a stage draws from its stream
 :mod:`.student`         loading a student's file and checking what its functions return
 :mod:`.runner`          running a lesson's tests (sandboxed or in-process)
 :mod:`.worker`          the child process's entry point
@@ -33,6 +34,7 @@ Modules
 :mod:`.scenes`          the reference scenes and photon-path statistics
 :mod:`.reference_data`  regenerates ``data/*.npz`` (``python -m photonlab.grading.reference_data``)
 :mod:`.false_failures`  measures how often the reference fails (``python -m photonlab.grading.false_failures``)
+:mod:`.mutation`        mutation testing of the suites (``python -m photonlab.grading.mutation``)
 :mod:`.lesson_tools`    helpers for the lessons' walkthroughs
 
 Importing this package imports nothing else, so ``photonlab --help`` stays fast.

@@ -39,8 +39,9 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 EQUIVALENT_FILE = HERE / "data" / "equivalent_mutants.txt"
 
-#: Seconds one graded test of a mutant may take in-process (the reference needs < 2 s for
-#: a whole lesson); a mutant past it is killed, as the sandbox's time limit would kill it.
+#: Seconds one graded test of a mutant may take in-process at most (the reference needs
+#: < 2 s for most tests); a mutant past it, or past the test's own time limit, is killed,
+#: as the sandbox's time limit would kill it.
 TEST_TIMEOUT = 8.0
 
 #: Lesson 05's ``locate_photons`` is the reference tree's own query. The bundle copies the
@@ -323,6 +324,32 @@ def _functions(tree):
                     yield f"{node.name}.{sub.name}", (("body", i), ("body", j)), sub
 
 
+def reachable(tree, roots):
+    """The qualified names of the bundle's functions that the ``roots`` can run.
+
+    A function is reached when a reached one names it (``f(...)``) or, for a method, reads
+    an attribute of that name (``self.f(...)``, ``tree.f(...)``). Code the lesson's functions
+    never run (lesson 05's tree building: the grader builds the tree) is not mutated.
+    """
+    funcs = dict((q, fn) for q, _, fn in _functions(tree))
+    by_short = {}
+    for q in funcs:
+        by_short.setdefault(q.rsplit(".", 1)[-1], []).append(q)
+    seen, todo = set(), [q for q in funcs if q in roots]
+    while todo:
+        q = todo.pop()
+        if q in seen:
+            continue
+        seen.add(q)
+        for node in ast.walk(funcs[q]):
+            name = node.id if isinstance(node, ast.Name) else node.attr if isinstance(node, ast.Attribute) else None
+            for target in by_short.get(name, ()):
+                # A bare name reaches module-level functions; an attribute reaches methods.
+                if ("." in target) == isinstance(node, ast.Attribute):
+                    todo.append(target)
+    return seen
+
+
 def mutants(lesson, tree=None):
     """Every mutant of the lesson's bundle, in a fixed order.
 
@@ -338,9 +365,10 @@ def mutants(lesson, tree=None):
     """
     tree = tree if tree is not None else bundle(lesson)
     out, seen = [], set()
+    alive = reachable(tree, set(lesson.functions))
     for qualname, fpath, fn in _functions(tree):
         short = qualname.rsplit(".", 1)[-1]
-        if short in NOT_MUTATED or f"{qualname}@{lesson.folder}" in NOT_MUTATED:
+        if short in NOT_MUTATED or f"{qualname}@{lesson.folder}" in NOT_MUTATED or qualname not in alive:
             continue
         # Mutate the body only: default values are the exercise's signature.
         for k, stmt in enumerate(fn.body):
@@ -429,11 +457,12 @@ def grade(lesson, tree, mutant, folder, order=None, seed=0):
             signal.setitimer(signal.ITIMER_REAL, 0)
         for t in tests:
             try:
-                signal.setitimer(signal.ITIMER_REAL, TEST_TIMEOUT)
+                limit = t.timeout if t.timeout > 15 else TEST_TIMEOUT
+                signal.setitimer(signal.ITIMER_REAL, limit)
                 o = run_one(t, path, test_seed(t, seed), sandbox=False, student=Student(path, t.uses, module=module))
                 passed, feedback = o.passed, o.feedback
             except _TimeUp:
-                passed, feedback = False, f"stopped after {TEST_TIMEOUT:.0f} s"
+                passed, feedback = False, f"stopped after {limit:.0f} s"
             except (Exception, RecursionError) as exc:  # noqa: BLE001 - a crash kills the mutant
                 passed, feedback = False, f"crashed: {type(exc).__name__}: {exc}"
             finally:
