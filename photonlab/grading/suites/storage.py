@@ -11,7 +11,9 @@ from ..framework import Fail, Suite
 
 SUITE = Suite("05_storage")
 
-ALBEDOS = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.5], [0.0, 0.0, 0.3], [0.2, 0.0, 0.0]])
+# Every channel alone is diffuse: a rule that reads some channels only fails one of them.
+ALBEDOS = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.5], [0.0, 0.0, 0.3], [0.2, 0.0, 0.0], [0.0, 0.25, 0.0],
+                    [1e-4, 0.0, 0.0]])
 
 
 def _table():
