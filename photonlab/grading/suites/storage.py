@@ -179,6 +179,15 @@ def judge_knn(photons, points, k, max_radius, dist2, index):
     twice = (np.diff(srt, axis=1) == 0).any(axis=1)
     if twice.any():
         r = int(np.argmax(twice))
+        rows = index[twice]
+        # Trailing copies of a row's last distinct photon: the row was padded by repeating it.
+        last = np.array([row[np.flatnonzero(np.r_[True, row[1:] != row[:-1]])[-1]] for row in rows])
+        first_copy = np.array([np.flatnonzero(np.r_[True, row[1:] != row[:-1]])[-1] for row in rows])
+        padded = all((row[i:] == v).all() and i < len(row) - 1 for row, v, i in zip(rows, last, first_copy))
+        if padded:
+            raise Fail(f"{int(twice.sum())} of {m} rows with fewer than k photons found are filled up with the last "
+                       f"photon again (row {r}: indices {index[r][:8].tolist()}...): pad the missing entries with "
+                       "index −1 and dist2 inf")
         raise Fail(f"{int(twice.sum())} of {m} rows hold the same photon twice (row {r}: indices "
                    f"{index[r][:8].tolist()}...): when photons are at equal distances (ties), each photon must still be "
                    "taken once -- is a node visited twice, or a candidate inserted without replacing the worst?")
@@ -240,7 +249,7 @@ def _(out, seed, ctx):
     return judge_knn(photons, points, 12, 0.035, out["dist2"], out["index"])
 
 
-@SUITE.test("kd-tree: k larger than the number of photons, and a single photon", points=1,
+@SUITE.test("kd-tree: k larger than the number of photons, a single photon, no photon", points=1,
             uses=("locate_photons",), visibility="hidden", timeout=30)
 def knn_small(student, seed):
     rng = np.random.default_rng(seed)
@@ -248,7 +257,8 @@ def knn_small(student, seed):
     points = rng.random((20, 3))
     d2, idx = _locate(student, photons, points, 10, np.inf)
     d2_1, idx_1 = _locate(student, photons[:1], points, 3, np.inf)
-    return {"d2": d2, "idx": idx, "d2_1": d2_1, "idx_1": idx_1}
+    d2_0, idx_0 = _locate(student, np.zeros((0, 3)), points[:5], 4, np.inf)
+    return {"d2": d2, "idx": idx, "d2_1": d2_1, "idx_1": idx_1, "d2_0": d2_0, "idx_0": idx_0}
 
 
 @knn_small.judge
@@ -258,7 +268,9 @@ def _(out, seed, ctx):
     points = rng.random((20, 3))
     judge_knn(photons, points, 10, np.inf, out["d2"], out["idx"])
     judge_knn(photons[:1], points, 3, np.inf, out["d2_1"], out["idx_1"])
-    return "padded rows when k exceeds the photons"
+    if not (np.isinf(out["d2_0"]).all() and (out["idx_0"] == -1).all()):
+        raise Fail("an empty tree (no photons) must give rows of dist2 inf and index −1 only")
+    return "padded rows when k exceeds the photons, and for an empty tree"
 
 
 # ------------------------------------------------------------- the whole domain (hidden)
