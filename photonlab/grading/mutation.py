@@ -497,6 +497,10 @@ def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None):
     ----------
     limit : int, optional
         Grade only every ``len / limit``-th mutant (a fixed, spread sample).
+
+    Lesson 10's functions are the stages of lessons 01-05: a mutant that its own suite (the
+    Box, traced and rendered) does not kill is graded by the suite of the lesson that
+    teaches the mutated function, and the verdict names that suite (``03_roulette/...``).
     """
     import warnings
 
@@ -508,18 +512,36 @@ def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None):
         found = [found[int(i * step)] for i in range(limit)]
     suite = lesson.suite()
     tests = list(suite.tests)
+    # Lesson 10 grades the stages of 01-05 together, in the Box; a mutant its suite misses
+    # is graded by the suite of the lesson that teaches the mutated function.
+    teachers = []
+    if lesson.folder == "10_two_passes":
+        from .catalog import LESSONS
+
+        for other in LESSONS:
+            if 1 <= other.number <= 5:
+                teachers.append((other, reachable(bundle(other), set(other.functions))))
     with tempfile.TemporaryDirectory(prefix="photonlab_mutants_") as tmp:
         base = grade(lesson, tree, None, tmp, tests, seed)
         if base.killed:
             raise RuntimeError(f"{lesson.folder}: the unmutated bundle fails {base.by}: {base.feedback}")
         verdicts, kills = [], {t.name: 0 for t in tests}
+        # A test can only see a mutant in a function its own functions run.
+        sees = {t.name: reachable(tree, set(t.uses)) for t in tests}
         for m in found:
             # The tests that killed most mutants so far go first: survivors cost a full run
             # anyway, and most mutants die in the first test tried.
-            order = sorted(tests, key=lambda t: -kills[t.name])
+            order = sorted((t for t in tests if m.function in sees[t.name]), key=lambda t: -kills[t.name])
             v = grade(lesson, tree, m, tmp, order, seed)
             if v.killed and v.by in kills:
                 kills[v.by] += 1
+            for other, functions in teachers:
+                if v.killed:
+                    break
+                if m.function in functions:
+                    w = grade(lesson, tree, m, tmp, list(other.suite().tests), seed)
+                    if w.killed:
+                        v = Verdict(m, True, f"{other.folder}/{w.by}", w.feedback, v.seconds + w.seconds)
             verdicts.append(v)
             if verbose:
                 log(f"  {'killed' if v.killed else 'SURVIVED'} {m.id}" + (f"  <- {v.by}" if v.killed else ""))
@@ -543,6 +565,11 @@ def summary(results, equivalent):
         survivors += [(folder, v.mutant) for v in alive]
     lines.append(f"{'all':22s} {tot[0]:7d} {tot[1]:7d} {tot[2]:7d} {tot[3]:8d} "
                  f"{100 * tot[1] / max(tot[0] - tot[2], 1):8.1f}%")
+    for folder, verdicts in results.items():
+        other = sum(v.killed and "/" in v.by for v in verdicts)
+        if other:
+            lines.append(f"{folder}: {sum(v.killed for v in verdicts) - other} killed by its own suite, {other} by the "
+                         "suite of the lesson that teaches the mutated stage")
     if survivors:
         lines.append("")
         lines.append("survivors (not listed as equivalent):")
