@@ -11,7 +11,9 @@ from ..framework import Fail, Suite
 
 SUITE = Suite("05_storage")
 
-ALBEDOS = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.5], [0.0, 0.0, 0.3], [0.2, 0.0, 0.0]])
+# Every channel alone is diffuse: a rule that reads some channels only fails one of them.
+ALBEDOS = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.5], [0.0, 0.0, 0.3], [0.2, 0.0, 0.0], [0.0, 0.25, 0.0],
+                    [1e-4, 0.0, 0.0]])
 
 
 def _table():
@@ -173,6 +175,22 @@ def judge_knn(photons, points, k, max_radius, dist2, index):
                    "index −1 and dist2 inf, together")
     if (index >= len(photons)).any():
         raise Fail(f"indices up to {index.max()} for {len(photons)} photons")
+    srt = np.sort(np.where(found, index, -1 - np.arange(index.shape[1])[None, :]), axis=1)
+    twice = (np.diff(srt, axis=1) == 0).any(axis=1)
+    if twice.any():
+        r = int(np.argmax(twice))
+        rows = index[twice]
+        # Trailing copies of a row's last distinct photon: the row was padded by repeating it.
+        last = np.array([row[np.flatnonzero(np.r_[True, row[1:] != row[:-1]])[-1]] for row in rows])
+        first_copy = np.array([np.flatnonzero(np.r_[True, row[1:] != row[:-1]])[-1] for row in rows])
+        padded = all((row[i:] == v).all() and i < len(row) - 1 for row, v, i in zip(rows, last, first_copy))
+        if padded:
+            raise Fail(f"{int(twice.sum())} of {m} rows with fewer than k photons found are filled up with the last "
+                       f"photon again (row {r}: indices {index[r][:8].tolist()}...): pad the missing entries with "
+                       "index −1 and dist2 inf")
+        raise Fail(f"{int(twice.sum())} of {m} rows hold the same photon twice (row {r}: indices "
+                   f"{index[r][:8].tolist()}...): when photons are at equal distances (ties), each photon must still be "
+                   "taken once -- is a node visited twice, or a candidate inserted without replacing the worst?")
     safe = np.where(found, index, 0)
     true_d2 = ((points[:, None, :] - photons[safe]) ** 2).sum(axis=2)
     if not np.allclose(np.where(found, dist2, 0), np.where(found, true_d2, 0), rtol=1e-9, atol=1e-12):
@@ -231,7 +249,7 @@ def _(out, seed, ctx):
     return judge_knn(photons, points, 12, 0.035, out["dist2"], out["index"])
 
 
-@SUITE.test("kd-tree: k larger than the number of photons, and a single photon", points=1,
+@SUITE.test("kd-tree: k larger than the number of photons, a single photon, no photon", points=1,
             uses=("locate_photons",), visibility="hidden", timeout=30)
 def knn_small(student, seed):
     rng = np.random.default_rng(seed)
@@ -239,7 +257,8 @@ def knn_small(student, seed):
     points = rng.random((20, 3))
     d2, idx = _locate(student, photons, points, 10, np.inf)
     d2_1, idx_1 = _locate(student, photons[:1], points, 3, np.inf)
-    return {"d2": d2, "idx": idx, "d2_1": d2_1, "idx_1": idx_1}
+    d2_0, idx_0 = _locate(student, np.zeros((0, 3)), points[:5], 4, np.inf)
+    return {"d2": d2, "idx": idx, "d2_1": d2_1, "idx_1": idx_1, "d2_0": d2_0, "idx_0": idx_0}
 
 
 @knn_small.judge
@@ -249,4 +268,60 @@ def _(out, seed, ctx):
     points = rng.random((20, 3))
     judge_knn(photons, points, 10, np.inf, out["d2"], out["idx"])
     judge_knn(photons[:1], points, 3, np.inf, out["d2_1"], out["idx_1"])
-    return "padded rows when k exceeds the photons"
+    if not (np.isinf(out["d2_0"]).all() and (out["idx_0"] == -1).all()):
+        raise Fail("an empty tree (no photons) must give rows of dist2 inf and index −1 only")
+    return "padded rows when k exceeds the photons, and for an empty tree"
+
+
+# ------------------------------------------------------------- the whole domain (hidden)
+
+def _domain_cases(seed):
+    """(name, photons, points, k, max_radius): k = 1, scales 1e-3 and 1e3 far from the origin,
+    ties on a grid, a dense cloud with a finite radius and k above the photons in range,
+    a flat and an elongated cloud."""
+    rng = np.random.default_rng(seed)
+    cases = []
+    for s in (1e-3, 1e3):
+        photons = (rng.random((3000, 3)) + 5.0) * s
+        points = (rng.uniform(-0.1, 1.1, (150, 3)) + 5.0) * s
+        cases.append((f"k = 1 at scale {s:g}", photons, points, 1, np.inf))
+        cases.append((f"k = 8 within radius {0.06 * s:g} at scale {s:g}", photons, points, 8, 0.06 * s))
+    g = np.arange(12, dtype=float)
+    grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+    centres = rng.integers(1, 10, (120, 3)) + np.where(rng.random((120, 1)) < 0.5, 0.5, 0.0)
+    cases.append(("photons on a grid, many at equal distances (ties)", grid, centres.astype(float), 9, np.inf))
+    cases.append(("ties within a radius", grid, centres.astype(float), 30, 1.5))
+    dense = rng.random((20_000, 3))
+    cases.append(("a dense cloud, k = 50 above the photons within max_radius", dense, rng.random((150, 3)), 50, 0.03))
+    flat = np.column_stack([rng.random(4000) * 100, rng.random(4000) * 100, rng.random(4000) * 1e-3])
+    cases.append(("a flat cloud, 100 × 100 × 0.001", flat, flat[rng.integers(0, 4000, 150)] +
+                  rng.normal(0, 0.5, (150, 3)), 6, np.inf))
+    line = np.column_stack([rng.random(3000) * 1e3, rng.normal(0, 1e-2, 3000), rng.normal(0, 1e-2, 3000)])
+    cases.append(("an elongated cloud along x", line, rng.random((150, 3)) * [1e3, 0.1, 0.1], 5, 2.0))
+    return cases
+
+
+@SUITE.test("kd-tree: k = 1, scales 1e-3 and 1e3, ties, dense clouds with a finite radius, flat clouds", points=2,
+            uses=("locate_photons",), visibility="hidden", timeout=60)
+def knn_domain(student, seed):
+    out = {}
+    for i, (_, photons, points, k, r) in enumerate(_domain_cases(seed)):
+        out[f"d2_{i}"], out[f"idx_{i}"] = _locate(student, photons, points, k, r)
+    return out
+
+
+@knn_domain.judge
+def _(out, seed, ctx):
+    failed = []
+    for i, (name, photons, points, k, r) in enumerate(_domain_cases(seed)):
+        try:
+            judge_knn(photons, points, k, r, out[f"d2_{i}"], out[f"idx_{i}"])
+        except Fail as exc:
+            failed.append((name, str(exc)))
+    if failed:
+        name, message = failed[0]
+        if any("scale 1000" in n for n, _ in failed) and not any("scale 0.001" in n for n, _ in failed):
+            raise Fail(f"{name}: {message} -- right at scale 0.001, wrong at large distances: a squared distance is compared with an unsquared "
+                       "one somewhere (δ² with r instead of r², or d² with max_radius)")
+        raise Fail(f"{name}: {message}")
+    return "right at every scale, with ties, dense and flat clouds, k = 1"
