@@ -83,7 +83,7 @@ def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200), s
     return rows, sweep
 
 
-def run(what, quick=False, figure=None):
+def run(what, quick=False, figure=None, progress=True):
     repeats = 3 if quick else 5
     if what == "scenes":
         from .scenes.procedural.fractal_box import format_cost_table

@@ -8,29 +8,108 @@ one line naming the problem and exit with status 2; they never print a traceback
 from __future__ import annotations
 
 import argparse
+import difflib
+import re
 import sys
 import time
 import warnings
 
+# Past these a request is refused before anything is allocated: each is far beyond what the
+# course needs and would take gigabytes or hours on a laptop.
+MAX_PHOTONS = 20_000_000        # one map: ~100 bytes per photon plus its kd-tree
+MAX_SIDE = 8192                 # pixels along one side of an image or a window
+MAX_PIXELS = 4096 * 4096        # pixels of one rendered image (float64 per channel and term)
+MAX_SAMPLES = 65_536            # samples per pixel, gather rays, AO rays
+MAX_SEED = 2**128 - 1
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with "did you mean" for mistyped commands, choices and options."""
+
+    def error(self, message):
+        m = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
+        if m:
+            choices = [c.strip().strip("'") for c in m.group(2).split(",")]
+            close = difflib.get_close_matches(m.group(1), choices, n=1, cutoff=0.5)
+            if close:
+                message += f"; did you mean {close[0]!r}?"
+        m = re.search(r"unrecognized arguments: (.*)", message)
+        if m:
+            options = [o for o in self._option_string_actions if o.startswith("--")]
+            hints = []
+            for word in m.group(1).split():
+                if word.startswith("-"):
+                    close = difflib.get_close_matches(word.split("=")[0], options, n=1, cutoff=0.6)
+                    if close:
+                        hints.append(f"did you mean {close[0]} for {word}?")
+            if hints:
+                message += "; " + "; ".join(hints)
+            message += f" (see '{self.prog} --help')"
+        super().error(message)
+
+
+def _int_in(low, high, what):
+    """An argparse type: a whole number in [low, high] (``1e6`` and ``200_000`` are fine)."""
+
+    def parse(text):
+        try:
+            value = int(text.replace("_", ""))
+        except ValueError:
+            try:
+                value = float(text)
+            except ValueError:
+                raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+            if value != value or not value.is_integer() or abs(value) > 1e30:
+                kind = "non-negative" if low == 0 else "positive"
+                raise argparse.ArgumentTypeError(f"expected {what}, a {kind} whole number, got {text!r}")
+            value = int(value)
+        if value < low:
+            raise argparse.ArgumentTypeError(
+                f"expected {what}, {'a non-negative' if low == 0 else 'a positive'} whole number"
+                + (f" (at least {low})" if low > 1 else "") + f", got {text!r}")
+        if value > high:
+            raise argparse.ArgumentTypeError(f"{text} is too large for {what} (at most {high:,}); "
+                                             "that much would not fit in memory or finish")
+        return value
+
+    parse.__name__ = what  # argparse names the type in some messages
+    return parse
+
 
 def _count(text):
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of photons, got {text!r}") from None
-    if value != value or value < 0 or not value.is_integer():
-        raise argparse.ArgumentTypeError(f"expected a whole, non-negative number of photons, got {text!r}")
-    return int(value)
+    return _int_in(0, MAX_PHOTONS, "a number of photons")(text)
 
 
 def _positive_int(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}")
-    return value
+    return _int_in(1, 2**31 - 1, "a positive whole number")(text)
+
+
+_seed = _int_in(0, MAX_SEED, "a seed")
+_side = _int_in(1, MAX_SIDE, "a size in pixels")
+_samples = _int_in(1, MAX_SAMPLES, "a number of samples")
+
+
+def default_output(folder, *parts, suffix):
+    """A default output path ``folder/part1_part2.suffix`` that does not overwrite anything.
+
+    Files the user did not name go to a folder of their own (``out/``), named after what was
+    made, and get ``-2``, ``-3``... rather than replace an earlier run.
+    """
+    from pathlib import Path
+
+    from .io import safe_name, unused_path
+
+    return unused_path(Path(folder) / ("_".join(safe_name(p) for p in parts if p != "") + suffix))
+
+
+def warn_unused(args, scene_name):
+    """Warn about scene options (``--time``...) given for a scene that takes none."""
+    from .scenes.generators import GENERATED
+
+    given = [f"--{k}" for k in ("time", "date", "latitude") if getattr(args, k, None) is not None]
+    if given and scene_name not in GENERATED:
+        warnings.warn(f"{', '.join(given)} ignored: only the sunlit generated scenes (mies, matterhorn) take "
+                      f"it, and {scene_name!r} is not one of them", UserWarning, stacklevel=2)
 
 
 def _cmd_scenes(args):
@@ -50,9 +129,14 @@ def _cmd_trace(args):
 
     from .render.cli import scene_options
 
+    from .io import NPZ_FORMATS, check_output
+
+    out = check_output(args.out, "--out", NPZ_FORMATS) if args.out else None
+    warn_unused(args, args.scene)
     scene = load_scene(args.scene, **scene_options(args))
     pipeline = Pipeline.from_uses(args.use)
-    out = args.out or f"{scene.name}_photons.npz"
+    out = out or default_output("out", scene.name, "photons", f"g{args.n_global}", f"c{args.n_caustic}",
+                                     f"seed{args.seed}", suffix=".npz")
     t0 = time.perf_counter()
     maps = trace_photons(scene, args.n_global, args.n_caustic, rng=args.seed, pipeline=pipeline,
                          progress=not args.quiet, record_paths=args.paths)
@@ -67,6 +151,20 @@ def _cmd_trace(args):
 
 
 def _cmd_show(args):
+    from .io import HTML_FORMATS, IMAGE_FORMATS, check_output, load_photon_maps
+
+    if args.screenshot:
+        check_output(args.screenshot, "--screenshot", IMAGE_FORMATS)
+    if args.html:
+        check_output(args.html, "--html", HTML_FORMATS)
+        from .viewer import write_html
+
+        # The page needs no display: read and check the file, then write it.
+        load_photon_maps(args.file)
+        write_html(args.file, args.html, paths=args.paths, max_photons=min(args.max_photons, 200_000))
+        print(f"wrote {args.html}")
+        if not args.screenshot:
+            return 0
     from .viewer import show_photons
 
     show_photons(args.file, screenshot=args.screenshot, paths=args.paths,
@@ -84,14 +182,26 @@ def _cmd_bench(args):
         os.environ.setdefault(var, "1")
     from . import bench
 
-    return bench.run(args.what, quick=args.quick, figure=args.figure)
+    if args.figure:
+        from .io import IMAGE_FORMATS, check_output
+
+        check_output(args.figure, "--figure", IMAGE_FORMATS)
+        if args.what != "scenes":
+            warnings.warn(f"--figure ignored: only 'bench scenes' draws a figure, not 'bench {args.what}'",
+                          UserWarning, stacklevel=2)
+    return bench.run(args.what, quick=args.quick, figure=args.figure, progress=not args.quiet)
 
 
 def build_parser():
-    parser = argparse.ArgumentParser(
+    from . import __version__
+
+    parser = _Parser(
         prog="photonlab",
-        description="Learn, teach and experiment with Jensen's two-pass photon mapping.")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+        description="Learn, teach and experiment with Jensen's two-pass photon mapping.",
+        epilog="Exit status: 0 done; 1 the work ran but failed (tests failed, figures failed); "
+               "2 bad input (option, scene, file), with a one-line message; 130 interrupted.")
+    parser.add_argument("--version", action="version", version=f"photonlab {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     p = sub.add_parser("scenes", help="list the built-in scenes")
     p.set_defaults(func=_cmd_scenes)
@@ -102,12 +212,13 @@ def build_parser():
                    help="photons in the global map (default: 200000, the lecture's Box)")
     p.add_argument("--caustic", dest="n_caustic", type=_count, default=50_000, metavar="M",
                    help="photons in the caustics map (default: 50000)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
-    p.add_argument("--out", metavar="FILE.npz", help="output file (default: SCENE_photons.npz)")
+    p.add_argument("--seed", type=_seed, default=0, help="random seed, a non-negative whole number (default: 0)")
+    p.add_argument("--out", metavar="FILE.npz",
+                   help="output file (default: out/SCENE_photons_gN_cM_seedS.npz, never overwritten)")
     p.add_argument("--use", action="append", default=[], metavar="STAGE=FILE.py",
                    help="replace a stage by the function in FILE.py (repeatable); FILE.py alone "
                         "replaces every stage the file defines")
-    p.add_argument("--paths", type=int, default=0, metavar="K",
+    p.add_argument("--paths", type=_int_in(0, 100_000, "a number of photon paths"), default=0, metavar="K",
                    help="record the paths of the first K photons of each map, for 'show --paths'")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     from .render.cli import add_scene_options
@@ -116,12 +227,15 @@ def build_parser():
     p.set_defaults(func=_cmd_trace)
 
     p = sub.add_parser("show", help="3D view of the photons of an .npz in their scene (pyvista)")
-    p.add_argument("file", metavar="FILE.npz")
+    p.add_argument("file", metavar="FILE.npz", help="photon maps written by 'photonlab trace --out'")
     p.add_argument("--screenshot", metavar="OUT.png", help="render offscreen to this PNG instead of a window")
+    p.add_argument("--html", metavar="OUT.html",
+                   help="write an interactive page (drag to turn, wheel to zoom) that works offline")
     p.add_argument("--paths", action="store_true", help="draw the recorded photon paths")
-    p.add_argument("--max-photons", type=_positive_int, default=200_000, help="photons drawn per map")
-    p.add_argument("--width", type=_positive_int, default=1024)
-    p.add_argument("--height", type=_positive_int, default=768)
+    p.add_argument("--max-photons", type=_int_in(1, MAX_PHOTONS, "a number of photons"), default=200_000,
+                   help="photons drawn per map, a fixed subsample of larger maps (default: 200000)")
+    p.add_argument("--width", type=_side, default=1024, help="window or screenshot width in pixels (default: 1024)")
+    p.add_argument("--height", type=_side, default=768, help="window or screenshot height in pixels (default: 768)")
     p.set_defaults(func=_cmd_show)
 
     p = sub.add_parser("bench", help="benchmarks that print their figures")
@@ -129,6 +243,7 @@ def build_parser():
                    help="what to measure: trace (photon-bounces/s), scenes (cost per photon ray in every "
                         "lecture scene and against triangle count), render, accel (BVH), knn")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
+    p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.add_argument("--figure", metavar="OUT.png", default=None,
                    help="scenes: also draw the photon cost against triangle count (the Fractal Box slide's "
                         "benchmark figure) to this PNG")
@@ -149,7 +264,12 @@ def build_parser():
 
 def main(argv=None):
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        # Report unknown options from the subcommand's parser, which knows its own options
+        # and so can suggest the one meant.
+        sub = parser._subparsers._group_actions[0].choices.get(getattr(args, "command", None), parser)
+        sub.error(f"unrecognized arguments: {' '.join(extra)}")
     if not getattr(args, "func", None):
         parser.print_help()
         return 0
@@ -164,8 +284,11 @@ def main(argv=None):
     except PhotonlabError as exc:
         print(f"photonlab: error: {exc}", file=sys.stderr)
         return 2
+    except MemoryError:
+        print("photonlab: error: out of memory; ask for fewer photons, pixels or samples", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
-        print("photonlab: interrupted", file=sys.stderr)
+        print("photonlab: interrupted (files being written were left as they were)", file=sys.stderr)
         return 130
 
 

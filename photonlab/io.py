@@ -19,20 +19,241 @@ loaded from), ``units``. Optional ``paths_<map>_start``, ``paths_<map>_end`` (m,
 
 Power is in the scene's units: the power of the photons landing on a small patch divided by
 the patch's area estimates the irradiance there.
+
+This module also holds what every command uses to write files: :func:`check_output`
+checks an output path before any work starts, and :func:`atomic_write` writes through a
+temporary file in the same folder that is renamed over the target only once complete, so an
+interrupted run never leaves a broken file nor destroys an old one.
 """
 
+import contextlib
+import difflib
+import os
+import re
+import tempfile
+import zipfile
 from pathlib import Path
 
 import numpy as np
 
-from .errors import PhotonlabError
-from .tracer import PhotonMaps, StoredPhotons
+from .errors import OptionError, PhotonlabError
 
 MAPS = ("global", "caustic")
 
+# What each kind of output may be written as: the extension decides the format.
+IMAGE_FORMATS = {".png": "PNG image"}
+HDR_FORMATS = {".exr": "OpenEXR half/float image", ".npy": "NumPy float32 (H, W, 3) array"}
+NPZ_FORMATS = {".npz": "NumPy archive"}
+NPY_FORMATS = {".npy": "NumPy array"}
+HTML_FORMATS = {".html": "web page", ".htm": "web page"}
+
+
+def safe_name(text):
+    """``text`` reduced to a file-name part: letters, digits, ``_ . -``; never a path."""
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", str(text)).strip("._") or "scene"
+
+
+def check_output(path, option, formats):
+    """Check an output path before the work that fills it starts.
+
+    Parameters
+    ----------
+    path : str or Path
+    option : str
+        How the user named it (``"--out"``), for the message.
+    formats : dict of str to str
+        The allowed extensions (``".png"``) and what each writes.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    OptionError
+        If the extension is missing or not one of ``formats``, the path is a folder, or its
+        folder cannot be created or written.
+    """
+    # Lexically normalised: "missing/../x" names x, as the user reads it.
+    path = Path(os.path.abspath(path)) if ".." in Path(path).parts else Path(path)
+    allowed = " or ".join(formats)
+    suffix = path.suffix.lower()
+    if not path.name or path.name in (".", ".."):
+        raise OptionError(f"{option} {path}: give a file name ending in {allowed}")
+    if not suffix:
+        raise OptionError(f"{option} {path}: no file extension, so no format; name it {path.name}{next(iter(formats))} "
+                          f"({allowed})")
+    if suffix not in formats:
+        close = difflib.get_close_matches(suffix, list(formats), n=1, cutoff=0.5)
+        hint = f"; did you mean {path.with_suffix(close[0]).name}?" if close else ""
+        kinds = ", ".join(f"{k} ({v})" for k, v in formats.items())
+        raise OptionError(f"{option} {path}: cannot write {suffix} files{hint} This option writes {kinds}")
+    if path.is_dir():
+        raise OptionError(f"{option} {path}: is a folder; give a file name ending in {allowed}")
+    folder = path.parent
+    while not folder.exists():
+        folder = folder.parent
+    if not folder.is_dir():
+        raise OptionError(f"{option} {path}: {folder} is a file, not a folder")
+    if not os.access(folder, os.W_OK | os.X_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise OptionError(f"{option} {path}: cannot write in {folder} (permission denied); choose another folder")
+    return path
+
+
+def unused_path(path):
+    """``path``, or ``stem-2.ext``, ``stem-3.ext``...: the first that does not exist yet.
+
+    Default output names use it, so that a file the user did not name is never overwritten.
+    """
+    path = Path(path)
+    n = 2
+    candidate = path
+    while candidate.exists():
+        candidate = path.with_name(f"{path.stem}-{n}{path.suffix}")
+        n += 1
+    return candidate
+
+
+@contextlib.contextmanager
+def atomic_write(path):
+    """Yield a temporary path beside ``path`` (same extension); rename it to ``path`` on success.
+
+    The rename is atomic on one file system: readers see the old file or the new one, never a
+    half-written one, and an exception or Ctrl-C leaves the old file as it was.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=f".partial{path.suffix}")
+    os.close(fd)
+    tmp = Path(tmp)
+    try:
+        yield tmp
+        # mkstemp makes the file private (0600); give it the mode a plain open() would.
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, path.stat().st_mode & 0o7777 if path.exists() else 0o666 & ~mask)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def save_png(path, rgb):
+    """Write an (H, W, 3) uint8 sRGB image as PNG, atomically (scikit-image's image I/O)."""
+    from skimage import io as skio
+
+    with atomic_write(path) as tmp:
+        skio.imsave(tmp, np.ascontiguousarray(rgb), check_contrast=False)
+    return Path(path)
+
+
+def save_hdr(path, image):
+    """Write linear radiance (H, W, 3) as OpenEXR (``.exr``, float32) or NumPy (``.npy``)."""
+    path = Path(path)
+    image = np.ascontiguousarray(image, dtype=np.float32)
+    suffix = path.suffix.lower()
+    with atomic_write(path) as tmp:
+        if suffix == ".exr":
+            try:
+                import OpenEXR
+            except ImportError:
+                raise OptionError(f"{path}: writing .exr needs the OpenEXR package (pip install OpenEXR); "
+                                  "or give a .npy file") from None
+            header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+            with OpenEXR.File(header, {"RGB": image}) as f:
+                f.write(str(tmp))
+        elif suffix == ".npy":
+            np.save(tmp, image)
+        else:
+            raise OptionError(f"{path}: HDR images are written as .exr or .npy")
+    return path
+
+
+def read_exr(path):
+    """ndarray of shape (H, W, 3) float32: the RGB of an OpenEXR file written by :func:`save_hdr`."""
+    import OpenEXR
+
+    with OpenEXR.File(str(path)) as f:
+        channels = f.channels()
+        if "RGB" in channels:
+            return np.asarray(channels["RGB"].pixels, dtype=np.float32)
+        return np.stack([np.asarray(channels[c].pixels, dtype=np.float32) for c in "RGB"], axis=-1)
+
+
+def save_npy(path, array):
+    """Write one array as ``.npy``, atomically."""
+    with atomic_write(path) as tmp:
+        np.save(tmp, array)
+    return Path(path)
+
+
+def read_npz(path, required, what="an .npz archive", max_bytes=2**31, error=PhotonlabError, optional=()):
+    """Read named arrays from an ``.npz`` with one clear error for every way it can be wrong.
+
+    Parameters
+    ----------
+    path : str or Path
+    required : dict of str to int
+        Array name to its number of dimensions (``None``: any).
+    what : str
+        What the file should be, for messages ("photon maps").
+    max_bytes : int
+        Largest decoded array read; larger ones are refused before they are read.
+    error : type
+        The :class:`PhotonlabError` subclass to raise.
+    optional : iterable of str
+        Arrays read when present.
+
+    Returns
+    -------
+    dict of str to ndarray
+    """
+    path = Path(path)
+    try:
+        with open(path, "rb") as f:
+            magic = f.read(6)
+    except IsADirectoryError:
+        raise error(f"{path}: is a folder, not {what}") from None
+    except FileNotFoundError:
+        raise error(f"{path}: no such file") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if not magic:
+        raise error(f"{path}: the file is empty, not {what}")
+    if magic == b"\x93NUMPY":
+        raise error(f"{path}: is a single NumPy array (.npy), not {what} (an .npz archive of named arrays)")
+    if not magic.startswith(b"PK"):
+        raise error(f"{path}: not an .npz archive, so not {what}")
+    out = {}
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            names = set(f.files)
+            missing = [k for k in required if k not in names]
+            if missing:
+                raise error(f"{path}: not {what}: the arrays {', '.join(missing)} are missing")
+            for key in [*required, *(k for k in optional if k in names)]:
+                size = f.zip.getinfo(f"{key}.npy").file_size
+                if size > max_bytes:
+                    raise error(f"{path}: array {key!r} is {size / 2**30:.1f} GB decoded, more than photonlab "
+                                f"reads ({max_bytes / 2**30:.1f} GB)")
+                value = f[key]
+                ndim = required.get(key)
+                if ndim is not None and value.ndim != ndim:
+                    raise error(f"{path}: array {key!r} has shape {value.shape}; expected {ndim} dimensions")
+                if value.dtype.kind not in "biuf" and not (ndim == 0 or key in optional):
+                    raise error(f"{path}: array {key!r} holds {value.dtype}, not numbers")
+                out[key] = value
+    except PhotonlabError:
+        raise
+    except (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError, zipfile.LargeZipFile) as exc:
+        raise error(f"{path}: damaged or truncated .npz, not {what} ({type(exc).__name__}: {exc})") from None
+    except Exception as exc:  # zlib.error and friends from a corrupt member
+        raise error(f"{path}: damaged .npz, not {what} ({type(exc).__name__}: {exc})") from None
+    return out
+
 
 def save_photon_maps(path, maps, scene_source="", units=""):
-    """Write :class:`~photonlab.tracer.PhotonMaps` to ``path`` (.npz)."""
+    """Write :class:`~photonlab.tracer.PhotonMaps` to ``path`` (.npz), atomically."""
     data = {"scene": np.array(maps.scene_name), "scene_source": np.array(str(scene_source)),
             "units": np.array(units)}
     for name, m in zip(MAPS, (maps.global_map, maps.caustic_map)):
@@ -45,8 +266,9 @@ def save_photon_maps(path, maps, scene_source="", units=""):
     for name, p in maps.paths.items():
         for key, value in p.items():
             data[f"paths_{name}_{key}"] = value
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(path, **data)
+    with atomic_write(path) as tmp:
+        np.savez_compressed(tmp, **data)
+    return Path(path)
 
 
 def load_photon_maps(path):
@@ -56,25 +278,43 @@ def load_photon_maps(path):
     -------
     maps : PhotonMaps
     scene_source : str
+
+    Raises
+    ------
+    PhotonlabError
+        If the file is missing, empty, truncated, not an ``.npz`` or not photon maps.
     """
-    try:
-        f = np.load(path)
-    except (OSError, ValueError) as exc:
-        raise PhotonlabError(f"{path}: cannot read photon maps ({exc}); give an .npz written by "
-                             "'photonlab trace --out'") from None
-    with f:
-        missing = [f"{m}_{k}" for m in MAPS for k in ("position", "direction", "power", "emitted")
-                   if f"{m}_{k}" not in f]
-        if missing:
-            raise PhotonlabError(f"{path}: not a photonlab photon-map file (missing {', '.join(missing)})")
-        stored = [StoredPhotons(f[f"{m}_position"], f[f"{m}_direction"], f[f"{m}_power"], int(f[f"{m}_emitted"]),
-                                f[f"{m}_normal"] if f"{m}_normal" in f else None,
-                                f[f"{m}_bounces"] if f"{m}_bounces" in f else None)
-                  for m in MAPS]
-        paths = {}
-        for m in MAPS:
-            if f"paths_{m}_start" in f:
-                paths[m] = {k: f[f"paths_{m}_{k}"] for k in ("start", "end", "photon")}
-        scene = str(f["scene"]) if "scene" in f else ""
-        source = str(f["scene_source"]) if "scene_source" in f else scene
+    from .tracer import PhotonMaps, StoredPhotons
+
+    what = "photon maps written by 'photonlab trace --out'"
+    required = {}
+    for m in MAPS:
+        required.update({f"{m}_position": 2, f"{m}_direction": 2, f"{m}_power": 2, f"{m}_emitted": 0})
+    optional = [f"{m}_{k}" for m in MAPS for k in ("normal", "bounces")]
+    optional += [f"paths_{m}_{k}" for m in MAPS for k in ("start", "end", "photon")]
+    optional += ["scene", "scene_source", "units"]
+    f = read_npz(path, required, what, optional=optional)
+    stored = []
+    for m in MAPS:
+        n = len(f[f"{m}_position"])
+        for k, ndim in (("position", 2), ("direction", 2), ("power", 2), ("normal", 2), ("bounces", 1)):
+            a = f.get(f"{m}_{k}")
+            if a is None:
+                continue
+            if a.shape[:1] != (n,) or a.ndim != ndim or (ndim == 2 and a.shape[1] != 3):
+                raise PhotonlabError(f"{path}: array '{m}_{k}' has shape {a.shape}, expected "
+                                     f"({n}{', 3' if ndim == 2 else ''}); the file is not {what}")
+            if a.dtype.kind == "f" and not np.isfinite(a).all():
+                raise PhotonlabError(f"{path}: array '{m}_{k}' holds NaN or infinite values")
+        emitted = f[f"{m}_emitted"]
+        if emitted.dtype.kind not in "iu" or int(emitted) < 0:
+            raise PhotonlabError(f"{path}: '{m}_emitted' must be a non-negative whole number, got {emitted}")
+        stored.append(StoredPhotons(f[f"{m}_position"], f[f"{m}_direction"], f[f"{m}_power"], int(emitted),
+                                    f.get(f"{m}_normal"), f.get(f"{m}_bounces")))
+    paths = {}
+    for m in MAPS:
+        if f"paths_{m}_start" in f:
+            paths[m] = {k: f[f"paths_{m}_{k}"] for k in ("start", "end", "photon") if f"paths_{m}_{k}" in f}
+    scene = str(f["scene"]) if "scene" in f else ""
+    source = str(f["scene_source"]) if "scene_source" in f else scene
     return PhotonMaps(stored[0], stored[1], scene, 0, paths), source

@@ -218,7 +218,10 @@ class Pipeline:
             if "=" in use:
                 name, path = use.split("=", 1)
                 if name not in STAGES:
-                    raise StageError(f"--use {use}: unknown stage {name!r}; the stages are: {', '.join(STAGES)}")
+                    from .scenes.loader import did_you_mean
+
+                    raise StageError(f"--use {use}: unknown stage {name!r}{did_you_mean(name, STAGES)}; the "
+                                     f"stages are: {', '.join(STAGES)}")
                 stages[name] = _function_from_file(path, name)
             else:
                 module = load_module(use)
@@ -235,6 +238,9 @@ def load_module(path):
     path = Path(path)
     if not path.is_file():
         raise StageError(f"--use: no such file {str(path)!r}")
+    if path.suffix != ".py":
+        # importlib finds no loader for other extensions; say so instead of failing inside it.
+        raise StageError(f"--use {path}: not a Python file; give the .py file that defines the stage")
     spec = importlib.util.spec_from_file_location(f"photonlab_user_{path.stem}", path)
     module = importlib.util.module_from_spec(spec)
     try:

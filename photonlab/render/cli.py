@@ -1,9 +1,11 @@
 """``photonlab render``: the command-line face of :func:`photonlab.render.renderer.render`.
 
-Only argparse is imported here; the renderer is imported when the command runs.
+Only argparse is imported here; the renderer is imported when the command runs. Every
+output path is checked before the render starts, and every file is written atomically.
 """
 
 import argparse
+import warnings
 
 
 def _count(text):
@@ -12,10 +14,41 @@ def _count(text):
     return count(text)
 
 
-def _positive(text):
-    from ..cli import _positive_int
+def _side(text):
+    from ..cli import _side as side
 
-    return _positive_int(text)
+    return side(text)
+
+
+def _samples(text):
+    from ..cli import _samples as samples
+
+    return samples(text)
+
+
+def _seed(text):
+    from ..cli import _seed as seed
+
+    return seed(text)
+
+
+def _workers(text):
+    from ..cli import _int_in
+
+    return _int_in(1, 256, "a number of worker processes")(text)
+
+
+def _float_in(low, high, what, hint=""):
+    def parse(text):
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what}, a positive number, got {text!r}") from None
+        if not low <= value <= high:  # also refuses nan
+            raise argparse.ArgumentTypeError(f"expected {what} in [{low:g}, {high:g}], got {text!r}{hint}")
+        return value
+
+    return parse
 
 
 def _positive_float(text):
@@ -23,8 +56,8 @@ def _positive_float(text):
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
-    if not value > 0 or value != value:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a positive, finite number, got {text!r}")
     return value
 
 
@@ -32,20 +65,24 @@ TERMS = ("direct", "specular", "caustics", "indirect")
 
 
 def _terms(text):
+    import difflib
+
     terms = tuple(t.strip() for t in text.split(",") if t.strip())
     bad = [t for t in terms if t not in TERMS]
     if bad or not terms:
+        close = difflib.get_close_matches(bad[0], TERMS, n=1) if bad else []
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
         raise argparse.ArgumentTypeError(
-            f"unknown term {bad[0]!r}; give a comma-separated list of {', '.join(TERMS)}" if bad
+            f"unknown term {bad[0]!r}{hint}; give a comma-separated list of {', '.join(TERMS)}" if bad
             else f"give a comma-separated list of {', '.join(TERMS)}")
     return terms
 
 
 def add_scene_options(p):
     """Options that procedural scenes take (``--time 18:00`` for the Mies house)."""
-    p.add_argument("--time", help="local time of day for sunlit scenes, HH:MM (mies)")
-    p.add_argument("--date", help="date for sunlit scenes, YYYY-MM-DD (mies)")
-    p.add_argument("--latitude", type=float, help="latitude in degrees for sunlit scenes (mies)")
+    p.add_argument("--time", help="local time of day for sunlit scenes, HH:MM (mies, matterhorn)")
+    p.add_argument("--date", help="date for sunlit scenes, YYYY-MM-DD (mies, matterhorn)")
+    p.add_argument("--latitude", type=float, help="latitude in degrees for sunlit scenes (mies, matterhorn)")
 
 
 def scene_options(args):
@@ -55,48 +92,101 @@ def scene_options(args):
 def register(sub):
     p = sub.add_parser("render", help="render a scene by photon mapping (or path tracing, AO)",
                        description="Render SCENE. With no options, 'photonlab render box' gives the "
-                                   "lecture's Box at 512x512 with all four terms.")
+                                   "lecture's Box at 512x512 with all four terms, written to "
+                                   "out/box_photon_all_512x512_default_seed0.png.")
     p.add_argument("scene", help="built-in scene name or path to a scene .json")
-    p.add_argument("--width", type=_positive, default=512)
-    p.add_argument("--height", type=_positive, default=512)
-    p.add_argument("--spp", type=_positive, help="samples per pixel (default: ~1M samples per image, 4..64)")
+    p.add_argument("--width", type=_side, default=512, help="image width in pixels (default: 512)")
+    p.add_argument("--height", type=_side, default=512, help="image height in pixels (default: 512)")
+    p.add_argument("--spp", type=_samples, help="samples per pixel (default: ~1M samples per image, 4..64)")
     p.add_argument("--global", dest="n_global", type=_count, help="photons in the global map (default 200000)")
     p.add_argument("--caustic", dest="n_caustic", type=_count, help="photons in the caustics map (default 50000)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--quality", default="default", choices=("draft", "default", "high"))
+    p.add_argument("--seed", type=_seed, default=0, help="random seed, a non-negative whole number (default: 0)")
+    p.add_argument("--quality", default="default", choices=("draft", "default", "high"),
+                   help="preset of samples and photon counts; the options above override it (default: default)")
     p.add_argument("--method", default="photon", choices=("photon", "global", "path", "ao"),
                    help="photon: the four terms; global: the global map's estimate seen directly; "
                         "path: brute-force path tracing; ao: ambient occlusion")
-    p.add_argument("--terms", type=_terms, default=TERMS, metavar="LIST",
+    p.add_argument("--terms", type=_terms, default=None, metavar="LIST",
                    help="comma-separated subset of direct,specular,caustics,indirect (default: all)")
-    p.add_argument("--gather-rays", type=_positive, help="final-gathering rays per irradiance record")
+    p.add_argument("--gather-rays", type=_samples, help="final-gathering rays per irradiance record")
     p.add_argument("--no-irradiance-cache", action="store_true",
                    help="final-gather at every eye sample instead of interpolating records")
-    p.add_argument("--cache-a", type=_positive_float, help="irradiance cache error bound a (default 0.2)")
+    p.add_argument("--cache-a", type=_float_in(0.01, 10, "the irradiance cache's error bound a",
+                                               "; below 0.01 every sample becomes a record: use "
+                                               "--no-irradiance-cache for that"),
+                   help="irradiance cache error bound a, in [0.01, 10] (default 0.2)")
     p.add_argument("--cache-points", metavar="FILE.npy",
                    help="save the irradiance cache's record positions (n, 3)")
-    p.add_argument("--ao-rays", type=_positive)
-    p.add_argument("--ao-distance", type=_positive_float, help="AO ray length, as a fraction of the scene size")
-    p.add_argument("--workers", type=_positive, help="worker processes (default: 2, the cores here)")
-    p.add_argument("--out", metavar="IMG.png", help="tone-mapped sRGB image (default: SCENE.png)")
-    p.add_argument("--hdr", metavar="IMG.npy", help="float32 (H, W, 3) linear radiance")
+    p.add_argument("--ao-rays", type=_samples, help="ambient-occlusion rays per sample (default 16)")
+    p.add_argument("--ao-distance", type=_float_in(1e-6, 100, "the AO ray length"),
+                   help="AO ray length, as a fraction of the scene size (default 0.2)")
+    p.add_argument("--workers", type=_workers, help="worker processes (default: the machine's cores)")
+    p.add_argument("--out", metavar="IMG.png",
+                   help="tone-mapped sRGB image (default: out/SCENE_METHOD_TERMS_WxH_QUALITY_seedS.png, "
+                        "never overwritten)")
+    p.add_argument("--hdr", metavar="IMG.exr",
+                   help="linear radiance, float32 (H, W, 3): OpenEXR (.exr) or NumPy (.npy)")
     p.add_argument("--exposure", type=_positive_float, help="radiance multiplier for the PNG (default: automatic)")
-    p.add_argument("--save-terms", action="store_true", help="also write each term as SCENE_<term>.png")
-    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--save-terms", action="store_true", help="also write each term as OUT_<term>.png")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_scene_options(p)
     p.set_defaults(func=_cmd_render)
+
+
+def _warn_unused(args):
+    """Options that the chosen method does not read: say so rather than ignore them silently."""
+    method_only = {"photon": ("terms", "gather_rays", "no_irradiance_cache", "cache_a", "cache_points",
+                              "save_terms", "n_caustic"),
+                   "ao": ("ao_rays", "ao_distance")}
+    uses_photons = {"photon": True, "global": True}
+    flag = {"n_global": "--global", "n_caustic": "--caustic"}
+    ignored = []
+    for method, names in method_only.items():
+        if args.method != method:
+            for name in names:
+                value = getattr(args, name)
+                if value not in (None, False) and not (name == "n_caustic" and args.method == "global"):
+                    ignored.append(flag.get(name, "--" + name.replace("_", "-")))
+    if not uses_photons.get(args.method) and args.n_global is not None:
+        ignored.append("--global")
+    if args.no_irradiance_cache and args.cache_a is not None and "--cache-a" not in ignored:
+        ignored.append("--cache-a (with --no-irradiance-cache)")
+    if ignored:
+        warnings.warn(f"{', '.join(sorted(set(ignored)))} ignored: not used by --method {args.method}"
+                      if not ignored[-1].endswith(")") else f"{', '.join(ignored)} ignored", UserWarning,
+                      stacklevel=2)
 
 
 def _cmd_render(args):
     import time
     from pathlib import Path
 
-    import numpy as np
-
+    from ..cli import MAX_PIXELS, default_output, warn_unused
+    from ..errors import OptionError
+    from ..io import HDR_FORMATS, IMAGE_FORMATS, NPY_FORMATS, check_output, save_hdr, save_npy, save_png
     from ..scenes import load_scene
-    from .renderer import settings_for
-    from .renderer import render
-    from .tonemap import auto_exposure, save_png
+
+    if args.width * args.height > MAX_PIXELS:
+        raise OptionError(f"--width {args.width} --height {args.height} is {args.width * args.height:,} pixels; "
+                          f"at most {MAX_PIXELS:,} (4096 x 4096) are rendered at once")
+    # Every output is checked before the render: an hour of work is not lost to a typo.
+    outputs = [(args.out, "--out", IMAGE_FORMATS), (args.hdr, "--hdr", HDR_FORMATS),
+               (args.cache_points, "--cache-points", NPY_FORMATS)]
+    checked = {option: check_output(path, option, formats) for path, option, formats in outputs if path}
+    named = [p.resolve() for p in checked.values()]
+    if len(set(named)) < len(named):
+        raise OptionError("two outputs name the same file; give --out, --hdr and --cache-points different names")
+    if args.hdr and Path(args.hdr).suffix.lower() == ".exr":
+        try:
+            import OpenEXR  # noqa: F401
+        except ImportError:
+            raise OptionError(f"--hdr {args.hdr}: writing .exr needs the OpenEXR package "
+                              "(pip install OpenEXR); or give a .npy file") from None
+    _warn_unused(args)
+    warn_unused(args, args.scene)
+
+    from .renderer import render, settings_for
+    from .tonemap import auto_exposure, to_srgb
 
     scene = load_scene(args.scene, **scene_options(args))
     settings = settings_for(
@@ -104,26 +194,30 @@ def _cmd_render(args):
         n_caustic=args.n_caustic, seed=args.seed, method=args.method, terms=args.terms,
         gather_rays=args.gather_rays, irradiance_cache=False if args.no_irradiance_cache else None,
         cache_a=args.cache_a, ao_rays=args.ao_rays, ao_distance=args.ao_distance, workers=args.workers)
+    settings = settings.validated()
+    if scene.camera is None:
+        raise OptionError(f"scene {args.scene!r} has no camera, so it cannot be rendered; add a \"camera\" "
+                          "(docs/scene-format.md)")
+    if args.out:
+        out = checked["--out"]
+    else:
+        terms = "all" if set(settings.terms) == set(TERMS) or args.method != "photon" else "+".join(settings.terms)
+        out = default_output("out", scene.name, args.method, terms if args.method == "photon" else "",
+                             f"{settings.width}x{settings.height}", args.quality, f"seed{args.seed}", suffix=".png")
+    if args.save_terms:
+        for name in settings.terms:
+            check_output(out.with_name(f"{out.stem}_{name}.png"), "--save-terms", IMAGE_FORMATS)
     t0 = time.perf_counter()
     result = render(scene, settings, progress=not args.quiet)
-    out = args.out or f"{scene.name}.png"
     exposure = args.exposure or auto_exposure(result.image)
-    save_png(out, result.image, exposure)
-    written = [out]
+    written = [save_png(out, to_srgb(result.image, exposure))]
     if args.hdr:
-        Path(args.hdr).parent.mkdir(parents=True, exist_ok=True)
-        np.save(args.hdr, result.image.astype(np.float32))
-        written.append(args.hdr)
+        written.append(save_hdr(checked["--hdr"], result.image))
     if args.save_terms:
-        stem = Path(out).with_suffix("")
         for name, img in result.terms.items():
-            path = f"{stem}_{name}.png"
-            save_png(path, img, exposure)
-            written.append(path)
+            written.append(save_png(out.with_name(f"{out.stem}_{name}.png"), to_srgb(img, exposure)))
     if args.cache_points:
-        Path(args.cache_points).parent.mkdir(parents=True, exist_ok=True)
-        np.save(args.cache_points, result.cache_points)
-        written.append(args.cache_points)
+        written.append(save_npy(checked["--cache-points"], result.cache_points))
     s = result.settings
     print(f"rendered {scene.name} {s.width}x{s.height}, {s.spp} spp, method {s.method}, "
           f"terms {','.join(s.terms)} in {time.perf_counter() - t0:.1f} s")
@@ -131,5 +225,5 @@ def _cmd_render(args):
         print(f"  {name:16s} {sec:7.2f} s")
     if len(result.cache_points):
         print(f"  irradiance cache: {len(result.cache_points)} records")
-    print("wrote " + ", ".join(written))
+    print("wrote " + ", ".join(map(str, written)))
     return 0

@@ -7,6 +7,8 @@ traceback. The format is documented in ``docs/scene-format.md``.
 
 from __future__ import annotations
 
+import difflib
+import functools
 import json
 import math
 from importlib import resources
@@ -18,6 +20,13 @@ from ..errors import SceneError
 from .model import Camera, Materials, PointLight, Scene, SkyLight, SpotLight, SquareLight, SunLight
 
 _DATA = "data"
+SCHEMA_FILE = "scene.schema.json"
+# A scene file is text of a few kB to a few MB; larger meshes belong in .npz files.
+MAX_SCENE_BYTES = 64 * 2**20
+# Decoded sizes past these are refused before the arrays are read: 2**26 triangles already
+# need ~5 GB as the (F, 3, 3) float64 array the tracer reads.
+MAX_MESH_TRIANGLES = 2**24
+MAX_MESH_VERTICES = 2**25
 
 
 def builtin_scenes():
@@ -58,21 +67,167 @@ def load_scene(scene, **options):
 
         if text in generators.GENERATED:
             return generators.GENERATED[text](**options)
-        names = ", ".join(builtin_scenes() + sorted(generators.GENERATED))
+        known = builtin_scenes() + sorted(generators.GENERATED)
+        hint = did_you_mean(text, known)
         raise SceneError(
-            f"unknown scene {text!r}: it is neither a built-in scene ({names}) nor an "
-            "existing file. Give a built-in name or the path to a scene .json file."
+            f"unknown scene {text!r}{f' ({hint[2:]})' if hint else ''}: it is neither a built-in scene "
+            f"({', '.join(known)}) nor an existing file. Give a built-in name or the path to a "
+            "scene .json file."
         )
+    return parse_scene(read_scene_json(path), origin=f"scene file {text}", base=path.parent)
+
+
+def did_you_mean(word, choices):
+    """``"; did you mean 'x'?"`` for the choice closest to ``word``, or ``""``."""
+    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def _json_int(text):
+    # JSON has one number type; a 5000-digit integer would stall int() (CPython refuses
+    # them) and overflow float(). Beyond 2**53 integers are not exact as floats anyway.
+    return int(text) if len(text) <= 16 else float(text)
+
+
+def read_scene_json(path):
+    """The parsed JSON of a scene file, or a :class:`SceneError` saying what is wrong with it.
+
+    UTF-8 (with or without a byte-order mark) and UTF-16/32 with a byte-order mark are read;
+    other encodings are refused with the position of the first undecodable byte.
+    """
+    path = Path(path)
+    where = f"scene file {path}"
     try:
-        data = json.loads(path.read_text())
+        if path.is_dir():
+            raise SceneError(f"{where}: is a folder; give the path to a scene .json file")
+        size = path.stat().st_size
+        if size > MAX_SCENE_BYTES:
+            raise SceneError(f"{where}: {size / 2**20:.0f} MB is too large for a scene file (at most "
+                             f"{MAX_SCENE_BYTES // 2**20} MB); put large meshes in .npz files "
+                             "(\"meshes\": [{\"file\": ...}])")
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise SceneError(f"{where}: cannot be read ({exc.strerror or exc}).") from None
+    if not raw.strip():
+        raise SceneError(f"{where}: the file is empty; a scene is a JSON object (docs/scene-format.md)")
+    for bom, codec in ((b"\xff\xfe\x00\x00", "utf-32"), (b"\x00\x00\xfe\xff", "utf-32"),
+                       (b"\xef\xbb\xbf", "utf-8-sig"), (b"\xff\xfe", "utf-16"), (b"\xfe\xff", "utf-16")):
+        if raw.startswith(bom):
+            break
+    else:
+        codec = "utf-8"
+    try:
+        text = raw.decode(codec)
+    except UnicodeDecodeError as exc:
+        raise SceneError(
+            f"{where}: not {codec.upper().replace('-SIG', '')} text (byte 0x{raw[exc.start]:02x} at offset "
+            f"{exc.start} cannot be decoded); save the file as UTF-8") from None
+    try:
+        return json.loads(text, parse_int=_json_int)
     except json.JSONDecodeError as exc:
         raise SceneError(
-            f"scene file {text}: not valid JSON at line {exc.lineno}, column {exc.colno}: "
+            f"{where}: not valid JSON at line {exc.lineno}, column {exc.colno}: "
             f"{exc.msg}. Fix the JSON syntax there."
         ) from None
-    except OSError as exc:
-        raise SceneError(f"scene file {text}: cannot be read ({exc.strerror}).") from None
-    return parse_scene(data, origin=f"scene file {text}", base=path.parent)
+    except RecursionError:
+        raise SceneError(f"{where}: the JSON is nested too deeply to be a scene; see docs/scene-format.md") from None
+    except ValueError as exc:
+        raise SceneError(f"{where}: not valid JSON ({exc})") from None
+
+
+@functools.lru_cache(maxsize=1)
+def scene_schema():
+    """dict: the published JSON Schema of scene files (``photonlab/scenes/scene.schema.json``)."""
+    return json.loads(resources.files(__package__).joinpath(SCHEMA_FILE).read_text())
+
+
+@functools.lru_cache(maxsize=1)
+def _validator():
+    import jsonschema
+
+    return jsonschema.Draft202012Validator(scene_schema())
+
+
+def _field(path):
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "top level"
+
+
+_TYPE_WORDS = {"number": "a number", "string": "a string", "array": "a list", "object": "an object",
+               "integer": "a whole number", "null": "null", "boolean": "true or false"}
+
+
+def _bounds(schema):
+    lo = schema.get("minimum", schema.get("exclusiveMinimum", "-inf"))
+    hi = schema.get("maximum", schema.get("exclusiveMaximum", "inf"))
+    return (f"{'(' if 'exclusiveMinimum' in schema else '['}{lo:g}, " if lo != "-inf" else "(-inf, ") + \
+        (f"{hi:g}{')' if 'exclusiveMaximum' in schema else ']'}" if hi != "inf" else "inf)")
+
+
+def _schema_message(error):
+    """One sentence for a jsonschema error: the field, what was expected, what was found."""
+    v, value, inst, sch = error.validator, error.validator_value, error.instance, error.schema
+    where = _field(error.absolute_path)
+    if v == "additionalProperties":
+        allowed = sorted(sch.get("properties", {}))
+        extra = sorted(k for k in inst if k not in sch.get("properties", {}))[0]
+        return (f"{_field([*error.absolute_path, extra])}", f"unknown field {extra!r}{did_you_mean(extra, allowed)} "
+                f"(fields here: {', '.join(allowed)}); remove or rename it")
+    if v == "required":
+        missing = [k for k in value if k not in inst][0]
+        return _field([*error.absolute_path, missing]), "this required field is missing"
+    if v == "type":
+        want = " or ".join(_TYPE_WORDS.get(t, t) for t in ([value] if isinstance(value, str) else value))
+        return where, f"expected {want}, got {_show(inst)}"
+    if v in ("minItems", "maxItems"):
+        lo, hi = sch.get("minItems"), sch.get("maxItems")
+        item = sch.get("items", {})
+        what = "[x, y, z] points" if item.get("type") == "array" else "numbers"
+        if lo == hi:
+            return where, f"expected a list of {lo} {what}, got {_show(inst)}"
+        return where, f"expected at least {lo} item{'s' if lo != 1 else ''}, got {_show(inst)}"
+    if v in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
+        return where, f"expected a number in {_bounds(sch)}, got {_show(inst)}"
+    if v == "enum":
+        return where, (f"unknown value {_show(inst)}{did_you_mean(inst, value)}; use one of "
+                       f"{', '.join(map(str, value))}")
+    if v == "pattern":
+        if error.absolute_path and error.absolute_path[-1] == "type":
+            first = str(inst).split()[0].strip("(,").lower() if str(inst).split() else ""
+            kinds = ("area", "square", "point", "spot", "sun", "directional", "sky")
+            return where, (f"unknown light type {inst!r}{did_you_mean(first, kinds)}; use one of "
+                           f"{', '.join(kinds)}")
+        return where, f"{_show(inst)} is not allowed: {sch.get('description', 'see docs/scene-format.md')}"
+    if v == "minLength":
+        return where, f"expected a non-empty string, got {_show(inst)}"
+    if v == "maxLength":
+        return where, f"too long ({len(inst)} characters, at most {value})"
+    if v == "minProperties":
+        return where, "expected at least one entry"
+    if v == "propertyNames":
+        return where, "names must be 1 to 100 characters long"
+    if sch.get("x-fix"):
+        return where, sch["x-fix"]
+    return where, error.message
+
+
+def validate_scene_json(data, origin="scene"):
+    """Check a scene's JSON tree against :func:`scene_schema`; raise :class:`SceneError` if it fails.
+
+    Of several problems the one nearest the top of the file is reported (unknown fields
+    first at equal depth), so fixing errors top-down converges.
+    """
+    try:
+        errors = list(_validator().iter_errors(data))
+    except RecursionError:
+        raise SceneError(f"{origin}: the scene is nested too deeply; see docs/scene-format.md") from None
+    if errors:
+        error = min(errors, key=lambda e: (len(e.absolute_path), e.validator != "additionalProperties",
+                                           e.validator in ("anyOf", "oneOf", "not")))
+        where, message = _schema_message(error)
+        raise SceneError(f"{origin}: {where}: {message}")
 
 
 class _Reader:
@@ -94,7 +249,7 @@ class _Reader:
         return obj[key]
 
     def number(self, value, where, low=-math.inf, high=math.inf, low_open=False):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
             self.fail(where, f"expected a finite number, got {_show(value)}")
         if value < low or value > high or (low_open and value == low):
             rng = f"({low}, {high}]" if low_open else f"[{low}, {high}]"
@@ -119,7 +274,7 @@ class _Reader:
             self.fail(where, f"expected a list of {count}[x, y, z] points, got {_show(value)}")
         try:
             arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             arr = None
         if arr is None or arr.ndim != 2 or arr.shape[1] != 3:
             for i, p in enumerate(value):
@@ -142,8 +297,20 @@ class _Reader:
         return value
 
 
+def _finite(value):
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer too large for a float
+        return False
+
+
 def _show(value):
-    text = json.dumps(value) if not isinstance(value, np.ndarray) else repr(value)
+    if isinstance(value, (list, tuple)) and len(value) > 20:
+        value = list(value[:20])
+    try:
+        text = json.dumps(value) if not isinstance(value, np.ndarray) else repr(value)
+    except (TypeError, ValueError, OverflowError, RecursionError):
+        text = repr(value)
     return text if len(text) < 60 else text[:57] + "..."
 
 
@@ -204,7 +371,8 @@ def _light(r, spec, where, materials):
             r.fail(f"{where}.quad", "the quad has zero area")
         material = spec.get("material", "light" if "light" in materials else None)
         if material is not None and material not in materials:
-            r.fail(f"{where}.material", f"no material called {material!r} in materials")
+            r.fail(f"{where}.material", f"no material called {material!r}{did_you_mean(material, materials)} "
+                   "in materials")
         return SquareLight(corner, edge_u, edge_v, radiance, material, name)
     if kind == "point":
         pos = r.vector(r.get(spec, "position", where), f"{where}.position")
@@ -245,21 +413,40 @@ def _mesh_arrays(r, spec, where, base):
     if "file" in spec:
         path = Path(r.text(spec["file"], f"{where}.file"))
         path = path if path.is_absolute() or base is None else base / path
+        from ..io import read_npz
+
         try:
-            with np.load(path) as f:
-                vertices, faces = f["vertices"], f["faces"]
-        except (OSError, KeyError, ValueError) as exc:
-            r.fail(f"{where}.file", f"cannot read mesh {path} ({exc}); it must be an .npz with "
-                   "arrays 'vertices' (V, 3) and 'faces' (F, 3)")
+            arrays = read_npz(path, {"vertices": 2, "faces": 2}, what="a mesh",
+                              max_bytes=24 * MAX_MESH_VERTICES, error=SceneError)
+        except SceneError as exc:
+            r.fail(f"{where}.file", f"{exc}; a mesh file is an .npz with arrays 'vertices' (V, 3) and "
+                   "'faces' (F, 3) (numpy.savez)")
+        vertices, faces = arrays["vertices"], arrays["faces"]
     else:
         vertices = r.points(r.get(spec, "vertices", where), f"{where}.vertices")
         faces = r.get(spec, "faces", where)
-    faces = np.asarray(faces)
+        if not isinstance(faces, (list, tuple, np.ndarray)):
+            r.fail(f"{where}.faces", f"expected a list of [i, j, k] vertex indices, got {_show(faces)}")
+        bad = next((i for i, f in enumerate(faces) if not (isinstance(f, (list, tuple, np.ndarray)) and len(f) == 3)),
+                   None)
+        if bad is not None:
+            r.fail(f"{where}.faces[{bad}]", f"expected [i, j, k], three vertex indices, got {_show(faces[bad])}")
+        try:
+            faces = np.asarray(faces)
+        except (TypeError, ValueError, OverflowError):
+            r.fail(f"{where}.faces", "expected a list of [i, j, k] integer vertex indices")
     if faces.ndim != 2 or faces.shape[1] != 3 or not np.issubdtype(faces.dtype, np.integer):
-        r.fail(f"{where}.faces", "expected a list of [i, j, k] integer vertex indices")
-    vertices = np.asarray(vertices, dtype=float)
-    if vertices.ndim != 2 or vertices.shape[1] != 3 or not np.isfinite(vertices).all():
+        r.fail(f"{where}.faces", f"expected a list of [i, j, k] integer vertex indices, got an array of "
+               f"shape {faces.shape} and type {faces.dtype}")
+    if len(faces) > MAX_MESH_TRIANGLES or len(vertices) > MAX_MESH_VERTICES:
+        r.fail(where, f"{len(faces)} triangles on {len(vertices)} vertices is more than photonlab handles "
+               f"(at most {MAX_MESH_TRIANGLES} triangles); simplify the mesh")
+    try:
+        vertices = np.asarray(vertices, dtype=float)
+    except (TypeError, ValueError):
         r.fail(f"{where}.vertices", "expected finite [x, y, z] vertex positions")
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or not np.isfinite(vertices).all():
+        r.fail(f"{where}.vertices", "expected finite [x, y, z] vertex positions, (V, 3)")
     if len(faces) and (faces.min() < 0 or faces.max() >= len(vertices)):
         r.fail(f"{where}.faces", f"a vertex index is outside 0..{len(vertices) - 1}")
     return vertices[faces]
@@ -280,6 +467,7 @@ def parse_scene(data, origin="scene", base=None):
     r = _Reader(origin)
     if not isinstance(data, dict):
         r.fail("top level", f"expected a JSON object, got {_show(data)}")
+    validate_scene_json(data, origin)
     name = r.text(data.get("name", "scene"), "name")
 
     mat_specs = r.get(data, "materials", "")
@@ -301,7 +489,8 @@ def parse_scene(data, origin="scene", base=None):
     def material_of(spec, where):
         m = r.text(r.get(spec, "material", where), f"{where}.material")
         if m not in mat_index:
-            r.fail(f"{where}.material", f"no material called {m!r}; defined: {', '.join(names)}")
+            r.fail(f"{where}.material", f"no material called {m!r}{did_you_mean(m, names)}; defined: "
+                   f"{', '.join(names)}")
         return mat_index[m]
 
     objects, tris, tri_mat, tri_obj = [], [], [], []
@@ -363,6 +552,9 @@ def parse_scene(data, origin="scene", base=None):
 
     camera = _camera(r, data["camera"]) if "camera" in data else None
     triangles = np.concatenate(tris) if tris else np.zeros((0, 3, 3))
+    if not len(triangles) and not centers:
+        r.fail("top level", "the scene has no surface for photons to land on; add quads, triangles, "
+               "meshes or spheres")
     return Scene(
         name=name,
         triangles=triangles,
