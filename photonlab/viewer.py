@@ -204,13 +204,13 @@ def _add_scene(plotter, scene):
             ball = pv.Sphere(radius=size, center=light.position)
             plotter.add_mesh(ball, color=_emission_color(light.flux), lighting=False)
             if isinstance(light, SpotLight):
-                plotter.add_mesh(pv.Arrow(light.position, light.axis, scale=10 * size),
+                plotter.add_mesh(pv.Arrow(start=light.position, direction=light.axis, scale=10 * size),
                                  color=_emission_color(light.flux), lighting=False)
         elif isinstance(light, SunLight):
             # The sun has no position: an arrow from outside the scene shows its direction.
             c, r = scene.bounding_sphere
             start = c - 1.3 * r * light.direction
-            plotter.add_mesh(pv.Arrow(start, light.direction, scale=0.4 * r),
+            plotter.add_mesh(pv.Arrow(start=start, direction=light.direction, scale=0.4 * r),
                              color=_emission_color(light.irradiance), lighting=False)
 
 
@@ -402,6 +402,43 @@ def _has_display():
     return True
 
 
+def display_problem():
+    """Why no window can open here, or ``None`` when one can.
+
+    A ``DISPLAY`` left over from an ssh session or a closed Xvfb looks set but leads nowhere;
+    VTK would then print raw X errors and show nothing. The X server is asked for directly:
+    its socket for a local display, its TCP port (0.5 s at most) for a remote one.
+    """
+    if not (sys.platform.startswith("linux") or "bsd" in sys.platform):
+        return None
+    wayland = os.environ.get("WAYLAND_DISPLAY")
+    if wayland:
+        runtime = os.environ.get("XDG_RUNTIME_DIR", "")
+        if Path(wayland).is_absolute() and Path(wayland).exists() or (Path(runtime) / wayland).exists():
+            return None
+    display = os.environ.get("DISPLAY")
+    if not display:
+        return "no display to open the 3D view on (DISPLAY is not set)"
+    import re
+    import socket
+
+    m = re.fullmatch(r"(?:(unix|[^:]*)/?)?(?:([^:]*)):(\d+)(?:\.\d+)?", display)
+    if not m:
+        return f"DISPLAY={display!r} is not a display name like ':0' or 'host:10.0'"
+    host, number = m.group(2) or m.group(1) or "", int(m.group(3))
+    try:
+        if host in ("", "unix"):
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+                sock.settimeout(0.5)
+                sock.connect(f"/tmp/.X11-unix/X{number}")
+        else:
+            socket.create_connection((host, 6000 + number), timeout=0.5).close()
+    except OSError:
+        return (f"DISPLAY={display} is set but no X server answers there (a display left over from "
+                "an old session?)")
+    return None
+
+
 class _quiet_vtk_if_headless:
     """Silence VTK's "bad X server connection" warning when rendering off screen headless.
 
@@ -410,25 +447,22 @@ class _quiet_vtk_if_headless:
     """
 
     def __init__(self, off_screen):
-        self.active = off_screen and not _has_display()
+        self.active = off_screen and display_problem() is not None
 
     def __enter__(self):
         if self.active:
-            try:
-                from vtkmodules.vtkCommonCore import vtkLogger
+            import pyvista as pv
 
-                self.logger = vtkLogger
-                # VTK has no getter for the stderr level alone; with stderr the only sink
-                # (the default) the overall cutoff is that level.
-                self.level = vtkLogger.GetCurrentVerbosityCutoff()
-                vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_ERROR)
-            except (ImportError, AttributeError):
+            try:
+                self.context = pv.vtk_verbosity("error")
+                self.context.__enter__()
+            except AttributeError:  # pyvista < 0.45
                 self.active = False
         return self
 
     def __exit__(self, *exc):
         if self.active:
-            self.logger.SetStderrVerbosity(self.level)
+            self.context.__exit__(*exc)
         return False
 
 
@@ -461,7 +495,7 @@ def _scene_for(npz_path, source):
 
 
 def show_photons(npz_path, screenshot=None, paths=False, max_photons=200_000, window_size=(1024, 768),
-                 scene=None):
+                 scene=None, notebook=None, jupyter_backend=None):
     """Show the photons of a photon-map file in their scene, in a window or as a PNG.
 
     Parameters
@@ -478,6 +512,12 @@ def show_photons(npz_path, screenshot=None, paths=False, max_photons=200_000, wi
         Width and height of the window or image in pixels.
     scene : Scene or str, optional
         The scene to draw; by default the one recorded in the file.
+    notebook : bool, optional
+        Draw into the Jupyter notebook this runs in (default: when in one and no screenshot
+        is asked for); returns pyvista's notebook view.
+    jupyter_backend : str, optional
+        pyvista's notebook backend (default: ``"trame"``, interactive, when installed, else
+        ``"static"``).
 
     Raises
     ------
@@ -490,20 +530,139 @@ def show_photons(npz_path, screenshot=None, paths=False, max_photons=200_000, wi
     maps, source = load_photon_maps(npz_path)
     if scene is None:
         scene = _scene_for(npz_path, source)
-    if screenshot is None and not _has_display():
-        raise PhotonlabError("no display to open the 3D view on (DISPLAY is not set); render to an "
-                             "image instead with --screenshot out.png")
+    if notebook is None:
+        notebook = screenshot is None and in_notebook()
+    if screenshot is None and not notebook:
+        problem = display_problem()
+        if problem:
+            raise PhotonlabError(f"{problem}; render to an image with --screenshot out.png, or write an "
+                                 "interactive page with --html out.html")
     plotter = photon_plotter(scene, maps, paths=paths, max_photons=max_photons,
-                             off_screen=screenshot is not None, window_size=window_size)
+                             off_screen=screenshot is not None or notebook, window_size=window_size)
+    if notebook:
+        # pyvista's notebook backends: 'trame' is interactive (pip install "photonlab[notebook]"),
+        # 'static' a picture that needs nothing more.
+        backend = jupyter_backend or ("trame" if _has_trame() else "static")
+        return plotter.show(jupyter_backend=backend)
     try:
         if screenshot is None:
             plotter.show(title=f"photonlab: {Path(npz_path).name}")
-            return
+            return None
+        from .io import atomic_write
+
         out = Path(screenshot)
         try:
-            out.parent.mkdir(parents=True, exist_ok=True)
-            plotter.screenshot(str(out))
+            with atomic_write(out) as tmp:
+                plotter.screenshot(str(tmp))
         except (OSError, ValueError) as exc:
             raise PhotonlabError(f"cannot write the screenshot {out}: {exc}") from None
     finally:
-        plotter.close()
+        if not notebook:
+            plotter.close()
+    return None
+
+
+def in_notebook():
+    """Whether this runs in a Jupyter kernel (where pyvista draws into the notebook)."""
+    shell = sys.modules.get("IPython")
+    try:
+        ip = shell.get_ipython() if shell else None
+    except Exception:  # noqa: BLE001 - any IPython oddity means "not a notebook"
+        return False
+    return ip is not None and type(ip).__name__ == "ZMQInteractiveShell"
+
+
+def _has_trame():
+    import importlib.util
+
+    return all(importlib.util.find_spec(m) is not None for m in ("trame", "trame_vtk"))
+
+
+def write_html(npz_path, out_path, paths=False, max_photons=100_000, scene=None):
+    """Write an interactive page of the photons in their scene that works offline.
+
+    The page is one file: the scene's triangles and the photons (a fixed subsample of at
+    most ``max_photons`` per map) are embedded as base64 float32 arrays, and a small WebGL
+    program draws them; drag to turn, wheel to zoom, check boxes toggle the maps. No
+    network, no plug-in.
+
+    Parameters
+    ----------
+    npz_path : str or Path
+        A file written by ``photonlab trace --out``.
+    out_path : str or Path
+        The ``.html`` to write (atomically).
+    paths : bool
+        Also draw the recorded photon paths.
+    max_photons : int
+    scene : Scene or str, optional
+
+    Returns
+    -------
+    Path
+    """
+    from .io import atomic_write, load_photon_maps
+    from .viewer_html import page
+
+    maps, source = load_photon_maps(npz_path)
+    if scene is None:
+        scene = _scene_for(npz_path, source)
+    layers = []
+    for name, m in (("global", maps.global_map), ("caustic", maps.caustic_map)):
+        if not len(m):
+            continue
+        keep = _subsample(len(m), max_photons)
+        tint = CAUSTIC_TINT if name == "caustic" else None
+        layers.append({"name": f"{name} map", "count": len(m), "shown": len(keep),
+                       "points": m.position[keep], "colors": photon_colors(m.power[keep], tint=tint),
+                       "size": 3.0 if name == "caustic" else 2.0})
+    segments = []
+    if paths:
+        for name in ("global", "caustic"):
+            p = maps.paths.get(name)
+            if p is not None and len(p["start"]):
+                segments.append({"name": f"{name} paths", "start": p["start"], "end": p["end"],
+                                 "color": PATH_COLORS[name]})
+        if not segments:
+            warnings.warn("the photon-map file has no recorded paths; trace with "
+                          "'photonlab trace SCENE --paths K' to record the paths of K photons per map",
+                          UserWarning, stacklevel=2)
+    tris, colors, alpha, walls = [], [], [], []
+    for kind, is_wall, t, c in _triangle_groups(scene):
+        col = c if kind == "diffuse" else np.tile(MIRROR_COLOR if kind == "mirror" else GLASS_COLOR, (len(t), 1))
+        tris.append(t)
+        colors.append(col)
+        alpha.append(np.full(len(t), GLASS_OPACITY if kind == "glass" else 1.0))
+        walls.append(np.full(len(t), bool(is_wall)))
+    from .scenes.model import SquareLight
+
+    for light in scene.lights:
+        if isinstance(light, SquareLight):
+            # A hair in front of the surface it may be part of, as in the pyvista view.
+            q = light.vertices + 2e-3 * scene.scale * light.normal
+            tris.append(np.array([[q[0], q[1], q[2]], [q[0], q[2], q[3]]]))
+            colors.append(np.tile(_emission_color(light.radiance), (2, 1)))
+            alpha.append(np.ones(2))
+            walls.append(np.zeros(2, dtype=bool))
+    surfaces = {"wall": np.concatenate(walls) if walls else np.zeros(0, dtype=bool),"triangles": np.concatenate(tris) if tris else np.zeros((0, 3, 3)),
+                "colors": np.concatenate(colors) if colors else np.zeros((0, 3)),
+                "alpha": np.concatenate(alpha) if alpha else np.zeros(0)}
+    mats = scene.materials
+    spheres = []
+    for c, r, m in zip(scene.sphere_center, scene.sphere_radius, scene.sphere_material):
+        if mats.is_dielectric[m]:
+            spheres.append((c, r, GLASS_COLOR, GLASS_OPACITY))
+        elif mats.diffuse[m].max() > 0:
+            spheres.append((c, r, mats.diffuse[m], 1.0))
+        else:
+            spheres.append((c, r, MIRROR_COLOR, 1.0))
+    cam = scene.camera
+    camera = None if cam is None else {"position": cam.position, "direction": cam.direction, "up": cam.up,
+                                       "fov_deg": cam.fov_y_deg}
+    doc = page(title=f"photonlab: {Path(npz_path).name} ({scene.name})", surfaces=surfaces, layers=layers,
+               segments=segments, camera=camera, center=scene.bounding_sphere[0],
+               radius=scene.bounding_sphere[1], background=BACKGROUND, spheres=spheres)
+    out = Path(out_path)
+    with atomic_write(out) as tmp:
+        tmp.write_text(doc, encoding="utf-8")
+    return out
