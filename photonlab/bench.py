@@ -13,6 +13,44 @@ import time
 import numpy as np
 
 
+def format_table(rows, columns):
+    """Rows of dicts as an aligned text table.
+
+    Parameters
+    ----------
+    rows : list of dict
+    columns : list of (key, header, format)
+        ``format`` is a format spec (``"9.3f"``) or a function of the value.
+
+    Returns
+    -------
+    str
+    """
+    cells = [[h for _, h, _ in columns]]
+    for r in rows:
+        cells.append([f(r[k]) if callable(f) else format(r[k], f) for k, _, f in columns])
+    widths = [max(len(row[i]) for row in cells) for i in range(len(columns))]
+    lines = ["  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(zip(row, widths))) for row in cells]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def _note(progress, text):
+    """A progress line on stderr, so that stdout holds the figures alone."""
+    if progress:
+        import sys
+
+        print(text, file=sys.stderr, flush=True)
+
+
+def _cell(value):
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_cell(v) for v in value)
+    return str(value)
+
+
 def _median_time(fn, repeats):
     times, result = [], None
     for _ in range(repeats):
@@ -89,6 +127,8 @@ def run(what, quick=False, figure=None, progress=True):
         from .scenes.procedural.fractal_box import format_cost_table
 
         n_photons = 50_000 if quick else 100_000
+        _note(progress, f"tracing {len(LECTURE_SCENES)} scenes and a fractal Box sweep, {repeats} runs each "
+                        "(a few minutes)...")
         scenes, sweep = bench_scenes(repeats, n_photons, (10, 32, 100) if quick else (10, 32, 100, 200))
         print(f"photon tracing per ray, one core, global pass of {n_photons} photons, median of {repeats} runs")
         print(format_cost_table(scenes, summary=False))
@@ -109,6 +149,7 @@ def run(what, quick=False, figure=None, progress=True):
             print(f"wrote {figure}")
         return 0
     if what == "trace":
+        _note(progress, f"tracing cornell and box, {repeats} runs each (about {4 * repeats} s)...")
         rows = bench_trace(repeats)
         print(f"photon tracing, one core, median of {repeats} runs")
         print(f"{'run':48s} {'median s':>9s} {'bounces':>9s} {'bounces/s':>11s}")
@@ -125,7 +166,8 @@ def run(what, quick=False, figure=None, progress=True):
         runs = 1 if quick else 3
         results = []
         for i in range(runs):
-            r = render("box", settings_for("default", width=512, height=512))
+            _note(progress, f"render {i + 1} of {runs}: the Box at 512 x 512")
+            r = render("box", settings_for("default", width=512, height=512), progress=progress)
             results.append(r)
         s = results[0].settings
         print(f"box {s.width}x{s.height}, {s.spp} spp ({s.edge_spp} at edges), {s.n_global} global + "
@@ -143,12 +185,16 @@ def run(what, quick=False, figure=None, progress=True):
     if what == "accel":
         from .geometry.bench_accel import bench_bvh_scaling, bench_triangle_set
 
+        _note(progress, "timing the brute-force kernel and BVHs of growing size (about a minute)...")
         ts = bench_triangle_set()
-        print(f"brute-force kernel, 32 triangles: {ts}")
+        print("brute-force kernel")
+        print(format_table([ts], [(k, k, _cell) for k in ts]))
+        print()
         rows = bench_bvh_scaling()
-        print(f"{'triangles':>10s} {'build s':>8s} {'rays/s':>10s} {'us/ray':>8s}")
-        for r in rows:
-            print(f"{r['triangles']:10d} {r['build_s']:8.2f} {r['rays_per_s']:10.3g} {1e6 * r['seconds_per_ray']:8.2f}")
+        print("BVH against mesh size")
+        print(format_table(rows, [("triangles", "triangles", "d"), ("build_s", "build s", ".2f"),
+                                  ("rays_per_s", "rays/s", ".3g"),
+                                  ("seconds_per_ray", "us/ray", lambda v: f"{1e6 * v:.2f}")]))
         first, last = rows[0], rows[-1]
         print(f"cost per ray grows x{last['seconds_per_ray'] / first['seconds_per_ray']:.2f} for "
               f"x{last['triangles'] / first['triangles']:.0f} triangles "
@@ -157,8 +203,11 @@ def run(what, quick=False, figure=None, progress=True):
     if what == "knn":
         from .photonmap.photon_map import benchmark_knn
 
+        _note(progress, "building photon maps and querying k nearest neighbours with every backend...")
         result = benchmark_knn()
-        for key, value in result.items():
-            print(f"{key:30s} {value}")
+        rows = [{"backend": name, **times} for name, times in result.items()]
+        keys = [k for k in rows[0] if k != "backend"] if rows else []
+        print("k-nearest-neighbour search, seconds")
+        print(format_table(rows, [("backend", "backend", "s")] + [(k, k.replace("_s", " s"), _cell) for k in keys]))
         return 0
     raise ValueError(what)

@@ -71,6 +71,12 @@ class StoredPhotons:
     def __len__(self):
         return len(self.position)
 
+    def __repr__(self):
+        # A summary: the arrays themselves run to hundreds of thousands of rows.
+        total = self.power.sum(axis=0) if len(self) else np.zeros(3)
+        return (f"StoredPhotons({len(self)} photons from {self.emitted} emitted, total power "
+                f"[{total[0]:.4g}, {total[1]:.4g}, {total[2]:.4g}])")
+
     @classmethod
     def empty(cls):
         return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), 0, np.zeros((0, 3)), np.zeros(0, np.int32))
@@ -87,6 +93,12 @@ class PhotonMaps:
     paths: dict = field(default_factory=dict)
     #: Rays cast: one per bounce plus one per photon that flew out of the scene.
     rays: int = 0
+
+    def __repr__(self):
+        recorded = sorted(k for k, p in self.paths.items() if len(p.get("start", ())))
+        paths = f", recorded paths in {', '.join(recorded)}" if recorded else ""
+        return (f"PhotonMaps(scene={self.scene_name!r}, global_map={self.global_map!r}, "
+                f"caustic_map={self.caustic_map!r}, bounces={self.bounces}{paths})")
 
 
 def _light_flux(scene, light):

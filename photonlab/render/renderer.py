@@ -330,7 +330,14 @@ def _supersample_light_edges(scene, s, rng, pixel, emission, samples=256):
 
 
 def _default_workers():
-    return max(1, min(os.cpu_count() or 1, 2)) if hasattr(os, "fork") else 1
+    # The cores this process may use (a container or taskset may allow fewer than the machine has).
+    if not hasattr(os, "fork"):
+        return 1
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:
+        cores = os.cpu_count() or 1
+    return max(1, cores)
 
 
 def render(scene, settings=None, *, maps=None, progress=False, **options):
