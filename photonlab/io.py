@@ -78,8 +78,8 @@ def check_output(path, option, formats):
     path = Path(os.path.abspath(path)) if ".." in Path(path).parts else Path(path)
     allowed = " or ".join(formats)
     suffix = path.suffix.lower()
-    if not path.name or path.name in (".", ".."):
-        raise OptionError(f"{option} {path}: give a file name ending in {allowed}")
+    if not path.name or path.name in (".", "..") or path.is_dir():
+        raise OptionError(f"{option} {path}: is a folder; give a file name ending in {allowed}")
     if not suffix:
         raise OptionError(f"{option} {path}: no file extension, so no format; name it {path.name}{next(iter(formats))} "
                           f"({allowed})")
@@ -88,8 +88,6 @@ def check_output(path, option, formats):
         hint = f"; did you mean {path.with_suffix(close[0]).name}?" if close else ""
         kinds = ", ".join(f"{k} ({v})" for k, v in formats.items())
         raise OptionError(f"{option} {path}: cannot write {suffix} files{hint} This option writes {kinds}")
-    if path.is_dir():
-        raise OptionError(f"{option} {path}: is a folder; give a file name ending in {allowed}")
     folder = path.parent
     while not folder.exists():
         folder = folder.parent

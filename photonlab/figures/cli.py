@@ -6,6 +6,11 @@ the figure and deck code when they run and return exit codes; bad options raise
 """
 
 import argparse
+from pathlib import Path
+
+#: Where draft figures go unless --out says otherwise: never into figures/, which holds the
+#: committed final-quality figures and their README.
+DRAFT_OUT = "out/figures-draft"
 
 
 def _names(text):
@@ -29,7 +34,9 @@ def register(sub):
     p.add_argument("--only", type=_names, action="append", default=[], metavar="NAME",
                    help="make only this figure (repeatable, or comma-separated); "
                         "'--only list' prints the names")
-    p.add_argument("--out", default="figures", metavar="DIR", help="output folder (default: figures)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help=f"output folder (default: figures/ of the repository for final quality, "
+                        f"{DRAFT_OUT}/ for drafts, so drafts never replace the committed figures)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_figures)
 
@@ -38,15 +45,32 @@ def register(sub):
         description="Build slides/slides.md into DIR/photon_mapping.pdf and a self-contained "
                     "DIR/photon_mapping.html (images and equations embedded, works offline), "
                     "using the PNGs made by 'photonlab figures'.")
-    p.add_argument("--out", default="slides/build", metavar="DIR", help="output folder (default: slides/build)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="output folder (default: slides/build of the repository)")
     p.add_argument("--source", default=None, metavar="FILE.md",
-                   help="the deck's source (default: slides/slides.md)")
-    p.add_argument("--figures", default="figures", metavar="DIR",
-                   help="where the figure PNGs are (default: figures)")
+                   help="the deck's source (default: slides/slides.md of the repository)")
+    p.add_argument("--figures", default=None, metavar="DIR",
+                   help="where the figure PNGs are (default: figures/ of the repository, found from "
+                        "the current folder or from where photonlab is installed)")
     p.add_argument("--no-make-missing", dest="make_missing", action="store_false",
                    help="fail if figures are missing instead of making them at draft quality")
-    p.add_argument("--format", choices=("both", "pdf", "html"), default="both")
+    p.add_argument("--format", choices=("both", "pdf", "html"), default="both",
+                   help="what to build: the PDF, the offline HTML, or both (default)")
     p.set_defaults(func=_cmd_slides)
+
+
+def repository_root():
+    """The photonlab repository this runs in or is installed (editable) from, or ``None``.
+
+    It is the first folder, from the current one upwards and then from the package's own,
+    that holds both ``slides/slides.md`` and ``figures/README.md``.
+    """
+    starts = [Path.cwd().resolve(), Path(__file__).resolve().parents[2]]
+    for start in starts:
+        for folder in (start, *start.parents):
+            if (folder / "slides" / "slides.md").is_file() and (folder / "figures" / "README.md").is_file():
+                return folder
+    return None
 
 
 def _cmd_figures(args):
@@ -59,7 +83,15 @@ def _cmd_figures(args):
         return 0
     for name in names:
         figure(name)  # raises OptionError listing the valid names
-    _, failures = make_figures(names or None, quality=args.quality, out=args.out, progress=not args.quiet)
+    out = args.out
+    if out is None:
+        if args.quality == "draft":
+            out = DRAFT_OUT
+        else:
+            root = repository_root()
+            out = root / "figures" if root else "figures"
+    print(f"photonlab: making {len(names) or len(NAMES)} figure(s) at {args.quality} quality into {out}/")
+    _, failures = make_figures(names or None, quality=args.quality, out=out, progress=not args.quiet)
     if failures:
         from ..errors import PhotonlabError
 
@@ -69,9 +101,23 @@ def _cmd_figures(args):
 
 
 def _cmd_slides(args):
+    from ..errors import OptionError
     from .deck import build_deck
 
-    written = build_deck(source=args.source, figures=args.figures, out=args.out,
+    root = repository_root()
+    figures = args.figures
+    if figures is None:
+        if root is None:
+            raise OptionError("no committed figures found: this folder is not inside the photonlab repository "
+                              "and photonlab is not installed from one. Run 'photonlab slides' in the "
+                              "repository, or give --figures DIR (and --source FILE.md)")
+        figures = root / "figures"
+    elif not Path(figures).is_dir():
+        raise OptionError(f"--figures {figures}: no such folder; give the folder of the figure PNGs "
+                          "('photonlab figures' makes them)")
+    source = args.source or (root / "slides" / "slides.md" if root else None)
+    out = args.out or (root / "slides" / "build" if root else "slides/build")
+    written = build_deck(source=source, figures=figures, out=out,
                          make_missing=args.make_missing, formats=args.format)
     for path in written:
         print(f"wrote {path}")
