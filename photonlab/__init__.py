@@ -32,7 +32,7 @@ import lazy_loader as _lazy
 
 __version__ = "0.1.0"
 
-__getattr__, __dir__, __all__ = _lazy.attach(
+__getattr__, _lazy_dir, __all__ = _lazy.attach(
     __name__,
     submodules=["errors", "geometry", "grading", "io", "photonmap", "pipeline", "render", "scenes", "stages",
                 "tracer", "viewer"],
@@ -48,3 +48,7 @@ __getattr__, __dir__, __all__ = _lazy.attach(
     },
 )
 __all__ = [*__all__, "__version__"]
+
+
+def __dir__():
+    return sorted(__all__)

@@ -82,7 +82,13 @@ def _cmd_figures(args):
             print(name)
         return 0
     for name in names:
-        figure(name)  # raises OptionError listing the valid names
+        if name not in NAMES:
+            from ..errors import OptionError
+            from ..scenes.loader import did_you_mean
+
+            raise OptionError(f"--only {name}: unknown figure{did_you_mean(name, NAMES)}; the figures are: "
+                              f"{', '.join(NAMES)} ('--only list' prints them)")
+        figure(name)
     out = args.out
     if out is None:
         if args.quality == "draft":

@@ -76,7 +76,8 @@ def write_readme(out, records, last_run=None):
         "Every figure of the lecture's figure list, recreated by photonlab from photons it actually traced.",
         "This file is written by `photonlab figures` from the times it measured; do not edit it by hand.",
         "",
-        "- remake every figure: `photonlab figures` (final quality) or `photonlab figures --quality draft`;",
+        "- remake every figure: `photonlab figures` (final quality) or `photonlab figures --quality draft` "
+        "(drafts go to `out/figures-draft/`, never here);",
         "- remake one: the command in its row; `photonlab figures --help` lists the options;",
         "- build the slide deck from these PNGs: `photonlab slides`.",
         "",
