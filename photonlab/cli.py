@@ -20,6 +20,7 @@ MAX_PHOTONS = 20_000_000        # one map: ~100 bytes per photon plus its kd-tre
 MAX_SIDE = 8192                 # pixels along one side of an image or a window
 MAX_PIXELS = 4096 * 4096        # pixels of one rendered image (float64 per channel and term)
 MAX_SAMPLES = 65_536            # samples per pixel, gather rays, AO rays
+MAX_EYE_SAMPLES = 2**32         # pixels x samples per pixel: days of work in pure NumPy
 MAX_SEED = 2**128 - 1
 
 
@@ -155,6 +156,10 @@ def _cmd_show(args):
 
     if args.screenshot:
         check_output(args.screenshot, "--screenshot", IMAGE_FORMATS)
+    if args.html and not args.screenshot and (args.width or args.height):
+        warnings.warn("--width/--height ignored: the page of --html fills the browser window", UserWarning,
+                      stacklevel=2)
+    args.width, args.height = args.width or 1024, args.height or 768
     if args.html:
         check_output(args.html, "--html", HTML_FORMATS)
         from .viewer import write_html
@@ -234,8 +239,8 @@ def build_parser():
     p.add_argument("--paths", action="store_true", help="draw the recorded photon paths")
     p.add_argument("--max-photons", type=_int_in(1, MAX_PHOTONS, "a number of photons"), default=200_000,
                    help="photons drawn per map, a fixed subsample of larger maps (default: 200000)")
-    p.add_argument("--width", type=_side, default=1024, help="window or screenshot width in pixels (default: 1024)")
-    p.add_argument("--height", type=_side, default=768, help="window or screenshot height in pixels (default: 768)")
+    p.add_argument("--width", type=_side, default=None, help="window or screenshot width in pixels (default: 1024)")
+    p.add_argument("--height", type=_side, default=None, help="window or screenshot height in pixels (default: 768)")
     p.set_defaults(func=_cmd_show)
 
     p = sub.add_parser("bench", help="benchmarks that print their figures")

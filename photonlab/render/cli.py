@@ -161,7 +161,7 @@ def _cmd_render(args):
     import time
     from pathlib import Path
 
-    from ..cli import MAX_PIXELS, default_output, warn_unused
+    from ..cli import MAX_EYE_SAMPLES, MAX_PIXELS, default_output, warn_unused
     from ..errors import OptionError
     from ..io import HDR_FORMATS, IMAGE_FORMATS, NPY_FORMATS, check_output, save_hdr, save_npy, save_png
     from ..scenes import load_scene
@@ -169,6 +169,10 @@ def _cmd_render(args):
     if args.width * args.height > MAX_PIXELS:
         raise OptionError(f"--width {args.width} --height {args.height} is {args.width * args.height:,} pixels; "
                           f"at most {MAX_PIXELS:,} (4096 x 4096) are rendered at once")
+    if args.spp and args.width * args.height * args.spp > MAX_EYE_SAMPLES:
+        raise OptionError(f"--spp {args.spp} at {args.width} x {args.height} is "
+                          f"{args.width * args.height * args.spp:,} eye samples, more than {MAX_EYE_SAMPLES:,} "
+                          "(days of rendering); lower --spp or the image size")
     # Every output is checked before the render: an hour of work is not lost to a typo.
     outputs = [(args.out, "--out", IMAGE_FORMATS), (args.hdr, "--hdr", HDR_FORMATS),
                (args.cache_points, "--cache-points", NPY_FORMATS)]
