@@ -86,7 +86,7 @@ def _cmd_figures(args):
             from ..errors import OptionError
             from ..scenes.loader import did_you_mean
 
-            raise OptionError(f"--only {name}: unknown figure{did_you_mean(name, NAMES)}; the figures are: "
+            raise OptionError(f"--only {name}: unknown figure {name!r}{did_you_mean(name, NAMES)}; the figures are: "
                               f"{', '.join(NAMES)} ('--only list' prints them)")
         figure(name)
     out = args.out
