@@ -143,3 +143,29 @@ def test_sphere_tessellation_is_closed():
     t = sphere_triangles(np.zeros(3), 2.0, 16, 8)
     assert t.shape == (2 * 16 * 8, 3, 3)
     assert np.allclose(np.linalg.norm(t, axis=2), 2.0)
+
+
+def test_show_in_a_real_jupyter_kernel(page, tmp_path, monkeypatch):
+    """'show_photons' in a notebook cell draws into the notebook (pyvista's static backend
+    here, trame where installed), in a real kernel run by nbclient."""
+    nbclient = pytest.importorskip("nbclient")
+    nbformat = pytest.importorskip("nbformat")
+    kernelspec = pytest.importorskip("ipykernel.kernelspec")
+    import base64
+    import io as _io
+
+    from skimage import io as skio
+
+    # A kernel spec of this very Python, so the test needs no Jupyter set-up of the machine.
+    kernelspec.write_kernel_spec(path=str(tmp_path / "kernels" / "photonlab-test"))
+    monkeypatch.setenv("JUPYTER_PATH", str(tmp_path))
+    npz = page.with_suffix(".npz")
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell(
+        f"import photonlab\nphotonlab.show_photons({str(npz)!r}, window_size=(400, 300), jupyter_backend='static')")]
+    nbclient.NotebookClient(nb, timeout=180, kernel_name="photonlab-test",
+                            resources={"metadata": {"path": str(tmp_path)}}).execute()
+    images = [o["data"]["image/png"] for o in nb.cells[0].outputs if "image/png" in o.get("data", {})]
+    assert images, nb.cells[0].outputs
+    img = skio.imread(_io.BytesIO(base64.b64decode(images[0])))
+    assert img.shape[:2] == (300, 400) and img.std() > 10
