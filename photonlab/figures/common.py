@@ -75,10 +75,13 @@ def new_figure(width_in, height_in):
 
 def save_figure(fig, out_path, quality):
     """Write a diagram at the quality's resolution."""
-    out_path = Path(out_path)
-    out_path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out_path, dpi=preset(quality)["dpi"], facecolor="white")
-    fit_png(out_path)
+    from ..io import atomic_write
+
+    # Written and shrunk under a temporary name, then renamed: an interrupted run never
+    # leaves a half-written figure in place of the committed one.
+    with atomic_write(out_path) as tmp:
+        fig.savefig(tmp, dpi=preset(quality)["dpi"], facecolor="white")
+        fit_png(tmp)
 
 
 #: Committed PNGs stay below this size (the repository keeps every version of them).

@@ -181,5 +181,8 @@ def write_html(slides, paths, captions, out_path):
            f"<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
            f"<title>{html.escape(slides[0].title)}</title><style>{CSS}</style></head>\n<body>\n{body}\n"
            f"<script>{JS}</script>\n</body></html>\n")
-    out_path.write_text(doc, encoding="utf-8")
+    from ..io import atomic_write
+
+    with atomic_write(out_path) as tmp:
+        tmp.write_text(doc, encoding="utf-8")
     return out_path

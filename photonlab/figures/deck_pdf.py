@@ -205,7 +205,10 @@ def write_pdf(slides, paths, captions, out_path):
 
     out_path = Path(out_path)
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    with PdfPages(out_path, metadata={"Title": slides[0].title, "Creator": "photonlab slides"}) as pdf:
+    from ..io import atomic_write
+
+    with atomic_write(out_path) as tmp, \
+            PdfPages(tmp, metadata={"Title": slides[0].title, "Creator": "photonlab slides"}) as pdf:
         for i, slide in enumerate(slides, start=1):
             fig = new_figure(*PAGE)
             fig.set_layout_engine(None)

@@ -82,10 +82,11 @@ def make_two_maps(out_path, quality="final"):
             ax.set_xticks([])
             ax.set_yticks([])
             ax.set_title(f"{name}: {len(m):,} photons ({sel.sum():,} in view)", color="white", fontsize=12)
-        out_path = Path(out_path)
-        out_path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(out_path, dpi=dpi, facecolor="black")
-        fit_png(out_path)
+        from ..io import atomic_write
+
+        with atomic_write(out_path) as tmp:
+            fig.savefig(tmp, dpi=dpi, facecolor="black")
+            fit_png(tmp)
     return {"photons": {"global": len(maps.global_map), "caustic": len(maps.caustic_map)},
             "seconds": t["seconds"]}
 

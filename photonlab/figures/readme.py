@@ -119,6 +119,9 @@ def write_readme(out, records, last_run=None):
         files = ", ".join(f"`{f}`" for f in fig.files)
         lines.append(f"- **{fig.name}** ({files}): {fig.description}." + (f" {extra}." if extra else "") + made)
     lines.append("")
+    from ..io import atomic_write
+
     path = out / "README.md"
-    path.write_text("\n".join(lines))
+    with atomic_write(path) as tmp:
+        tmp.write_text("\n".join(lines))
     return path

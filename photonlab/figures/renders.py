@@ -88,10 +88,11 @@ def capped_exposure(hdr, percentile=97.0, highlight=1.0):
 
 
 def _save_render(out_path, hdr, exposure=None):
-    from ..render.tonemap import save_png
+    from ..io import save_png
+    from ..render.tonemap import to_srgb
 
     exposure = capped_exposure(hdr) if exposure is None else exposure
-    save_png(out_path, hdr, exposure)
+    save_png(out_path, to_srgb(hdr, exposure))
     return exposure
 
 
@@ -200,7 +201,10 @@ def make_four_terms(out_path, quality="final"):
             ax.set_title(f"{title} ({share:.0%} of the light)", fontsize=11)
             ax.axis("off")
         # About one image pixel per figure pixel: a finer grid would only upsample.
-        fig.savefig(out_path, dpi=100 if quality == "final" else p["dpi"], facecolor="white")
+        from ..io import atomic_write
+
+        with atomic_write(out_path) as tmp:
+            fig.savefig(tmp, dpi=100 if quality == "final" else p["dpi"], facecolor="white")
     return {"photons": photons, "seconds": t["seconds"], "size": (size, size),
             "files": [str(f) for f in files.values()]}
 

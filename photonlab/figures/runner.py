@@ -133,8 +133,11 @@ def make_figures(names=None, quality="final", out="figures", progress=True, read
         merged = load_records(out)
         merged.update(records)
         last_run = {"quality": quality, "seconds": round(total, 1), "figures": list(records), "all": names is None}
-        (out / RECORDS).write_text(json.dumps({"figures": merged, "last_run": last_run}, indent=1,
-                                              ensure_ascii=False) + "\n")
+        from ..io import atomic_write
+
+        with atomic_write(out / RECORDS) as tmp:
+            tmp.write_text(json.dumps({"figures": merged, "last_run": last_run}, indent=1,
+                                      ensure_ascii=False) + "\n")
         rewrite_readme(out)
     return records, failures
 

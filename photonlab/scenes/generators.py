@@ -107,6 +107,8 @@ def write_scene(name, out_dir, inline_faces=64, **options):
     pathlib.Path
         The path of the JSON file.
     """
+    from ..io import atomic_write
+
     tree = scene_tree(name, **options)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -121,10 +123,12 @@ def write_scene(name, out_dir, inline_faces=64, **options):
         vertices = np.asarray(mesh.pop("vertices"), dtype=float)
         faces = np.asarray(mesh.pop("faces"))
         faces = faces.astype(np.int32 if len(vertices) < 2**31 else np.int64)
-        np.savez_compressed(out / f"{stem}.npz", vertices=vertices, faces=faces)
+        with atomic_write(out / f"{stem}.npz") as tmp:
+            np.savez_compressed(tmp, vertices=vertices, faces=faces)
         mesh["file"] = f"{stem}.npz"
     path = out / f"{name}.json"
-    path.write_text(json.dumps(_to_json_lists(tree), indent=1) + "\n")
+    with atomic_write(path) as tmp:
+        tmp.write_text(json.dumps(_to_json_lists(tree), indent=1) + "\n")
     return path
 
 
