@@ -4,11 +4,13 @@ file written.
 
 The examples of issue 13 are pinned as plain tests; hypothesis then mutates a valid scene,
 the command-line options and .npz files at random. The default profile is quick (a few
-seconds); ``pytest -m slow tests/test_fuzz_inputs.py`` runs the thorough one.
+seconds); ``pytest -m slow tests/test_fuzz_inputs.py`` runs the thorough one, and
+``PHOTONLAB_FUZZ_EXAMPLES=2000`` makes every quick fuzz test draw that many random examples.
 """
 
 import io
 import json
+import os
 import zipfile
 
 import numpy as np
@@ -22,7 +24,9 @@ from photonlab.io import load_photon_maps
 from photonlab.scenes import load_scene, parse_scene
 from photonlab.tracer import trace_photons
 
-FAST = settings(max_examples=60, deadline=None, derandomize=True,
+# PHOTONLAB_FUZZ_EXAMPLES=2000 turns the quick profile into a long hunt.
+FAST = settings(max_examples=int(os.environ.get("PHOTONLAB_FUZZ_EXAMPLES", 60)), deadline=None,
+                derandomize="PHOTONLAB_FUZZ_EXAMPLES" not in os.environ,
                 suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 THOROUGH = settings(max_examples=1500, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
@@ -340,6 +344,41 @@ def test_fuzzed_render_options(tmp_path, capsys, monkeypatch, options):
     monkeypatch.chdir(tmp_path)
     argv = ["render", "box", "--quiet"] + [x for pair in options for x in pair]
     _fuzz_cli(tmp_path, capsys, monkeypatch, argv)
+
+
+TRACE_OPTIONS = ["--global", "--caustic", "--seed", "--out", "--paths", "--use", "--time", "--date", "--latitude"]
+SHOW_OPTIONS = ["--screenshot", "--html", "--max-photons", "--width", "--height"]
+
+
+def _reach(*a, **kw):
+    raise _Reached
+
+
+@FAST
+@given(st.sampled_from(["box", "cornell", "mies", "nosuch", "../x", ""]),
+       st.lists(st.tuples(st.sampled_from(TRACE_OPTIONS), option_values), min_size=1, max_size=3))
+def test_fuzzed_trace_options(tmp_path, capsys, monkeypatch, scene, options):
+    import photonlab.tracer as tracer
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(tracer, "trace_photons", _reach)
+    _fuzz_cli(tmp_path, capsys, monkeypatch, ["trace", scene, "--quiet"] + [x for p in options for x in p])
+
+
+@FAST
+@given(st.lists(st.tuples(st.sampled_from(SHOW_OPTIONS), option_values), min_size=1, max_size=3))
+def test_fuzzed_show_options(tmp_path, capsys, monkeypatch, options):
+    import photonlab.viewer as viewer
+
+    monkeypatch.chdir(tmp_path)
+    npz = tmp_path / "maps.npz"
+    if not npz.exists():
+        from photonlab.io import save_photon_maps
+
+        save_photon_maps(npz, trace_photons("box", 50, 10, rng=0), scene_source="box")
+    monkeypatch.setattr(viewer, "show_photons", _reach)
+    monkeypatch.setattr(viewer, "write_html", _reach)
+    _fuzz_cli(tmp_path, capsys, monkeypatch, ["show", str(npz)] + [x for p in options for x in p])
 
 
 @st.composite
