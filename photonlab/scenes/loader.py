@@ -151,6 +151,8 @@ def _validator():
 def _field(path):
     out = ""
     for part in path:
+        if not isinstance(part, int) and not str(part).isprintable():
+            part = repr(part)  # a control character in a key must not garble the message
         out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
     return out or "top level"
 
@@ -173,7 +175,7 @@ def _schema_message(error):
     if v == "additionalProperties":
         allowed = sorted(sch.get("properties", {}))
         extra = sorted(k for k in inst if k not in sch.get("properties", {}))[0]
-        return (f"{_field([*error.absolute_path, extra])}", f"unknown field {extra!r}{did_you_mean(extra, allowed)} "
+        return (_field([*error.absolute_path, extra]), f"unknown field {extra!r}{did_you_mean(extra, allowed)} "
                 f"(fields here: {', '.join(allowed)}); remove or rename it")
     if v == "required":
         missing = [k for k in value if k not in inst][0]
@@ -191,7 +193,8 @@ def _schema_message(error):
     if v in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
         return where, f"expected a number in {_bounds(sch)}, got {_show(inst)}"
     if v == "enum":
-        return where, (f"unknown value {_show(inst)}{did_you_mean(inst, value)}; use one of "
+        what = "material type" if list(error.absolute_path)[:1] == ["materials"] else "value"
+        return where, (f"unknown {what} {_show(inst)}{did_you_mean(inst, value)}; use one of "
                        f"{', '.join(map(str, value))}")
     if v == "pattern":
         if error.absolute_path and error.absolute_path[-1] == "type":
