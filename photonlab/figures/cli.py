@@ -123,6 +123,8 @@ def _cmd_slides(args):
                           "('photonlab figures' makes them)")
     source = args.source or (root / "slides" / "slides.md" if root else None)
     out = args.out or (root / "slides" / "build" if root else "slides/build")
+    what = {"both": "the PDF and the HTML deck", "pdf": "the PDF deck", "html": "the HTML deck"}[args.format]
+    print(f"photonlab: building {what} from the figures in {figures}/ into {out}/", flush=True)
     written = build_deck(source=source, figures=figures, out=out,
                          make_missing=args.make_missing, formats=args.format)
     for path in written:
