@@ -74,6 +74,13 @@ def test_photon_maps_repr_summarises():
     assert len(text) < 400 and "2000 photons" in text and "200 photons" in text and "array" not in text
 
 
+def test_scene_repr_summarises():
+    from photonlab import load_scene
+
+    text = repr(load_scene("box"))
+    assert text.startswith("Scene('box': 12 triangles, 2 spheres") and "array" not in text and len(text) < 300
+
+
 def test_tables_are_tables():
     from photonlab.bench import format_table
 

@@ -211,6 +211,13 @@ class Scene:
     units: str = ""
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
+    def __repr__(self):
+        # A summary: the arrays of a fractal scene run to hundreds of thousands of rows.
+        lights = ", ".join(type(light).__name__ for light in self.lights)
+        return (f"Scene({self.name!r}: {len(self.triangles)} triangles, {len(self.sphere_radius)} spheres, "
+                f"{len(self.materials)} materials ({', '.join(self.materials.names)}), lights [{lights}], "
+                f"{'a camera' if self.camera is not None else 'no camera'})")
+
     @property
     def bounds(self):
         """ndarray of shape (2, 3): the axis-aligned box around every surface and light.
