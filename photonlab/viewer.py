@@ -428,9 +428,18 @@ def display_problem():
     host, number = m.group(2) or m.group(1) or "", int(m.group(3))
     try:
         if host in ("", "unix"):
-            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
-                sock.settimeout(0.5)
-                sock.connect(f"/tmp/.X11-unix/X{number}")
+            # Xorg listens on an abstract socket (Linux) and on a file; some sandboxes
+            # expose only one of the two.
+            for address in (f"\0/tmp/.X11-unix/X{number}", f"/tmp/.X11-unix/X{number}"):
+                try:
+                    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+                        sock.settimeout(0.5)
+                        sock.connect(address)
+                    break
+                except OSError:
+                    continue
+            else:
+                raise OSError("no X socket")
         else:
             socket.create_connection((host, 6000 + number), timeout=0.5).close()
     except OSError:

@@ -169,3 +169,26 @@ def test_show_in_a_real_jupyter_kernel(page, tmp_path, monkeypatch):
     assert images, nb.cells[0].outputs
     img = skio.imread(_io.BytesIO(base64.b64decode(images[0])))
     assert img.shape[:2] == (300, 400) and img.std() > 10
+
+
+@pytest.mark.skipif(shutil.which("Xvfb") is None, reason="no Xvfb installed")
+def test_a_live_display_is_not_called_stale(monkeypatch, tmp_path):
+    import time
+
+    import photonlab.viewer as viewer
+
+    number = next(n for n in range(71, 99) if not os.path.exists(f"/tmp/.X11-unix/X{n}"))
+    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "640x480x24", "-nolisten", "tcp"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+        monkeypatch.setenv("DISPLAY", f":{number}")
+        for _ in range(50):  # Xvfb takes a moment to listen
+            if viewer.display_problem() is None:
+                break
+            time.sleep(0.1)
+        assert viewer.display_problem() is None
+    finally:
+        server.terminate()
+        server.wait(timeout=10)
+    assert "no X server answers" in viewer.display_problem()
