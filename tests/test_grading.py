@@ -59,7 +59,7 @@ def test_reference_gets_full_marks_through_the_sandbox(tmp_path, capsys):
 def _schema_ok(results):
     import jsonschema
 
-    schema = json.loads((ROOT / "photonlab" / "grading" / "gradescope.schema.json").read_text())
+    schema = json.loads((ROOT / "tests" / "data" / "gradescope_results.schema.json").read_text())
     jsonschema.validate(results, schema)
     assert set(results) >= {"score", "tests", "extra_data"} and "max_score" not in results
     for t in results["tests"]:

@@ -161,7 +161,7 @@ def test_hostile_submission(name, mode, grader, listener, tmp_path):
     report = json.loads(data)
     import jsonschema
 
-    jsonschema.validate(report, json.loads((ROOT / "photonlab" / "grading" / "gradescope.schema.json").read_text()))
+    jsonschema.validate(report, json.loads((ROOT / "tests" / "data" / "gradescope_results.schema.json").read_text()))
     outputs = {t["name"].split(": ", 1)[1]: t["output"] for t in report["tests"]}
     by_name = {}
     for t in report["tests"]:

@@ -76,7 +76,8 @@ def write_readme(out, records, last_run=None):
         "Every figure of the lecture's figure list, recreated by photonlab from photons it actually traced.",
         "This file is written by `photonlab figures` from the times it measured; do not edit it by hand.",
         "",
-        "- remake every figure: `photonlab figures` (final quality) or `photonlab figures --quality draft`;",
+        "- remake every figure: `photonlab figures` (final quality) or `photonlab figures --quality draft` "
+        "(drafts go to `out/figures-draft/`, never here);",
         "- remake one: the command in its row; `photonlab figures --help` lists the options;",
         "- build the slide deck from these PNGs: `photonlab slides`.",
         "",
@@ -118,6 +119,9 @@ def write_readme(out, records, last_run=None):
         files = ", ".join(f"`{f}`" for f in fig.files)
         lines.append(f"- **{fig.name}** ({files}): {fig.description}." + (f" {extra}." if extra else "") + made)
     lines.append("")
+    from ..io import atomic_write
+
     path = out / "README.md"
-    path.write_text("\n".join(lines))
+    with atomic_write(path) as tmp:
+        tmp.write_text("\n".join(lines))
     return path

@@ -75,7 +75,7 @@ def format_table(results):
 
 
 def gradescope(results, elapsed=0.0, output="", extra_data=None):
-    """Gradescope's ``results.json`` as a dict (exactly its schema: ``gradescope.schema.json``).
+    """Gradescope's ``results.json`` as a dict (exactly its schema: ``tests/data/gradescope_results.schema.json``).
 
     Parameters
     ----------
