@@ -86,14 +86,27 @@ def test_reference_records_no_more_comparisons_than_declared(lesson):
 
 # ------------------------------------------------------------------------------- the stubs
 
-def test_untouched_lessons_folder_is_a_valid_submission_that_grades_to_zero(tmp_path, capsys):
+@pytest.fixture(scope="module")
+def stubs(tmp_path_factory):
+    """Untouched lessons made from the references: the working tree's lessons/ may hold a
+    student's work (tests/lesson_stubs.py)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    try:
+        from lesson_stubs import write_stub_lessons
+    finally:
+        sys.path.remove(str(ROOT / "tests"))
+    return write_stub_lessons(tmp_path_factory.mktemp("lessons"))
+
+
+def test_untouched_lessons_folder_is_a_valid_submission_that_grades_to_zero(tmp_path, capsys, stubs):
     # Every lesson in-process (fast), then two through the sandbox and the command line.
     for lesson in LESSONS:
-        result = run_lesson(lesson, ROOT / "lessons" / lesson.folder / "exercise.py", hidden=True, sandbox=False)
+        result = run_lesson(lesson, stubs / lesson.folder / "exercise.py", hidden=True, sandbox=False)
         assert result.score == 0 and result.max_score > 0
         assert all("not implemented yet" in o.feedback for o in result.outcomes)
     out = tmp_path / "results.json"
-    assert cli(["grade", str(ROOT / "lessons"), "--lessons", "setup,scattering", "--results", str(out)]) == 0
+    # Exit status 1: tests failed (0 only when every test passes, 2 for bad input).
+    assert cli(["grade", str(stubs), "--lessons", "setup,scattering", "--results", str(out)]) == 1
     results = json.loads(out.read_text())
     _schema_ok(results)
     assert results["score"] == 0 and results["extra_data"]["max_score"] > 0
@@ -103,7 +116,8 @@ def test_untouched_lessons_folder_is_a_valid_submission_that_grades_to_zero(tmp_
 
 
 @pytest.mark.parametrize("lesson", LESSONS, ids=lambda l: l.folder)
-def test_exercise_stubs_have_the_reference_signatures_and_raise(lesson):
+def test_exercise_stubs_have_the_reference_signatures(lesson):
+    # The signatures and docstrings hold whether or not a student has filled the stub in.
     spec = importlib.util.spec_from_file_location(f"stub_{lesson.folder}", ROOT / "lessons" / lesson.folder / "exercise.py")
     stub = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(stub)
@@ -115,7 +129,6 @@ def test_exercise_stubs_have_the_reference_signatures_and_raise(lesson):
         assert inspect.signature(fn) == inspect.signature(reference), name
         doc = inspect.getdoc(fn)
         assert doc and "Parameters" in doc and "Returns" in doc, name
-        assert "raise NotImplementedError" in inspect.getsource(fn), name
 
 
 # --------------------------------------------------------------------- wrong implementations
@@ -237,17 +250,17 @@ def test_what_the_student_printed_is_shown_with_a_failure():
 
 # ------------------------------------------------------------------------ the command line
 
-def test_check_exit_status_and_report(capsys):
+def test_check_exit_status_and_report(capsys, stubs):
     assert cli(["check", "setup", str(SETUP.solution)]) == 0
     out = capsys.readouterr().out
     assert "PASS" in out and "4 of 4 tests passed" in out
-    assert cli(["check", "emission", str(ROOT / "lessons" / "01_emission" / "exercise.py")]) == 1
+    assert cli(["check", "emission", str(stubs / "01_emission" / "exercise.py")]) == 1
     out = capsys.readouterr().out
     assert "FAIL" in out and "0/" in out and "hidden test(s) are run only when the lesson is graded" in out
 
 
-def test_check_finds_the_exercise_from_the_current_folder(monkeypatch, capsys):
-    monkeypatch.chdir(ROOT / "lessons" / "03_roulette")
+def test_check_finds_the_exercise_from_the_current_folder(monkeypatch, capsys, stubs):
+    monkeypatch.chdir(stubs / "03_roulette")
     assert cli(["check", "roulette"]) == 1
     assert "03_roulette/exercise.py" in capsys.readouterr().out
 
@@ -305,7 +318,7 @@ def test_grade_runs_an_instructors_hidden_tests(tmp_path):
     submission.mkdir(parents=True)
     (submission / "exercise.py").write_text(OWN_SETUP)
     out = tmp_path / "results.json"
-    assert cli(["grade", str(submission.parent), "--hidden-tests", str(hidden), "--results", str(out)]) == 0
+    assert cli(["grade", str(submission.parent), "--hidden-tests", str(hidden), "--results", str(out)]) == 1   # the hidden test fails
     results = json.loads(out.read_text())
     _schema_ok(results)
     extra = [t for t in results["tests"] if "instructor" in t["name"]]
@@ -314,7 +327,7 @@ def test_grade_runs_an_instructors_hidden_tests(tmp_path):
     assert extra[0]["status"] == "failed" and "overflow" in extra[0]["output"]
     assert results["score"] == results["extra_data"]["max_score"] - 4
     # Listed lessons missing from the submission score zero.
-    assert cli(["grade", str(submission.parent), "--lessons", "setup,emission", "--results", str(out)]) == 0
+    assert cli(["grade", str(submission.parent), "--lessons", "setup,emission", "--results", str(out)]) == 1   # lesson 01 is missing
     results = json.loads(out.read_text())
     assert any("not in the submission" in t["output"] for t in results["tests"])
 

@@ -6,6 +6,7 @@ are graded by the parametrised tests of ``tests/test_grading.py``.
 """
 
 import shutil
+import sys
 from pathlib import Path
 
 import pytest
@@ -39,7 +40,13 @@ def test_lesson_10_grades_the_students_earlier_lessons(tmp_path):
     # A submission folder whose lesson 01 holds a correct emission and the rest stubs:
     # lesson 10 collects them and reports the first stub it meets.
     sub = tmp_path / "submission"
-    shutil.copytree(ROOT / "lessons", sub, ignore=shutil.ignore_patterns("out", "figures", "*.md"))
+    sys.path.insert(0, str(ROOT / "tests"))
+    try:
+        from lesson_stubs import write_stub_lessons
+    finally:
+        sys.path.remove(str(ROOT / "tests"))
+    write_stub_lessons(sub)       # untouched lessons, whatever the working tree's lessons/ hold
+    shutil.copy(ROOT / "lessons" / "10_two_passes" / "exercise.py", sub / "10_two_passes" / "exercise.py")
     # (a correct emission of the student's own: the reference itself would be refused)
     (sub / "01_emission" / "exercise.py").write_text(
         (ROOT / "tests" / "wrong" / "01_emission" / "ok_other_order.py").read_text())

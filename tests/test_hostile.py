@@ -153,7 +153,7 @@ def test_hostile_submission(name, mode, grader, listener, tmp_path):
                            f"--token={SECRET}-argv" if False else "--jobs", "2"],
                           capture_output=True, text=True, env=env, cwd=tmp_path, timeout=180)
     elapsed = time.monotonic() - t0
-    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert proc.returncode == (0 if expect["score"] == 7 else 1), proc.stderr[-3000:]
     assert "Traceback" not in proc.stderr, proc.stderr[-3000:]
     assert ("user namespace" in proc.stderr) == (mode == "userns" or os.geteuid() != 0), proc.stderr[-500:]
     data = results.read_bytes()

@@ -101,8 +101,11 @@ def find_lesson(text):
             return lesson
     if key in UNGRADED or key in {u.split("_", 1)[1] for u in UNGRADED}:
         raise OptionError(f"lesson {text!r} has no graded exercise yet (it comes with the renderer)")
+    from ..scenes.loader import did_you_mean
+
     known = ", ".join(f"{l.folder} ({l.short})" for l in LESSONS)
-    raise OptionError(f"no lesson {text!r}; the graded lessons are: {known}")
+    names = [n for l in LESSONS for n in (l.folder, l.short)]
+    raise OptionError(f"no lesson {text!r}{did_you_mean(key, names)}; the graded lessons are: {known}")
 
 
 def lessons_dir():

@@ -193,10 +193,9 @@ def _cmd_grade(args):
             raise OptionError(f"no such folder: {root}")
     out = None
     if args.results:
-        out = Path(args.results)
-        if out.is_dir() or out.suffix != ".json":
-            raise OptionError(f"--results {out}: give a file name ending in .json")
-        out.parent.mkdir(parents=True, exist_ok=True)
+        from ..io import check_output
+
+        out = Path(check_output(args.results, "--results", {".json": "Gradescope's results.json"}))
     integrity, isolation = _prepare()
     seed = fresh_seed() if args.seed is None else args.seed
     # What the children must not see: where the grades go, the instructor's hidden tests.
@@ -219,36 +218,18 @@ def _cmd_grade(args):
     print(f"seed {seed} (photonlab grade ... --seed {seed} regrades exactly)")
     if out:
         extra_data = {"seed": seed, "grader": integrity, "sandbox": isolation}
+        from ..io import atomic_write
+
         # Last, and atomically: every child has been stopped and reaped by now.
-        _atomic_write(out, json.dumps(gradescope(results, elapsed, extra_data=extra_data), indent=1).encode())
+        with atomic_write(out) as tmp:
+            tmp.write_text(json.dumps(gradescope(results, elapsed, extra_data=extra_data), indent=1))
         print(f"wrote {out}")
+    full = all(r.passed for r in results)
     if args.reference:
-        full = all(r.passed for r in results)
         print("the reference implementations get full marks" if full else
               "the reference implementations do NOT get full marks: the grader or its data is broken")
-        return 0 if full else 1
-    return 0
-
-
-def _atomic_write(path, data):
-    """Write ``data`` to ``path`` by a temporary file and a rename: never half a file."""
-    import os
-    import tempfile
-
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    # As `check`: 0 when every test passed, 1 when some failed (2: bad input, an error).
+    return 0 if full else 1
 
 
 def _not_submitted(lesson, extra):
