@@ -29,6 +29,8 @@ import re
 import sys
 from pathlib import Path
 
+from . import student
+
 _state = {"names": {}, "labels": {}, "depth": 0, "problem": None, "root": "", "snapshot": None, "hook": None}
 
 
@@ -42,14 +44,13 @@ def references(names):
     dict of str to object
     """
     from .catalog import LESSONS
-    from .student import load_module
 
     found = {}
     for lesson in LESSONS:
         wanted = [n for n in lesson.functions if n in names and n not in found]
         if not wanted:
             continue
-        module = load_module(lesson.solution)
+        module = student.load_module(lesson.solution)
         for n in wanted:
             obj = getattr(module, n, None)
             if obj is not None:
@@ -157,7 +158,7 @@ def _reference_called(frame, ref):
 
 
 def enter():
-    """A student's function starts (called by :class:`.student._Wrapped`).
+    """A student's function starts (told by :class:`.student._Wrapped`, once installed).
 
     The hook watches only while the student's code runs: the grader's own code between the
     calls (the reference tracer of lesson 10, say) runs at full speed.
@@ -258,6 +259,7 @@ def install(uses, student_root=""):
         there counts as the student's.
     """
     import importlib
+    import inspect
     import threading
 
     # Everything the collect step relies on, imported now so that the snapshot covers it:
@@ -269,8 +271,6 @@ def install(uses, student_root=""):
         importlib.import_module(name)
 
     refs = references(set(uses))
-    import inspect
-
     names, labels = {}, {}
     for name, obj in refs.items():
         code = getattr(inspect.unwrap(obj), "__code__", None)
@@ -278,6 +278,7 @@ def install(uses, student_root=""):
             names.setdefault(code.co_name, []).append(code)
             labels[id(code)] = f"{name} ({reference_module(obj)}.{name})"
     _state.update(names=names, labels=labels, depth=0, problem=None, root=student_root, hook=_hook)
+    student.WATCH = sys.modules[__name__]      # student's calls now tell enter() and leave()
     _state["seal"] = _seal()
     _state["snapshot"] = _snapshot()
     if names:

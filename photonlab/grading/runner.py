@@ -566,8 +566,7 @@ def run_tests(tests, path, *, seed=0, jobs=None, sandbox=True, time_scale=1.0, m
                 findings = guard.static_findings(staged.python_files, needed,
                                                  {n: guard.reference_module(o) for n, o in refs.items()})
         else:
-            from .student import StudentError, load_module
-            from .worker import callables
+            from .student import StudentError, callables, load_module
 
             try:
                 module = load_module(path)

@@ -170,6 +170,29 @@ def check_outputs(name, spec, result, n, width=None):
 _counter = itertools.count()
 
 
+class _NoWatch:
+    """What a student's call tells when nobody watches (the grader's own process)."""
+
+    def enter(self):
+        pass
+
+    def leave(self):
+        pass
+
+
+#: Told when a student's function starts and ends; the sandboxed worker's guard
+#: (:mod:`.guard`) replaces it to watch what the student's code calls.
+WATCH = _NoWatch()
+
+
+def callables(module):
+    """The public names of ``module`` that can be called: functions, partials, callable objects."""
+    import types
+
+    return sorted(k for k, v in vars(module).items()
+                  if not k.startswith("_") and callable(v) and not isinstance(v, (type, types.ModuleType)))
+
+
 def load_module(path):
     """Import the student's file as a fresh module; raise StudentError if that fails.
 
@@ -245,10 +268,8 @@ class _Wrapped:
             self.checked = None
 
     def __call__(self, *args):
-        from . import guard
-
         args = tuple(_copy(a) for a in args)
-        guard.enter()
+        WATCH.enter()
         try:
             if self.checked is not None:
                 return self.checked(*args)
@@ -276,7 +297,7 @@ class _Wrapped:
             raise StageError(f"{self.name} recursed too deeply (RecursionError)"
                              f"{where(sys.exc_info()[1], self.path)}") from None
         finally:
-            guard.leave()
+            WATCH.leave()
 
 
 class Student:
@@ -295,8 +316,6 @@ class Student:
     def __init__(self, path, names, module=None):
         self.path = str(path)
         self.module = module if module is not None else load_module(path)
-        from .worker import callables
-
         defined = ", ".join(callables(self.module)) or "none"
         self.problems = {}
         for name in names:

@@ -60,19 +60,11 @@ def load_suite_from(spec):
     return suite
 
 
-def callables(module):
-    """The public names of ``module`` that can be called: functions, partials, callable objects."""
-    import types
-
-    return sorted(k for k, v in vars(module).items()
-                  if not k.startswith("_") and callable(v) and not isinstance(v, (type, types.ModuleType)))
-
-
 def run(request, send):
     """Do what the request says; ``send(kind, payload)`` writes frames. Returns the result payload."""
     from . import channel, guard
     from ..errors import StageError
-    from .student import Student, StudentError, load_module, where
+    from .student import Student, StudentError, callables, load_module, where
 
     echo = {"nonce": request.get("nonce"), "test": request.get("test"), "seed": request.get("seed")}
     path = request["file"]
