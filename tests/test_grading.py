@@ -99,11 +99,8 @@ def stubs(tmp_path_factory):
 
 
 def test_untouched_lessons_folder_is_a_valid_submission_that_grades_to_zero(tmp_path, capsys, stubs):
-    # Every lesson in-process (fast), then two through the sandbox and the command line.
-    for lesson in LESSONS:
-        result = run_lesson(lesson, stubs / lesson.folder / "exercise.py", hidden=True, sandbox=False)
-        assert result.score == 0 and result.max_score > 0
-        assert all("not implemented yet" in o.feedback for o in result.outcomes)
+    # Two lessons through the sandbox and the command line (every lesson in-process:
+    # tests/test_lesson_stubs.py).
     out = tmp_path / "results.json"
     # Exit status 1: tests failed (0 only when every test passes, 2 for bad input).
     assert cli(["grade", str(stubs), "--lessons", "setup,scattering", "--results", str(out)]) == 1
