@@ -295,6 +295,12 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("photonlab: interrupted (files being written were left as they were)", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (`photonlab grade ... | head`): stop quietly, as Unix tools do.
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

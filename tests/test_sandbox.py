@@ -113,6 +113,21 @@ def test_static_guard_names_imports_of_the_reference(tmp_path, source, flagged):
     assert all("graded code must be your own" in m for m in found.values())
 
 
+def test_only_the_files_the_graded_file_imports_are_held_against_it(tmp_path):
+    (tmp_path / "exercise.py").write_text("import helper\nfrom pkg import tools\n")
+    (tmp_path / "helper.py").write_text("import deeper\n")
+    (tmp_path / "deeper.py").write_text("from photonlab.stages.emission import point_emission\n")
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "__init__.py").write_text("")
+    (tmp_path / "pkg" / "tools.py").write_text("X = 1\n")
+    (tmp_path / "unrelated.py").write_text("import photonlab.stages.emission\n")
+    own = guard.local_imports(tmp_path / "exercise.py", roots=[tmp_path])
+    assert sorted(p.name for p in own) == ["__init__.py", "deeper.py", "exercise.py", "helper.py", "tools.py"]
+    refs = guard.references({"point_emission"})
+    found = guard.static_findings(own, ["point_emission"], {"point_emission": guard.reference_module(refs["point_emission"])})
+    assert "deeper.py imports photonlab.stages.emission" in found["point_emission"]
+
+
 # --------------------------------------------------------------------------- the live sandbox
 
 @needs_jail

@@ -70,7 +70,7 @@ def reference_module(obj):
 _MODULE_NAME = re.compile(r"^photonlab(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 
 
-def _imported_modules(tree):
+def _imported_modules(tree, strings=True):
     """(module name, imported names) for every import or module-name string of a syntax tree."""
     found = []
     for node in ast.walk(tree):
@@ -78,8 +78,37 @@ def _imported_modules(tree):
             found += [(a.name, ()) for a in node.names]
         elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
             found.append((node.module, tuple(a.name for a in node.names)))
-        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and _MODULE_NAME.match(node.value):
+        elif strings and isinstance(node, ast.Constant) and isinstance(node.value, str) \
+                and _MODULE_NAME.match(node.value):
             found.append((node.value, ()))
+    return found
+
+
+def local_imports(path, roots=()):
+    """The student's own files that ``path`` imports, at any depth, with ``path`` first.
+
+    A module imported by name is the student's when ``name.py`` (or ``name/__init__.py``)
+    lies in the importing file's folder or in one of ``roots``; other files of the
+    submission are not what this file runs, and are not held against it.
+    """
+    path = Path(path)
+    found, queue = [path], [path]
+    while queue:
+        current = queue.pop()
+        try:
+            tree = ast.parse(current.read_bytes(), filename=str(current))
+        except (SyntaxError, ValueError, OSError, RecursionError, MemoryError):
+            continue
+        for module, imported in _imported_modules(tree, strings=False):
+            # ``from pkg import tools`` may import the submodule pkg/tools.py.
+            for name in (module, *(f"{module}.{n}" for n in imported)):
+                parts = name.split(".")
+                for folder in (current.parent, *map(Path, roots)):
+                    for candidate in (folder.joinpath(*parts).with_suffix(".py"),
+                                      folder.joinpath(*parts, "__init__.py")):
+                        if candidate.is_file() and candidate not in found:
+                            found.append(candidate)
+                            queue.append(candidate)
     return found
 
 

@@ -563,7 +563,9 @@ def run_tests(tests, path, *, seed=0, jobs=None, sandbox=True, time_scale=1.0, m
             problem, defined, _ = probe(path, needed, staged)
             if not reference:
                 refs = guard.references(set(needed))
-                findings = guard.static_findings(staged.python_files, needed,
+                own = guard.local_imports(Path(staged.folder) / Path(staged.jail_file).relative_to(JAIL_SUBMISSION),
+                                          roots=[staged.folder])
+                findings = guard.static_findings(own, needed,
                                                  {n: guard.reference_module(o) for n, o in refs.items()})
         else:
             from .student import StudentError, callables, load_module
