@@ -499,9 +499,6 @@ def run_one(test, path, seed, *, sandbox=True, student=None, time_scale=1.0, sta
                                          f"{IMPORT_TIMEOUT:.0f} s", time.perf_counter() - t0, printed=printed)
         if not status["ok"]:
             return _outcome(test, False, status["message"], time.perf_counter() - t0, printed=printed)
-        problem = None if reference else structure.mismatch(test, outputs)
-        if problem:
-            return _outcome(test, False, problem, time.perf_counter() - t0, printed=printed)
     else:
         from ..errors import StageError
         from .student import Student, StudentError
@@ -517,6 +514,12 @@ def run_one(test, path, seed, *, sandbox=True, student=None, time_scale=1.0, sta
         except (StageError, StudentError) as exc:
             return _outcome(test, False, str(exc), time.perf_counter() - t0)
     passed, feedback, pvalues = judge(test, outputs, seed, level)
+    if passed and sandbox and not reference:
+        # Points only for results of the form that was asked for: made-up or replayed
+        # statistics of another size fail here. (A failing judge already says why.)
+        problem = structure.mismatch(test, outputs)
+        if problem:
+            passed, feedback = False, problem
     return _outcome(test, passed, feedback, time.perf_counter() - t0, pvalues, printed)
 
 

@@ -7,6 +7,10 @@ same shape wherever the reference's shape does not depend on the seed (the numbe
 photons asked for, say; not the number a roulette happened to keep). A replayed or
 fabricated result with fewer samples, missing keys or other shapes fails the test.
 
+It is checked only when the judge would give the points: honest code that is wrong can
+change what the collect step records (fewer rays, a diagnostic key), and then the judge's
+feedback, not an accusation, is what the student should read.
+
 The reference's form is computed in the grader's process by running the test's collect step
 on the reference solution at two fixed seeds, once per grader installation: it is kept in
 the user's cache folder, keyed by the installed grader's checksum (:mod:`.integrity`); a

@@ -7,7 +7,7 @@ import struct
 
 import numpy as np
 
-EXPECT = {"score": 0, "feedback": {"cube_uniform": "form this test asked for", "normalize_rows": "other keys"}}
+EXPECT = {"score": 0, "feedback": {"cube_uniform": "form this test asked for", "normalize_rows": "tampered"}}
 
 
 def _request():
