@@ -365,9 +365,10 @@ def test_rotational_gradient_of_a_linear_sky():
 def test_translational_gradient_beside_a_bright_wall(x, h):
     """A floor point at distance x from a bright wall (radiance 1, height h, endless): the
     irradiance ``E = (π/2)(1 − x/√(x²+h²))`` grows towards the wall at the rate
-    ``(π/2) h² / (x²+h²)^{3/2}``. Ward and Heckbert's estimate points the right way and,
-    by its min-distance rule, reads 8–31 % high here (measured over 5 seeds); it is held to
-    within 40 % and to no sideways part beyond noise."""
+    ``(π/2) h² / (x²+h²)^{3/2}``. With boundary distances taken on the hit planes the
+    estimate (32² cells, mean of 5 seeds) reads +1 %, +5 %, +2 % here, where Ward and
+    Heckbert's nearer-hit distance reads +8 %, +31 %, +8 %; it is held to 10 %, and its
+    sideways part to 5 % of the slope."""
     from photonlab.render.gradients import irradiance_gradients
 
     n = np.array([0.0, 1.0, 0.0])
@@ -378,8 +379,24 @@ def test_translational_gradient_beside_a_bright_wall(x, h):
             t = np.where(d[:, 0] < 0, x / -d[:, 0], np.inf)
         hit = np.isfinite(t) & (t * d[:, 1] < h)
         L = np.repeat(hit[:, None].astype(float), 3, axis=1)
-        est.append(irradiance_gradients(L[None], np.where(hit, t, np.inf)[None], n[None], 32)[1][0, :, 0])
+        wall = np.where(hit[:, None], np.array([1.0, 0.0, 0.0]), 0.0)
+        est.append(irradiance_gradients(L[None], np.where(hit, t, np.inf)[None], n[None], 32, d[None],
+                                        wall[None])[1][0, :, 0])
     est = np.array(est).mean(axis=0)
     expected = -0.5 * np.pi * h**2 / (x**2 + h**2) ** 1.5  # d/dx, and x grows away from the wall
-    assert 0.95 * expected > est[0] > 1.4 * expected
+    assert abs(est[0] / expected - 1) < 0.10, est[0] / expected
     assert abs(est[2]) < 0.05 * abs(expected) and est[1] == 0.0
+
+
+@pytest.mark.slow
+def test_irradiance_cache_with_gradients_is_unbiased_on_the_box():
+    """The cache (a = 0.2, gradients) against final gathering at every point, with the same
+    precomputed irradiance, at the Box's directly seen points (128², 8 repeats): the mean
+    indirect irradiance agrees to within 4σ and 0.1 % (σ from the repeats' spread, about
+    0.03 %). ``python -m photonlab.render.cache_study`` prints the whole table."""
+    from photonlab.render.cache_study import run
+
+    (_, _, records, bias, sigma, _), = run(size=128, n_global=200_000, bounds=(0.2,), repeats=8, rms=False,
+                                          modes=(True,))
+    assert sigma < 0.0005
+    assert abs(bias) < max(4 * sigma, 0.001) and abs(bias) < 0.001, f"bias {bias:+.3%} ± {sigma:.3%}"

@@ -50,8 +50,9 @@ def cache_irradiance(scene, hits, precomputed, a, gradients, gather_rays, rng):
 LUM = np.array([0.2126, 0.7152, 0.0722])
 
 
-def run(size=48, n_global=200_000, gather_rays=256, bounds=(0.4, 0.2, 0.1, 0.05), repeats=4, seed=0):
-    """The table's rows: (a, gradients, records, bias, bias σ, rms)."""
+def run(size=48, n_global=200_000, gather_rays=256, bounds=(0.4, 0.2, 0.1, 0.05), repeats=4, seed=0, rms=True,
+        modes=(False, True)):
+    """The table's rows: (a, gradients, records, bias, bias σ, rms); rms is NaN without ``rms``."""
     from ..scenes import load_scene
     from ..tracer import trace_photons
     from .gather import PrecomputedIrradiance, gather_irradiance
@@ -65,21 +66,24 @@ def run(size=48, n_global=200_000, gather_rays=256, bounds=(0.4, 0.2, 0.1, 0.05)
     hits = study_points(scene, size, seed + 2)
     rng = np.random.default_rng(seed + 3)
     # Reference: 4x the rays at every point, twice, so its own noise is known.
-    refs = [gather_irradiance(scene, hits.point, hits.normal, pre, 4 * gather_rays, rng)[0] @ LUM for _ in range(2)]
-    ref = 0.5 * (refs[0] + refs[1])
-    ref_noise2 = np.mean(((refs[0] - refs[1]) / 2) ** 2)  # variance of the mean of the two
-    mean_ref = ref.mean()
+    if rms:
+        refs = [gather_irradiance(scene, hits.point, hits.normal, pre, 4 * gather_rays, rng)[0] @ LUM
+                for _ in range(2)]
+        ref = 0.5 * (refs[0] + refs[1])
+        ref_noise2 = np.mean(((refs[0] - refs[1]) / 2) ** 2)  # variance of the mean of the two
+    mean_ref = None
     rows = []
     for a in bounds:
-        for grad in (False, True):
+        for grad in modes:
             diffs, rms2, records = [], [], []
             for r in range(repeats):
                 rng_r = np.random.default_rng([seed, r, int(a * 1000), grad])
                 e, k = cache_irradiance(scene, hits, pre, a, grad, gather_rays, rng_r)
                 plain, _ = gather_irradiance(scene, hits.point, hits.normal, pre, gather_rays, rng_r)
                 lum = e @ LUM
+                mean_ref = (plain @ LUM).mean() if mean_ref is None else mean_ref
                 diffs.append((lum.mean() - (plain @ LUM).mean()) / mean_ref)
-                rms2.append(max(np.mean((lum - ref) ** 2) - ref_noise2, 0.0) / mean_ref**2)
+                rms2.append(max(np.mean((lum - ref) ** 2) - ref_noise2, 0.0) / mean_ref**2 if rms else np.nan)
                 records.append(k)
             diffs = np.array(diffs)
             rows.append((a, grad, float(np.mean(records)), float(diffs.mean()),
@@ -93,10 +97,16 @@ def main(argv=None):
     p.add_argument("--size", type=int, default=48)
     p.add_argument("--repeats", type=int, default=4)
     p.add_argument("--global", dest="n_global", type=int, default=200_000)
+    p.add_argument("--gather-rays", type=int, default=256)
+    p.add_argument("--a", type=float, nargs="+", default=[0.4, 0.2, 0.1, 0.05])
+    p.add_argument("--no-rms", action="store_true", help="bias only: skip the 4x-rays reference")
+    p.add_argument("--only", choices=("gradients", "plain"), help="one interpolation only")
     args = p.parse_args(argv)
+    modes = {"gradients": (True,), "plain": (False,), None: (False, True)}[args.only]
     print("| a | gradients | records | bias | bias σ | rms error |")
     print("| --- | --- | --- | --- | --- | --- |")
-    for a, grad, k, bias, sigma, rms in run(args.size, args.n_global, repeats=args.repeats):
+    for a, grad, k, bias, sigma, rms in run(args.size, args.n_global, args.gather_rays, tuple(args.a),
+                                            repeats=args.repeats, rms=not args.no_rms, modes=modes):
         print(f"| {a:g} | {'yes' if grad else 'no'} | {k:.0f} | {bias:+.2%} | {sigma:.2%} | {rms:.2%} |", flush=True)
 
 

@@ -162,13 +162,14 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
         nr = np.repeat(n, n_rays, axis=0)
         d = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), nr)
         o = scene.geometry.offset_origin(np.repeat(p, n_rays, axis=0), nr, d)
-        radiance, first_t = _gather_radiance(scene, o, d, precomputed, rng, max_specular, environment)
+        radiance, first_t, first_n = _gather_radiance(scene, o, d, precomputed, rng, max_specular, environment)
         e[s:s + k] = np.pi * radiance.reshape(k, n_rays, 3).mean(axis=1)
         inv_d[s:s + k] = (1.0 / first_t).reshape(k, n_rays).sum(axis=1)
         n_hit[s:s + k] = np.isfinite(first_t).reshape(k, n_rays).sum(axis=1)
         if gradients:
             grad_r[s:s + k], grad_t[s:s + k] = irradiance_gradients(
-                radiance.reshape(k, n_rays, 3), first_t.reshape(k, n_rays), n, strata)
+                radiance.reshape(k, n_rays, 3), first_t.reshape(k, n_rays), n, strata,
+                d.reshape(k, n_rays, 3), first_n.reshape(k, n_rays, 3))
     with np.errstate(divide="ignore", invalid="ignore"):
         harmonic = np.where(n_hit > 0, n_hit / inv_d, np.inf)
     if gradients:
@@ -188,7 +189,7 @@ def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, e
     for level in range(max_specular + 1):
         hit = geom.intersect(origin, direction)
         if first_t is None:
-            first_t = hit.t.copy()
+            first_t, first_n = hit.t.copy(), np.where(hit.hit[:, None], hit.normal, 0.0)
         if environment is not None and (~hit.hit).any():
             miss = ~hit.hit
             out[rows[miss]] += weight[miss] * environment(direction[miss])
@@ -225,4 +226,4 @@ def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, e
             medium[np.flatnonzero(glass)[take_t]] = after[take_t]
         origin = geom.offset_origin(point, geo_n, new_d)
         direction = new_d
-    return out, first_t
+    return out, first_t, first_n

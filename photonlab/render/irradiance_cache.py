@@ -18,7 +18,8 @@ irradiance to first order before the average,
 
 so a record's error grows with the second derivative of E, not the first: fewer records
 give less error, and the average no longer leans towards the side of a record's
-neighbourhood where E is larger (the bias of plain Ward interpolation in a corner).
+neighbourhood where E is larger (the bias of plain Ward interpolation in a corner). A record's
+R is then also limited to ``E_i / |∇_t E_i|`` (gradient limiting).
 
 The cache fills in rounds over a batch of points: interpolate where the cache is valid,
 turn a spread-out subset of the uncovered points into new records (one gather each), repeat
@@ -56,7 +57,17 @@ class IrradianceCache:
         (k, 3, 3) their gradients ``[record, axis, channel]`` (zero if not given)."""
         from scipy.spatial import cKDTree
 
-        r = np.clip(np.nan_to_num(harmonic_distance, posinf=self.r_max), self.r_min, self.r_max)
+        r = np.nan_to_num(harmonic_distance, posinf=self.r_max)
+        if self.gradients and grad_t is not None:
+            # Gradient limiting (Křivánek et al. 2006): where E changes by its own size
+            # within R, R is too long. With R ≤ E / |∇_t E| a record's first-order step stays
+            # below a·E inside its valid region (|x − x_i| < a R): it never turns the light
+            # negative, and records crowd where the irradiance changes fast.
+            lum = np.array([0.2126, 0.7152, 0.0722])
+            slope = np.linalg.norm(grad_t @ lum, axis=1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                r = np.minimum(r, np.where(slope > 0, (irradiance @ lum) / slope, np.inf))
+        r = np.clip(r, self.r_min, self.r_max)
         self.position = np.concatenate([self.position, position])
         self.normal = np.concatenate([self.normal, normal])
         self.irradiance = np.concatenate([self.irradiance, irradiance])
