@@ -68,6 +68,18 @@ class IrradianceCache:
             with np.errstate(divide="ignore", invalid="ignore"):
                 r = np.minimum(r, np.where(slope > 0, (irradiance @ lum) / slope, np.inf))
         r = np.clip(r, self.r_min, self.r_max)
+        if self.gradients and grad_t is not None:
+            # Where R was raised to r_min (a corner, where gather rays meet the next wall a
+            # hair away and 1 / r makes the gradient huge), scale the gradient down to
+            # |∇_t E| ≤ E / R, and the rotational one to |∇_r E| ≤ E: a record's step then
+            # stays below about 2a·E wherever its weight is valid.
+            e_lum = irradiance @ lum
+            with np.errstate(divide="ignore", invalid="ignore"):
+                k_t = np.where(slope * r > e_lum, e_lum / (slope * r), 1.0)
+                turn = np.linalg.norm(grad_r @ lum, axis=1)
+                k_r = np.where(turn > e_lum, e_lum / turn, 1.0)
+            grad_t = grad_t * np.nan_to_num(k_t)[:, None, None]
+            grad_r = grad_r * np.nan_to_num(k_r)[:, None, None]
         self.position = np.concatenate([self.position, position])
         self.normal = np.concatenate([self.normal, normal])
         self.irradiance = np.concatenate([self.irradiance, irradiance])
