@@ -44,6 +44,7 @@ class IrradianceCache:
     radius: np.ndarray = field(default_factory=lambda: np.zeros(0))
     surface: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     gradients: bool = False
+    limit_radius: bool = True
     grad_r: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)))
     grad_t: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)))
     _tree: object = None
@@ -65,8 +66,9 @@ class IrradianceCache:
             # negative, and records crowd where the irradiance changes fast.
             lum = np.array([0.2126, 0.7152, 0.0722])
             slope = np.linalg.norm(grad_t @ lum, axis=1)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                r = np.minimum(r, np.where(slope > 0, (irradiance @ lum) / slope, np.inf))
+            if self.limit_radius:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    r = np.minimum(r, np.where(slope > 0, (irradiance @ lum) / slope, np.inf))
         r = np.clip(r, self.r_min, self.r_max)
         if self.gradients and grad_t is not None:
             # Where R was raised to r_min (a corner, where gather rays meet the next wall a
