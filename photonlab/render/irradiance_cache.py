@@ -18,7 +18,8 @@ irradiance to first order before the average,
 
 so a record's error grows with the second derivative of E, not the first: fewer records
 give less error, and the average no longer leans towards the side of a record's
-neighbourhood where E is larger (the bias of plain Ward interpolation in a corner).
+neighbourhood where E is larger (the bias of plain Ward interpolation in a corner). A record's
+R is then also limited to ``E_i / |∇_t E_i|`` (gradient limiting).
 
 The cache fills in rounds over a batch of points: interpolate where the cache is valid,
 turn a spread-out subset of the uncovered points into new records (one gather each), repeat
@@ -43,6 +44,7 @@ class IrradianceCache:
     radius: np.ndarray = field(default_factory=lambda: np.zeros(0))
     surface: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     gradients: bool = False
+    limit_radius: bool = True
     grad_r: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)))
     grad_t: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)))
     _tree: object = None
@@ -56,7 +58,30 @@ class IrradianceCache:
         (k, 3, 3) their gradients ``[record, axis, channel]`` (zero if not given)."""
         from scipy.spatial import cKDTree
 
-        r = np.clip(np.nan_to_num(harmonic_distance, posinf=self.r_max), self.r_min, self.r_max)
+        r = np.nan_to_num(harmonic_distance, posinf=self.r_max)
+        if self.gradients and grad_t is not None:
+            # Gradient limiting (Křivánek et al. 2006): where E changes by its own size
+            # within R, R is too long. With R ≤ E / |∇_t E| a record's first-order step stays
+            # below a·E inside its valid region (|x − x_i| < a R): it never turns the light
+            # negative, and records crowd where the irradiance changes fast.
+            lum = np.array([0.2126, 0.7152, 0.0722])
+            slope = np.linalg.norm(grad_t @ lum, axis=1)
+            if self.limit_radius:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    r = np.minimum(r, np.where(slope > 0, (irradiance @ lum) / slope, np.inf))
+        r = np.clip(r, self.r_min, self.r_max)
+        if self.gradients and grad_t is not None:
+            # Where R was raised to r_min (a corner, where gather rays meet the next wall a
+            # hair away and 1 / r makes the gradient huge), scale the gradient down to
+            # |∇_t E| ≤ E / R, and the rotational one to |∇_r E| ≤ E: a record's step then
+            # stays below about 2a·E wherever its weight is valid.
+            e_lum = irradiance @ lum
+            with np.errstate(divide="ignore", invalid="ignore"):
+                k_t = np.where(slope * r > e_lum, e_lum / (slope * r), 1.0)
+                turn = np.linalg.norm(grad_r @ lum, axis=1)
+                k_r = np.where(turn > e_lum, e_lum / turn, 1.0)
+            grad_t = grad_t * np.nan_to_num(k_t)[:, None, None]
+            grad_r = grad_r * np.nan_to_num(k_r)[:, None, None]
         self.position = np.concatenate([self.position, position])
         self.normal = np.concatenate([self.normal, normal])
         self.irradiance = np.concatenate([self.irradiance, irradiance])
