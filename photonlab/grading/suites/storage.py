@@ -290,7 +290,8 @@ def _domain_cases(seed):
     grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
     centres = rng.integers(1, 10, (120, 3)) + np.where(rng.random((120, 1)) < 0.5, 0.5, 0.0)
     cases.append(("photons on a grid, many at equal distances (ties)", grid, centres.astype(float), 9, np.inf))
-    cases.append(("ties within a radius", grid, centres.astype(float), 30, 1.5))
+    # max_radius = 2 exactly: photons at distance exactly 2 (d² = 4) are in (distance ≤ max_radius).
+    cases.append(("ties within a radius, photons exactly at max_radius", grid, np.round(centres), 30, 2.0))
     one = rng.random((2000, 3))
     cases.append(("a single query point", one, rng.random((1, 3)), 5, np.inf))
     cases.append(("two query points", one, rng.random((2, 3)), 3, 0.2))
