@@ -490,13 +490,15 @@ def load_equivalent(path=EQUIVALENT_FILE):
     return out
 
 
-def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None):
+def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None, only=None):
     """Grade every mutant of a lesson; return its list of :class:`Verdict`.
 
     Parameters
     ----------
     limit : int, optional
         Grade only every ``len / limit``-th mutant (a fixed, spread sample).
+    only : set of str, optional
+        Grade only the mutants with these ids (say, the survivors of an earlier run).
 
     Lesson 10's functions are the stages of lessons 01-05: a mutant that its own suite (the
     Box, traced and rendered) does not kill is graded by the suite of the lesson that
@@ -507,6 +509,8 @@ def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None):
     warnings.simplefilter("ignore")
     tree = bundle(lesson)
     found = mutants(lesson, tree)
+    if only is not None:
+        found = [m for m in found if m.id in only]
     if limit and len(found) > limit:
         step = len(found) / limit
         found = [found[int(i * step)] for i in range(limit)]
@@ -586,6 +590,8 @@ def main(argv=None):
     parser.add_argument("--list", metavar="LESSON", help="print the mutants of one lesson, without grading")
     parser.add_argument("--limit", type=int, help="grade at most this many mutants per lesson (a spread sample)")
     parser.add_argument("--seed", type=int, default=0, help="base seed of the graded tests (default 0)")
+    parser.add_argument("--ids", metavar="FILE", help="grade only the mutants listed in FILE as 'lesson | mutant id' "
+                                                      "lines (the survivors of an earlier run, say)")
     parser.add_argument("-v", "--verbose", action="store_true", help="print every mutant's verdict")
     args = parser.parse_args(argv)
     if args.list:
@@ -604,11 +610,24 @@ def main(argv=None):
     except (ImportError, ValueError, OSError):
         pass
     equivalent = load_equivalent()
+    wanted = None
+    if args.ids:
+        try:
+            text = Path(args.ids).read_text()
+        except OSError as exc:
+            parser.error(f"cannot read --ids {args.ids}: {exc.strerror}")
+        wanted = {}
+        for line in text.splitlines():
+            parts = [p.strip() for p in line.split(" | ")]
+            if len(parts) >= 2 and not line.lstrip().startswith("#"):
+                wanted.setdefault(parts[0], set()).add(parts[1])
+        lessons = [l for l in lessons if l.folder in wanted]
     results = {}
     t0 = time.perf_counter()
     for lesson in lessons:
         t1 = time.perf_counter()
-        results[lesson.folder] = run_lesson(lesson, seed=args.seed, verbose=args.verbose, limit=args.limit)
+        results[lesson.folder] = run_lesson(lesson, seed=args.seed, verbose=args.verbose, limit=args.limit,
+                                            only=None if wanted is None else wanted[lesson.folder])
         v = results[lesson.folder]
         print(f"{lesson.folder}: {sum(x.killed for x in v)}/{len(v)} killed in {time.perf_counter() - t1:.0f} s",
               flush=True)
