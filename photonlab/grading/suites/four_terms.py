@@ -577,7 +577,7 @@ def _sample_uniformity(out, lights, ctx):
 @direct_domain.judge
 def _(out, seed, ctx):
     lights = _domain_lights(seed)
-    diffs, per_light, exacts = [], [], []
+    diffs, per_light = [], []
     # Exact zeros first (shadowed points, points behind the light), then where the shadow
     # rays end, then the means: each check names a mistake only the earlier ones left open.
     for i, L in enumerate(lights):

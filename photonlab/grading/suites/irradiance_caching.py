@@ -317,7 +317,6 @@ def _(out, seed, ctx):
     # (the square root of a few ulps), so equal normals may give 1/w = 0 or 1/w = 1e-8.
     with np.errstate(divide="ignore"):
         eps, want_eps = 1 / w, 1 / want
-    finite = np.isfinite(want)
     close = np.abs(eps - want_eps) <= 1e-6 * np.abs(want_eps) + 1e-7
     if close.all():
         return f"right at scale {s:.2g}, equal normals included"
