@@ -14,9 +14,16 @@ Some mutants cannot be killed because they compute the same thing (a tolerance o
 are listed, each with a one-line reason, in ``data/equivalent_mutants.txt``; the kill rate
 is over the others::
 
-    python -m photonlab.grading.mutation                    # every lesson
-    python -m photonlab.grading.mutation --lessons 1,7 -v   # two lessons, each survivor's code
+    python -m photonlab.grading.mutation                    # every lesson (an hour on 2 cores)
+    python -m photonlab.grading.mutation --lessons 1,7 -v   # two lessons, every verdict
+    python -m photonlab.grading.mutation --lessons 10 --limit 40   # a spread sample
+    python -m photonlab.grading.mutation --ids survivors.txt       # regrade chosen mutants
     python -m photonlab.grading.mutation --list 03          # the mutants, not graded
+
+Only code that the lesson's functions can run is mutated (:func:`reachable`), and each
+mutant is graded only by the tests whose functions run the mutated one. Lesson 10's
+functions are the stages of lessons 01-05: a mutant its own suite misses is graded by the
+suite of the lesson that teaches the stage.
 
 The lines of ``equivalent_mutants.txt`` read ``lesson | mutant id | reason``; a mutant id
 is ``function+line: original -> mutated``, the line counted from the function's ``def``,
