@@ -401,6 +401,12 @@ def _domain_cases(seed):
         name = (f"a map of size {s:.2g} facing {_facing(nrm)}, k = {k}, max_radius = {radius:.3g}, "
                 f"filter {filt}" + (f" (k_f = {ck})" if filt == "cone" else ""))
         cases.append((name, (position, direction, power), q, normal, diffuse, k, radius, filt, ck))
+    # A map of 40 photons and k = 100 with no radius: every row is padded, and r is the
+    # distance of the farthest photon there is.
+    small = cases[0]
+    photons = tuple(a[:40] for a in small[1])
+    cases.append(("a map of 40 photons, k = 100, max_radius = inf", photons, small[2], small[3], small[4], 100,
+                  np.inf, "none", 1.0))
     return cases
 
 
@@ -430,6 +436,9 @@ def _variant(photon_map, q, normal, diffuse, k, radius, filt, ck, variant="right
     use = found & (np.einsum("mkj,mj->mk", photon_map.direction[safe], normal) < 0)
     if variant == "counts behind":
         use = found
+    if variant == "k minus one":
+        use = use.copy()
+        use[:, -1] = False
     w = filter_weights(np.where(found, dist2, 0.0), r2, filt, ck) * use
     power = photon_map.power[safe]
     if variant == "equal powers":
@@ -437,8 +446,11 @@ def _variant(photon_map, q, normal, diffuse, k, radius, filt, ck, variant="right
     flux = np.einsum("mk,mkj->mj", w, power)
     with np.errstate(invalid="ignore", divide="ignore"):
         area = np.pi * (np.sqrt(r2) if variant == "over r" else r2)
+        if variant == "no pi":
+            area = area / np.pi
         e = flux / area[:, None]
-    return diffuse / np.pi * np.where(np.isfinite(e), e, 0.0)
+    e = np.where(np.isfinite(e), e, 0.0)
+    return e if variant == "irradiance" else diffuse / np.pi * e
 
 
 DOMAIN_MISTAKES = [
@@ -450,6 +462,9 @@ DOMAIN_MISTAKES = [
                         "photon, and max_radius only when fewer than k lie within it"),
     ("counts behind", "photons that arrived from behind the surface (direction · n > 0) are counted: leave them out"),
     ("over r", "the estimate is divided by π r instead of π r², the area of the disk"),
+    ("irradiance", "you returned the irradiance E: the radiance is L = (ρ/π)·E"),
+    ("no pi", "the estimate is π times too large: the disk's area is π r², and the diffuse BRDF is ρ/π"),
+    ("k minus one", "the k-th photon sets r but its power is left out of the sum: sum all k photons found"),
 ]
 
 
