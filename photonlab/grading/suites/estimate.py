@@ -407,6 +407,10 @@ def _domain_cases(seed):
     photons = tuple(a[:40] for a in small[1])
     cases.append(("a map of 40 photons, k = 100, max_radius = inf", photons, small[2], small[3], small[4], 100,
                   np.inf, "none", 1.0))
+    one = tuple(a[:1] for a in small[1])
+    cases.append(("a map of a single photon, k = 1", one, small[2], small[3], small[4], 1, np.inf, "none", 1.0))
+    cases.append(("a single shading point", small[1], small[2][:1], small[3][:1], small[4][:1], 7, np.inf, "none", 1.0))
+    cases.append(("no shading points at all", small[1], small[2][:0], small[3][:0], small[4][:0], 7, np.inf, "none", 1.0))
     return cases
 
 
@@ -488,12 +492,12 @@ def _(out, seed, ctx):
         pm = PhotonMap(*photons)
         got = out[f"L{i}"]
         want = _variant(pm, q, normal, diffuse, k, radius, filt, ck)
-        tol = 1e-6 * np.abs(want) + 1e-9 * np.abs(want).max()
+        tol = 1e-6 * np.abs(want) + 1e-9 * np.abs(want).max(initial=0.0)
         if np.all(np.abs(got - want) <= tol):
             continue
         for variant, message in DOMAIN_MISTAKES:
             alt = _variant(pm, q, normal, diffuse, k, radius, filt, ck, variant)
-            if not np.allclose(alt, want, rtol=1e-6) and np.allclose(got, alt, rtol=1e-6, atol=1e-9 * np.abs(alt).max()):
+            if not np.allclose(alt, want, rtol=1e-6) and np.allclose(got, alt, rtol=1e-6, atol=1e-9 * np.abs(alt).max(initial=0.0)):
                 raise Fail(f"{name}: {message}")
         bad = np.flatnonzero(np.any(np.abs(got - want) > tol, axis=1))
         j = bad[0]

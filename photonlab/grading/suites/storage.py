@@ -293,7 +293,8 @@ def _domain_cases(seed):
     # max_radius = 2 exactly: photons at distance exactly 2 (d² = 4) are in (distance ≤ max_radius).
     cases.append(("ties within a radius, photons exactly at max_radius", grid, np.round(centres), 30, 2.0))
     one = rng.random((2000, 3))
-    cases.append(("a single query point", one, rng.random((1, 3)), 5, np.inf))
+    for j in range(6):
+        cases.append((f"a single query point ({j + 1})", one, rng.uniform(-0.1, 1.1, (1, 3)), 8, np.inf))
     cases.append(("two query points", one, rng.random((2, 3)), 3, 0.2))
     dense = rng.random((20_000, 3))
     cases.append(("a dense cloud, k = 50 above the photons within max_radius", dense, rng.random((150, 3)), 50, 0.03))
