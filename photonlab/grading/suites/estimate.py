@@ -407,7 +407,9 @@ def _domain_cases(seed):
     photons = tuple(a[:40] for a in small[1])
     cases.append(("a map of 40 photons, k = 100, max_radius = inf", photons, small[2], small[3], small[4], 100,
                   np.inf, "none", 1.0))
-    one = tuple(a[:1] for a in small[1])
+    # One photon that arrived from the front, so the estimates are not all zero.
+    front = int(np.argmax(small[1][1] @ small[3][0] < 0))
+    one = tuple(a[front:front + 1] for a in small[1])
     cases.append(("a map of a single photon, k = 1", one, small[2], small[3], small[4], 1, np.inf, "none", 1.0))
     cases.append(("a single shading point", small[1], small[2][:1], small[3][:1], small[4][:1], 7, np.inf, "none", 1.0))
     cases.append(("no shading points at all", small[1], small[2][:0], small[3][:0], small[4][:0], 7, np.inf, "none", 1.0))
