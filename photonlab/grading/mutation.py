@@ -49,7 +49,7 @@ EQUIVALENT_FILE = HERE / "data" / "equivalent_mutants.txt"
 #: Seconds one graded test of a mutant may take in-process at most (the reference needs
 #: < 2 s for most tests); a mutant past it, or past the test's own time limit, is killed,
 #: as the sandbox's time limit would kill it.
-TEST_TIMEOUT = 8.0
+TEST_TIMEOUT = 20.0
 
 #: Lesson 05's ``locate_photons`` is the reference tree's own query. The bundle copies the
 #: tree class, and the submission runs the copy's (mutated) query on the tree it is given.
