@@ -292,6 +292,8 @@ def _domain_cases(seed):
     cases.append(("photons on a grid, many at equal distances (ties)", grid, centres.astype(float), 9, np.inf))
     # max_radius = 2 exactly: photons at distance exactly 2 (d² = 4) are in (distance ≤ max_radius).
     cases.append(("ties within a radius, photons exactly at max_radius", grid, np.round(centres), 30, 2.0))
+    # A large k: the search's first bound comes from a subtree only a few times k in size.
+    cases.append(("k = 200 in a cloud", rng.random((5000, 3)), rng.random((100, 3)), 200, np.inf))
     one = rng.random((2000, 3))
     for j in range(6):
         cases.append((f"a single query point ({j + 1})", one, rng.uniform(-0.1, 1.1, (1, 3)), 8, np.inf))
