@@ -14,9 +14,16 @@ Some mutants cannot be killed because they compute the same thing (a tolerance o
 are listed, each with a one-line reason, in ``data/equivalent_mutants.txt``; the kill rate
 is over the others::
 
-    python -m photonlab.grading.mutation                    # every lesson
-    python -m photonlab.grading.mutation --lessons 1,7 -v   # two lessons, each survivor's code
+    python -m photonlab.grading.mutation                    # every lesson (an hour on 2 cores)
+    python -m photonlab.grading.mutation --lessons 1,7 -v   # two lessons, every verdict
+    python -m photonlab.grading.mutation --lessons 10 --limit 40   # a spread sample
+    python -m photonlab.grading.mutation --ids survivors.txt       # regrade chosen mutants
     python -m photonlab.grading.mutation --list 03          # the mutants, not graded
+
+Only code that the lesson's functions can run is mutated (:func:`reachable`), and each
+mutant is graded only by the tests whose functions run the mutated one. Lesson 10's
+functions are the stages of lessons 01-05: a mutant its own suite misses is graded by the
+suite of the lesson that teaches the stage.
 
 The lines of ``equivalent_mutants.txt`` read ``lesson | mutant id | reason``; a mutant id
 is ``function+line: original -> mutated``, the line counted from the function's ``def``,
@@ -42,7 +49,7 @@ EQUIVALENT_FILE = HERE / "data" / "equivalent_mutants.txt"
 #: Seconds one graded test of a mutant may take in-process at most (the reference needs
 #: < 2 s for most tests); a mutant past it, or past the test's own time limit, is killed,
 #: as the sandbox's time limit would kill it.
-TEST_TIMEOUT = 8.0
+TEST_TIMEOUT = 20.0
 
 #: Lesson 05's ``locate_photons`` is the reference tree's own query. The bundle copies the
 #: tree class, and the submission runs the copy's (mutated) query on the tree it is given.
@@ -490,13 +497,15 @@ def load_equivalent(path=EQUIVALENT_FILE):
     return out
 
 
-def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None):
+def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None, only=None):
     """Grade every mutant of a lesson; return its list of :class:`Verdict`.
 
     Parameters
     ----------
     limit : int, optional
         Grade only every ``len / limit``-th mutant (a fixed, spread sample).
+    only : set of str, optional
+        Grade only the mutants with these ids (say, the survivors of an earlier run).
 
     Lesson 10's functions are the stages of lessons 01-05: a mutant that its own suite (the
     Box, traced and rendered) does not kill is graded by the suite of the lesson that
@@ -507,6 +516,8 @@ def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None):
     warnings.simplefilter("ignore")
     tree = bundle(lesson)
     found = mutants(lesson, tree)
+    if only is not None:
+        found = [m for m in found if m.id in only]
     if limit and len(found) > limit:
         step = len(found) / limit
         found = [found[int(i * step)] for i in range(limit)]
@@ -586,6 +597,8 @@ def main(argv=None):
     parser.add_argument("--list", metavar="LESSON", help="print the mutants of one lesson, without grading")
     parser.add_argument("--limit", type=int, help="grade at most this many mutants per lesson (a spread sample)")
     parser.add_argument("--seed", type=int, default=0, help="base seed of the graded tests (default 0)")
+    parser.add_argument("--ids", metavar="FILE", help="grade only the mutants listed in FILE as 'lesson | mutant id' "
+                                                      "lines (the survivors of an earlier run, say)")
     parser.add_argument("-v", "--verbose", action="store_true", help="print every mutant's verdict")
     args = parser.parse_args(argv)
     if args.list:
@@ -604,11 +617,24 @@ def main(argv=None):
     except (ImportError, ValueError, OSError):
         pass
     equivalent = load_equivalent()
+    wanted = None
+    if args.ids:
+        try:
+            text = Path(args.ids).read_text()
+        except OSError as exc:
+            parser.error(f"cannot read --ids {args.ids}: {exc.strerror}")
+        wanted = {}
+        for line in text.splitlines():
+            parts = [p.strip() for p in line.split(" | ")]
+            if len(parts) >= 2 and not line.lstrip().startswith("#"):
+                wanted.setdefault(parts[0], set()).add(parts[1])
+        lessons = [l for l in lessons if l.folder in wanted]
     results = {}
     t0 = time.perf_counter()
     for lesson in lessons:
         t1 = time.perf_counter()
-        results[lesson.folder] = run_lesson(lesson, seed=args.seed, verbose=args.verbose, limit=args.limit)
+        results[lesson.folder] = run_lesson(lesson, seed=args.seed, verbose=args.verbose, limit=args.limit,
+                                            only=None if wanted is None else wanted[lesson.folder])
         v = results[lesson.folder]
         print(f"{lesson.folder}: {sum(x.killed for x in v)}/{len(v)} killed in {time.perf_counter() - t1:.0f} s",
               flush=True)

@@ -290,7 +290,14 @@ def _domain_cases(seed):
     grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
     centres = rng.integers(1, 10, (120, 3)) + np.where(rng.random((120, 1)) < 0.5, 0.5, 0.0)
     cases.append(("photons on a grid, many at equal distances (ties)", grid, centres.astype(float), 9, np.inf))
-    cases.append(("ties within a radius", grid, centres.astype(float), 30, 1.5))
+    # max_radius = 2 exactly: photons at distance exactly 2 (d² = 4) are in (distance ≤ max_radius).
+    cases.append(("ties within a radius, photons exactly at max_radius", grid, np.round(centres), 30, 2.0))
+    # A large k: the search's first bound comes from a subtree only a few times k in size.
+    cases.append(("k = 200 in a cloud", rng.random((5000, 3)), rng.random((100, 3)), 200, np.inf))
+    one = rng.random((2000, 3))
+    for j in range(6):
+        cases.append((f"a single query point ({j + 1})", one, rng.uniform(-0.1, 1.1, (1, 3)), 8, np.inf))
+    cases.append(("two query points", one, rng.random((2, 3)), 3, 0.2))
     dense = rng.random((20_000, 3))
     cases.append(("a dense cloud, k = 50 above the photons within max_radius", dense, rng.random((150, 3)), 50, 0.03))
     flat = np.column_stack([rng.random(4000) * 100, rng.random(4000) * 100, rng.random(4000) * 1e-3])
