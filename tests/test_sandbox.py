@@ -171,3 +171,21 @@ def test_ctrl_c_stops_grading_at_once_and_leaves_nothing(tmp_path):
     if os.geteuid() == 0:
         assert not [p for uid in range(62500, 62564) for p in sandbox.processes_of(uid)]
     assert not list(tmp.iterdir())
+
+
+@needs_jail
+def test_warnings_of_the_students_code_come_in_a_section_of_their_own(tmp_path):
+    f = tmp_path / "exercise.py"
+    f.write_text(GOOD.replace("return v / np.linalg.norm(v, axis=1, keepdims=True)",
+                              "print('debug: normalising')\n    return v / (0 * v)"))
+    from photonlab.grading.report import format_check, gradescope
+
+    result = run_lesson(SETUP, f)
+    o = {x.name: x for x in result.outcomes}["normalize_rows"]
+    assert not o.passed and "NaN" in o.feedback and "Warning" not in o.feedback
+    assert any(w.startswith("RuntimeWarning: invalid value encountered in divide (exercise.py, line") for w in o.warnings)
+    assert "RuntimeWarning" not in o.printed and "debug: normalising" in o.printed
+    text = format_check(result)
+    assert "warnings from your code: RuntimeWarning" in text and "your code printed: debug" in text
+    (test,) = [t for t in gradescope([result])["tests"] if t["name"].endswith(o.title)]
+    assert "\n\nWarnings from your code:\nRuntimeWarning" in test["output"]

@@ -86,6 +86,14 @@ def encode_result(ok, message="", arrays=None, echo=None):
     return header + b"\n" + b"".join(blobs)
 
 
+def add_to_echo(payload, values):
+    """The ``RSLT`` payload with ``values`` added to its echo (the arrays untouched)."""
+    cut = payload.index(b"\n")
+    header = json.loads(payload[:cut])
+    header["echo"].update(values)
+    return json.dumps(header).encode() + payload[cut:]
+
+
 def split_frames(data):
     """The frames in ``data`` as a list of (kind, payload); raise ChannelError if malformed."""
     frames, pos = [], 0

@@ -40,6 +40,8 @@ def format_check(result, verbose=False):
         out.append(f"  {mark}  {_points(o.score):>3}/{_points(o.points):<3} {o.title}")
         if not o.passed or verbose:
             out.append(_wrap(o.feedback, " " * 16))
+            if o.warnings and not o.passed:
+                out.append(_wrap("warnings from your code: " + "; ".join(o.warnings), " " * 16))
             if o.printed and not o.passed:
                 out.append(_wrap("your code printed: " + o.printed[-400:], " " * 16))
     out.append("")
@@ -92,6 +94,8 @@ def gradescope(results, elapsed=0.0, output="", extra_data=None):
         number = r.lesson.split("_", 1)[0].lstrip("0") or "0"
         for i, o in enumerate(r.outcomes, 1):
             text = o.feedback
+            if o.warnings and not o.passed:
+                text += "\n\nWarnings from your code:\n" + "\n".join(o.warnings)
             if o.printed and not o.passed:
                 text += "\n\nYour code printed:\n" + o.printed[-1000:]
             tests.append({

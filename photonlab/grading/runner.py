@@ -59,6 +59,8 @@ class Outcome:
     pvalues : list of (str, float)
     printed : str
         The tail of what the student's code printed, if anything.
+    warnings : list of str
+        The distinct warnings the student's code raised (NumPy's divide by zero, say).
     """
 
     lesson: str
@@ -72,6 +74,7 @@ class Outcome:
     elapsed: float = 0.0
     pvalues: list = field(default_factory=list)
     printed: str = ""
+    warnings: list = field(default_factory=list)
 
 
 _loaded_suites = {}
@@ -497,9 +500,14 @@ def run_one(test, path, seed, *, sandbox=True, student=None, time_scale=1.0, sta
         if status.get("import_timeout"):
             return _outcome(test, False, f"importing {Path(path).name} did not finish within "
                                          f"{IMPORT_TIMEOUT:.0f} s", time.perf_counter() - t0, printed=printed)
+        raised = status.get("echo", {}).get("warnings", [])
+        raised = [str(w)[:300] for w in raised[:5]] if isinstance(raised, list) else []
         if not status["ok"]:
-            return _outcome(test, False, status["message"], time.perf_counter() - t0, printed=printed)
+            outcome = _outcome(test, False, status["message"], time.perf_counter() - t0, printed=printed)
+            outcome.warnings = raised
+            return outcome
     else:
+        raised = []
         from ..errors import StageError
         from .student import Student, StudentError
         from .worker import _plain
@@ -520,7 +528,9 @@ def run_one(test, path, seed, *, sandbox=True, student=None, time_scale=1.0, sta
         problem = structure.mismatch(test, outputs)
         if problem:
             passed, feedback = False, problem
-    return _outcome(test, passed, feedback, time.perf_counter() - t0, pvalues, printed)
+    outcome = _outcome(test, passed, feedback, time.perf_counter() - t0, pvalues, printed)
+    outcome.warnings = raised
+    return outcome
 
 
 def is_reference(path):

@@ -41,6 +41,18 @@ def _plain(outputs):
     return plain
 
 
+def _warnings(caught, root, most=5):
+    """The distinct warnings raised in the student's files, as short lines."""
+    lines = []
+    for w in caught:
+        if root and not str(w.filename).startswith(root):
+            continue
+        line = f"{w.category.__name__}: {w.message} ({str(w.filename).rsplit('/', 1)[-1]}, line {w.lineno})"
+        if line not in lines:
+            lines.append(line[:300])
+    return lines[:most]
+
+
 def load_suite_from(spec):
     """The suite a request names: ``{"module": name}`` or ``{"source": text, "name": ...}``."""
     if "module" in spec:
@@ -113,7 +125,13 @@ def main():
     def send(kind, payload):
         channel.write_frame(RESULT_FD, kind, payload)
 
-    payload = run(request, send)
+    import warnings
+
+    # The student's warnings go back in a section of their own, not into what it prints.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        payload = run(request, send)
+    payload = channel.add_to_echo(payload, {"warnings": _warnings(caught, request.get("student_root", ""))})
     sys.stdout.flush()
     sys.stderr.flush()
     send(b"RSLT", payload)
