@@ -294,6 +294,9 @@ def _domain_cases(seed):
     cases.append(("ties within a radius, photons exactly at max_radius", grid, np.round(centres), 30, 2.0))
     # A large k: the search's first bound comes from a subtree only a few times k in size.
     cases.append(("k = 200 in a cloud", rng.random((5000, 3)), rng.random((100, 3)), 200, np.inf))
+    # ...and many queries at large k, some outside the cloud, where a first bound taken one
+    # place too early shows: a query then misses photons of its k nearest.
+    cases.append(("k = 150, 1500 queries", rng.random((5000, 3)), rng.uniform(-0.2, 1.2, (1500, 3)), 150, np.inf))
     one = rng.random((2000, 3))
     for j in range(6):
         cases.append((f"a single query point ({j + 1})", one, rng.uniform(-0.1, 1.1, (1, 3)), 8, np.inf))
