@@ -57,12 +57,14 @@ def _maps_statistics(pipeline, n, rng):
 
 
 def render_box(pipeline, seed):
-    """Trace the Box's maps with ``pipeline`` and render it small; return the term means.
+    """Trace the Box's maps with ``pipeline`` and render it small.
 
     Returns
     -------
-    ndarray of shape (5,)
+    means : ndarray of shape (5,)
         Mean luminance of the image and of the direct, specular, caustics and indirect terms.
+    indirect : ndarray of shape (height, width)
+        The luminance of the indirect term, pixel by pixel.
     """
     from ...render.renderer import TERMS, render, settings_for
     from ...tracer import trace_photons
@@ -79,11 +81,31 @@ def render_box(pipeline, seed):
         result = render(scene, settings, maps=maps)
     lum = scenes.LUMINANCE
     terms = [float((result.terms[t] @ lum).mean()) if t in result.terms else 0.0 for t in TERMS]
-    return np.array([float((result.image @ lum).mean()), *terms])
+    indirect = result.terms["indirect"] @ lum if "indirect" in result.terms else np.zeros(result.image.shape[:2])
+    return np.array([float((result.image @ lum).mean()), *terms]), indirect
+
+
+def image_scores(reference, image):
+    """PSNR (dB) and SSIM of ``image`` against ``reference`` (scikit-image's metrics).
+
+    Parameters
+    ----------
+    reference, image : ndarray of shape (h, w)
+        Luminance; the data range is the reference's maximum.
+    """
+    from skimage.metrics import peak_signal_noise_ratio, structural_similarity
+
+    rng = float(reference.max()) or 1.0
+    image = np.nan_to_num(np.asarray(image, float), nan=0.0, posinf=rng, neginf=0.0)
+    with np.errstate(divide="ignore"):
+        psnr = peak_signal_noise_ratio(reference, image, data_range=rng)
+    ssim = structural_similarity(reference, image, data_range=rng, win_size=7)
+    return float(psnr), float(ssim)
 
 
 def _render_key():
-    return f"{scenes.fingerprint(scenes.box())}/{RENDER_PHOTONS}/{sorted(RENDER.items())}"
+    # v2: the mean indirect image and the reference's own image scores are stored too.
+    return f"{scenes.fingerprint(scenes.box())}/{RENDER_PHOTONS}/{sorted(RENDER.items())}/v2"
 
 
 def generate_render_reference(runs=RENDERS, seed=20240602, progress=print):
@@ -93,9 +115,15 @@ def generate_render_reference(runs=RENDERS, seed=20240602, progress=print):
     from ...pipeline import Pipeline
 
     t0 = time.perf_counter()
-    means = np.array([render_box(Pipeline(), [seed, i]) for i in range(runs)])
-    progress(f"render reference: {runs} renderings in {time.perf_counter() - t0:.1f} s")
-    return {"means": means, "key": np.array(_render_key())}
+    runs = [render_box(Pipeline(), [seed, i]) for i in range(runs)]
+    means = np.array([m for m, _ in runs])
+    images = np.array([img for _, img in runs])
+    indirect = images.mean(axis=0)
+    # How far one reference rendering is from the mean of the others: the scale on which a
+    # student's image scores are read.
+    loo = np.array([image_scores((images.sum(axis=0) - img) / (len(images) - 1), img) for img in images])
+    progress(f"render reference: {len(runs)} renderings in {time.perf_counter() - t0:.1f} s")
+    return {"means": means, "indirect": indirect, "scores": loo, "key": np.array(_render_key())}
 
 
 def load_render_reference():
@@ -106,7 +134,7 @@ def load_render_reference():
         if str(data["key"]) != _render_key():
             raise RuntimeError("the render reference data was made for another Box or other settings; regenerate it "
                                "with `python -m photonlab.grading.reference_data --render`")
-        return data["means"]
+        return {"means": data["means"], "indirect": data["indirect"], "scores": data["scores"]}
 
 
 # ------------------------------------------------------------------- the photon maps
@@ -185,7 +213,8 @@ def _(out, seed, ctx):
 @SUITE.test("the Box rendered from your photon maps: the indirect light as bright as the reference's", points=4,
             uses=ALL, stats=1, timeout=40)
 def rendering(student, seed):
-    return {"means": render_box(_pipeline(student), seed)}
+    means, indirect = render_box(_pipeline(student), seed)
+    return {"means": means, "indirect": indirect}
 
 
 @rendering.judge
@@ -194,8 +223,13 @@ def _(out, seed, ctx):
 
     from ...render.renderer import TERMS
 
-    ref = load_render_reference()
+    data = load_render_reference()
+    ref = data["means"]
     mine = out["means"]
+    psnr, ssim = image_scores(data["indirect"], out["indirect"])
+    lo_psnr, lo_ssim = data["scores"].min(axis=0)
+    images = (f"its indirect image scores PSNR {psnr:.1f} dB and SSIM {ssim:.2f} against the reference's mean "
+              f"(one reference rendering scores at least {lo_psnr:.1f} dB and {lo_ssim:.2f})")
     n = len(ref)
     mu, sd = ref.mean(axis=0), ref.std(axis=0, ddof=1)
     # The direct term does not depend on the photon maps, and the caustics and specular
@@ -222,10 +256,11 @@ def _(out, seed, ctx):
         detail = "; ".join(parts) if parts else "no single term stands out"
         return (f"the indirect light of the Box rendered from your global map is "
                 f"{mine_lit / lit.mean():.3f} times the reference's on average "
-                f"(t = {score:.2f}, p = {p:.2g}): {detail}" + (f" — {named[0]}" if named else ""))
+                f"(t = {score:.2f}, p = {p:.2g}): {detail}" + (f" — {named[0]}" if named else "")
+                + f"; {images}")
 
     ctx.require(p, why, "render mean")
-    return f"as bright as the reference's (indirect light {mine_lit / lit.mean():.3f} times, p = {p:.2g})"
+    return f"as bright as the reference's (indirect light {mine_lit / lit.mean():.3f} times, p = {p:.2g}); {images}"
 
 
 # ------------------------------------------------------------- the whole domain (hidden)
