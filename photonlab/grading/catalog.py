@@ -106,7 +106,7 @@ def find_lesson(text):
     known = ", ".join(f"{l.folder} ({l.short})" for l in LESSONS)
     names = [n for l in LESSONS for n in (l.folder, l.short)]
     hint = did_you_mean(key, names).lstrip("; ")
-    raise OptionError(f"no lesson {text!r}" + (f"; {hint}" if hint else "") + f". The graded lessons are: {known}")
+    raise OptionError(f"no lesson {text!r}" + (f"; {hint} " if hint else ". ") + f"The graded lessons are: {known}")
 
 
 def lessons_dir():
