@@ -60,6 +60,13 @@ def _seed(text):
     return value
 
 
+def _progress(text, end="\n"):
+    """A progress line on stderr (the table and the report go to stdout)."""
+    import sys
+
+    print(text, end=end, file=sys.stderr, flush=True)
+
+
 def fresh_seed():
     """A secret seed for one grading run: nobody can precompute its test inputs."""
     import secrets
@@ -139,6 +146,7 @@ def _cmd_check(args):
     path = find_exercise(lesson, args.file)
     _prepare(quiet=True)
     seed = fresh_seed() if args.seed is None else args.seed
+    _progress(f"grading {lesson.folder} ({path}) ...")
     result = run_lesson(lesson, path, seed=seed, jobs=args.jobs)
     print(format_check(result, verbose=args.verbose))
     print(f"  seed {seed} (photonlab check {lesson.short} --seed {seed} repeats this run)")
@@ -208,8 +216,11 @@ def _cmd_grade(args):
             if chosen:
                 results.append(_not_submitted(lesson, extra.get(lesson.folder, ())))
             continue
-        results.append(run_lesson(lesson, path, hidden=True, extra_suites=extra.get(lesson.folder, ()),
-                                  seed=seed, jobs=args.jobs, masks=masks))
+        _progress(f"grading {lesson.folder} ...", end="")
+        result = run_lesson(lesson, path, hidden=True, extra_suites=extra.get(lesson.folder, ()),
+                            seed=seed, jobs=args.jobs, masks=masks)
+        _progress(f" {result.score:g}/{result.max_score:g} ({result.elapsed:.1f} s)")
+        results.append(result)
     if not results:
         names = ", ".join(l.folder for l in LESSONS)
         raise OptionError(f"no lesson found in {root}; expected folders such as {names}, each with exercise.py")
