@@ -87,7 +87,7 @@ def check_output(path, option, formats):
         close = difflib.get_close_matches(suffix, list(formats), n=1, cutoff=0.5)
         hint = f"; did you mean {path.with_suffix(close[0]).name}?" if close else ""
         kinds = ", ".join(f"{k} ({v})" for k, v in formats.items())
-        raise OptionError(f"{option} {path}: cannot write {suffix} files{hint} This option writes {kinds}")
+        raise OptionError(f"{option} {path}: cannot write {suffix} files{hint or '.'} This option writes {kinds}")
     folder = path.parent
     while not folder.exists():
         folder = folder.parent
