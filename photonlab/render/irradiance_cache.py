@@ -45,6 +45,7 @@ class IrradianceCache:
     surface: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     gradients: bool = False
     limit_radius: bool = True
+    neighbour_clamp: bool = True
     grad_r: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)))
     grad_t: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)))
     _tree: object = None
@@ -92,6 +93,21 @@ class IrradianceCache:
         self.grad_r = np.concatenate([self.grad_r, zero if grad_r is None else grad_r])
         self.grad_t = np.concatenate([self.grad_t, zero if grad_t is None else grad_t])
         self._tree = cKDTree(self.position)
+        if self.neighbour_clamp:
+            self._clamp_to_neighbours()
+
+    def _clamp_to_neighbours(self, neighbours=16, passes=2):
+        # Neighbour clamping (Křivánek et al. 2006): R_i ≤ R_j + |x_i − x_j|. A record's
+        # harmonic distance reads the far walls it sees, not the wall beside it that bends
+        # E; a record close to that wall has a small R, and the triangle inequality carries
+        # the scale of change to the records around it. Without it, records in the open reach
+        # over the darker strip along an edge and lift it (the cache's bias in the Box).
+        k = min(neighbours, len(self))
+        if k < 2:
+            return
+        dist, idx = self._tree.query(self.position, k=k)
+        for _ in range(passes):
+            self.radius = np.minimum(self.radius, (self.radius[idx] + dist).min(axis=1))
 
     def interpolate(self, point, normal, neighbours=24, surface=None):
         """Interpolated irradiance and whether any record is valid at each point.
@@ -175,6 +191,17 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
             e_t, covered = cache.interpolate(point[todo], normal[todo], surface=surface[todo])
         e[todo[covered]] = e_t[covered]
         todo = todo[~covered]
+        if not len(todo) and cache.neighbour_clamp:
+            # Later records shrank the radii of earlier ones, so a point interpolated in an
+            # early round may have used a record that no longer reaches it: interpolate every
+            # point once more with the final records, and fill what is now uncovered.
+            final = np.arange(m)
+            if surface is None:
+                e_t, covered = cache.interpolate(point, normal)
+            else:
+                e_t, covered = cache.interpolate(point, normal, surface=surface)
+            e[covered] = e_t[covered]
+            todo = final[~covered]
         if not len(todo):
             break
         count = min(len(todo), max(min_round, int(per_round * len(todo))))
