@@ -28,7 +28,8 @@ from .errors import OptionError
 from .pipeline import Pipeline
 from .scenes.model import PointLight, SkyLight, SpotLight, SquareLight, SunLight
 from .stages.aiming import aim_at_spheres, aim_parallel
-from .render.surfaces import AIR, glass_crossing, open_density, open_side, touching_planes
+from .render.surfaces import (AIR, glass_crossing, isotropic_density, open_density, open_side, spot_density,
+                              touching_planes)
 from .stages.roulette import REFLECT, TRANSMIT
 
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
@@ -141,12 +142,14 @@ def _emit(scene, pipeline, n, rng, aimed):
         if not aimed:
             if isinstance(light, PointLight):
                 o, d, pw = pipeline.point_emission(light.position, flux, int(n_l), rng)
-                o, d = open_side(scene, light.position, d)
+                o, d, w = open_side(scene, light.position, d)
+                pw = pw * w[:, None]
             elif isinstance(light, SquareLight):
                 o, d, pw = pipeline.square_emission(light.corner, light.edge_u, light.edge_v, flux, int(n_l), rng)
             elif isinstance(light, SpotLight):
                 o, d, pw = pipeline.spot_emission(light.position, light.axis, light.cutoff_deg, flux, int(n_l), rng)
-                o, d = open_side(scene, light.position, d)
+                o, d, w = open_side(scene, light.position, d, *spot_density(light))
+                pw = pw * w[:, None]
             elif isinstance(light, SkyLight):
                 c, r = scene.bounding_sphere
                 o, d, pw = pipeline.sky_emission(light.radiance, light.up, c, r, int(n_l), rng)
@@ -197,12 +200,9 @@ def _emit_aimed(scene, light, flux, n, rng, centers, radii):
         p = np.maximum(direction @ light.normal, 0.0) / np.pi
     if isinstance(light, (PointLight, SpotLight)) and len(touching_planes(scene, light.position)):
         # A light on a wall sends its whole flux into the open side (see open_side).
-        if isinstance(light, PointLight):
-            p = open_density(scene, light.position, direction, lambda w: np.full(len(w), 1.0 / (4 * np.pi)))
-        else:
-            p = open_density(scene, light.position, direction,
-                             lambda w: np.where(w @ light.axis >= cos_cut, 1.0 / (2 * np.pi * (1 - cos_cut)), 0.0))
-        origin, _ = open_side(scene, light.position, direction)
+        density = (isotropic_density, "isotropic") if isinstance(light, PointLight) else spot_density(light)
+        p = open_density(scene, light.position, direction, *density)
+        origin, _, _ = open_side(scene, light.position, direction, *density)
     return origin, direction, np.outer(p / q, flux / n)
 
 

@@ -242,6 +242,98 @@ def test_point_light_on_the_floor_lights_the_ceiling_with_twice_its_intensity():
     assert (e[1] == 0).all()
 
 
+WEDGE = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(0.75)]])  # A, B, C of an equilateral triangle
+
+
+def wedge_room(light):
+    """A closed prism, 1 deep in z, over the equilateral triangle ABC: its floor AB and its
+    wall AC meet at 60° along the edge through A, where no mirror image of the open wedge
+    tiles the sphere (mirroring is exact only for planes at right angles)."""
+    a, b, c = (np.array([x, y, 0.0]) for x, y in WEDGE)
+    z = np.array([0.0, 0.0, 1.0])
+    quads = [(a, b), (b, c), (c, a)]
+    tris = []
+    for p, q in quads:
+        tris += [[p, q, q + z], [p, q + z, p + z]]
+    tris += [[a, b, c], [a + z, b + z, c + z]]
+    return parse_scene({
+        "name": "wedge_room",
+        "materials": {"wall": {"type": "diffuse", "reflectance": [RHO] * 3}},
+        "meshes": [mesh(np.array(tris), "wall", "prism")],
+        "lights": [{"type": "point", "position": list(map(float, light)), "flux": [1.0] * 3}],
+    })
+
+
+def in_wedge(position, normal):
+    """Inside the prism (its triangle and 0 ≤ z ≤ 1, to rounding) with the normal facing in."""
+    (ax, ay), (bx, by), (cx, cy) = WEDGE
+    x, y = position[:, 0], position[:, 1]
+    tol = 1e-9
+    inside = (y >= -tol) & (np.sqrt(3) * x - y >= -tol) & (np.sqrt(3) * (1 - x) - y >= -tol)
+    inside &= (position[:, 2] >= -tol) & (position[:, 2] <= 1 + tol)
+    centroid = np.array([0.5, np.sqrt(0.75) / 3, 0.5])
+    return inside & (np.einsum("ij,ij->i", normal, centroid - position) > 0)
+
+
+def test_point_light_on_a_60_degree_edge_keeps_its_energy():
+    """A point light on the 60° edge of a closed prism sends its flux into the open sixth of
+    the sphere (f = 1/6), each photon there carrying Φ / (f N): every photon stays in the room
+    and the stored flux is Φ / (1 − ρ). A photon now adds K / f with probability f, so
+    ``σ = Φ √((1 + ρ) / f − 1) / ((1 − ρ) √N)`` (1.6 % at N = 40 000), held to 4σ."""
+    from photonlab.render.surfaces import open_fraction, isotropic_density
+
+    scene = wedge_room([0.0, 0.0, 0.5])
+    f = open_fraction(scene, np.array([0.0, 0.0, 0.5]), isotropic_density, "isotropic")
+    assert abs(f - 1 / 6) < 1e-12, f  # the open share in closed form: 60° / 360°
+    g = trace_photons(scene, 40_000, 0, rng=11).global_map
+    assert in_wedge(g.position, g.normal).all(), "photons stored outside the prism: light left it"
+    stored = g.power[:, 0].sum()
+    sigma = np.sqrt((1 + RHO) / f - 1) / (1 - RHO) / np.sqrt(g.emitted)
+    assert abs(stored - 1 / (1 - RHO)) < 4 * sigma, f"stored {stored:.4f}, expected {1 / (1 - RHO):.4f} ± {sigma:.4f}"
+
+
+def test_point_light_on_a_60_degree_edge_lights_the_far_wall_with_six_times_its_intensity():
+    """Direct term (no noise: exact to rounding): a point on the far wall BC straight across
+    from the light gets ``E = Φ / (f 4π d²)``, d = √3/2, and nothing lands beyond the planes.
+    Photons (N = 200 000 emitted): the flux they carry to the far wall is Φ Ω / (4π f), with
+    Ω the solid angle of the 1 × 1 wall from its centre's normal at distance d; each emitted
+    photon adds Φ / (f N) with probability p = Ω / (4π), so ``σ = Φ √(p (1 − p) / N) / f``
+    (0.4 % here), held to 4σ."""
+    from photonlab.render.direct import irradiance_direct
+    from photonlab.tracer import _emit
+
+    light = np.array([0.0, 0.0, 0.5])
+    scene = wedge_room(light)
+    d = np.sqrt(0.75)
+    out = np.array([np.sqrt(0.75), 0.5, 0.0])  # BC's normal out of the prism
+    foot = np.array([0.75, np.sqrt(0.75) / 2, 0.5])
+    behind = np.array([[0.5, -1e-3, 0.5], [-0.3, 0.3, 0.5]])
+    e = irradiance_direct(scene, np.vstack([foot, behind]), np.array([-out, [0, -1, 0], [-0.866, 0.5, 0]]),
+                          np.random.default_rng(0))
+    np.testing.assert_allclose(e[0], 6 / (4 * np.pi * d * d), rtol=1e-12)
+    assert (e[1:] == 0).all()
+
+    from photonlab.pipeline import Pipeline
+
+    n = 200_000
+    o, w, power = _emit(scene, Pipeline(), n, np.random.default_rng(5), False)
+    live = power[:, 0] > 0
+    assert (w[live] @ np.array([0.0, 1.0, 0.0]) > 0).all() and (w[live] @ np.array([np.sqrt(0.75), -0.5, 0]) > 0).all()
+    t = d / (w @ out)
+    hit = live & (t > 0)
+    p_hit = o[hit] + t[hit, None] * w[hit]
+    on_wall = np.abs(p_hit[:, 2] - 0.5) <= 0.5
+    along = (p_hit - foot) @ np.array([-0.5, np.sqrt(0.75), 0.0])
+    on_wall &= np.abs(along) <= 0.5
+    flux = power[hit][on_wall, 0].sum()
+    a = b = 0.5
+    omega = 4 * np.arcsin(a * b / np.sqrt((a * a + d * d) * (b * b + d * d)))
+    p = omega / (4 * np.pi)
+    expected = p * 6
+    sigma = np.sqrt(p * (1 - p) / n) * 6
+    assert abs(flux - expected) < 4 * sigma, f"{flux:.4f} vs {expected:.4f} (σ {sigma:.4f})"
+
+
 def mirror_box(reflectance):
     return {
         "name": "mirror_box",

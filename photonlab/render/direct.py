@@ -13,7 +13,7 @@ spot's cone) intensity over ``|x − y|²``; the sun gives ``E cos θ_x``.
 import numpy as np
 
 from ..scenes.model import PointLight, SpotLight, SquareLight, SunLight
-from .surfaces import open_density
+from .surfaces import isotropic_density, open_density, spot_density
 
 
 def _visible(scene, point, normal, to_light, distance):
@@ -88,14 +88,10 @@ def irradiance_direct(scene, point, normal, rng, light_samples=4):
             # Intensity over flux, the density of the light's directions; a light on a wall
             # shines all of its flux into the open side (surfaces.open_side).
             if isinstance(light, PointLight):
-                def density(v):
-                    return np.full(len(v), 1.0 / (4 * np.pi))
+                density = (isotropic_density, "isotropic")
             else:
-                cos_c = np.cos(np.radians(light.cutoff_deg))
-
-                def density(v, axis=light.axis, cos_c=cos_c):
-                    return np.where(v @ axis >= cos_c, 1.0 / (2 * np.pi * (1 - cos_c)), 0.0)
-            intensity = np.outer(open_density(scene, light.position, -w, density), light.flux)
+                density = spot_density(light)
+            intensity = np.outer(open_density(scene, light.position, -w, *density), light.flux)
             ok = cos_x > 0
             g = np.zeros(m)
             if ok.any():

@@ -100,40 +100,125 @@ def touching_planes(scene, position):
     return out
 
 
-def open_side(scene, position, direction):
+def _perpendicular(planes):
+    """bool: the touching planes meet at right angles (or there is at most one)."""
+    g = planes @ planes.T
+    return bool(np.all(np.abs(g - np.diag(np.diag(g))) < 1e-9))
+
+
+def _sphere_quadrature(count=1 << 20):
+    """``count`` near-uniform unit directions (a spherical Fibonacci lattice), each standing
+    for ``4π / count`` sr: a deterministic rule whose error on a cone bounded by great
+    circles is about 1e-5 of its solid angle at this count."""
+    i = np.arange(count) + 0.5
+    z = 1.0 - 2.0 * i / count
+    phi = np.pi * (3.0 - np.sqrt(5.0)) * i
+    r = np.sqrt(1.0 - z * z)
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
+
+
+def open_fraction(scene, position, density, key):
+    """The share of a light's own directional ``density`` that points into the open side
+    of the planes it touches, ``∫_open p dω / ∫ p dω``, by :func:`_sphere_quadrature`
+    (cached per light under ``key``); in closed form for an isotropic light. Rejection of
+    the closed directions divides by it."""
+    cache_key = ("open_fraction", tuple(np.asarray(position, float)), key)
+    if cache_key in scene._cache:
+        return scene._cache[cache_key]
+    planes = touching_planes(scene, position)
+    w = _sphere_quadrature()
+    p = density(w)
+    inside = np.all(w @ planes.T > 0, axis=1)
+    frac = float(p[inside].sum() / p.sum()) if p.sum() > 0 else 1.0
+    if key == "isotropic" and len(planes) in (2, 3):
+        # Exact for an isotropic light: the open cone of two planes is a lune of area 2α,
+        # of three a spherical triangle of area α₁₂ + α₁₃ + α₂₃ − π (Girard), with α the
+        # open dihedral angles π − acos(n_i · n_j). Girard holds only if all three planes
+        # bound the cone; the quadrature says whether they do.
+        alpha = [np.pi - np.arccos(np.clip(planes[i] @ planes[j], -1.0, 1.0))
+                 for i in range(len(planes)) for j in range(i + 1, len(planes))]
+        exact = (2 * alpha[0] if len(planes) == 2 else sum(alpha) - np.pi) / (4 * np.pi)
+        if abs(exact - frac) < 1e-3:
+            frac = float(exact)
+    scene._cache[cache_key] = frac
+    return frac
+
+
+def open_side(scene, position, direction, density=None, key=None):
     """Turn a point light's photons away from the surfaces it lies on.
 
-    Each photon heading into a touching plane is mirrored about it, so the whole flux
-    leaves into the open side; the directions stay uniform there, with ``2^k`` times the
-    density for k planes (exact for one wall and for a room's perpendicular corners).
+    - One plane, or planes at right angles (a room's edges and corners): each photon
+      heading into a touching plane is mirrored about it, so the whole flux leaves into the
+      open side; the directions stay uniform there, with ``2^k`` times the density for k
+      planes. Exact, and no photon is lost.
+    - Planes at any other angle (a light on the edge of a wedge): mirror images of the open
+      cone no longer tile the sphere, so the photons into a closed side are dropped (weight
+      0) and the others carry ``1 / f`` of their power, ``f`` the open share of the light's
+      density (:func:`open_fraction`). Exact for a point light; for a spot light up to the
+      quadrature of ``f`` (about 1e-5).
+
+    The open side is the intersection of the planes' open half spaces (see
+    :func:`touching_planes`): right for a light in a concave edge or corner, not for a light
+    on a convex edge (the outside of a box), whose open side is their union.
 
     Parameters
     ----------
     scene : Scene
     position : ndarray of shape (3,)
     direction : ndarray of shape (n, 3)
+    density : callable, optional
+        The light's own directional density (see :func:`open_density`); needed only for
+        planes that are not perpendicular (isotropic if not given).
+    key : hashable, optional
+        Names the density in the cache of :func:`open_fraction`.
 
     Returns
     -------
     origin, direction : ndarray of shape (n, 3)
         Origins moved off the planes to the open side (by the floating-point error bound),
         and the turned directions.
+    weight : ndarray of shape (n,)
+        Factor on each photon's power: 1 with mirroring, else ``1_open / f``.
     """
     planes = touching_planes(scene, position)
     origin = np.broadcast_to(np.asarray(position, float), direction.shape).copy()
+    weight = np.ones(len(direction))
+    if _perpendicular(planes):
+        for n in planes:
+            cos = direction @ n
+            direction = np.where((cos < 0)[:, None], direction - 2.0 * cos[:, None] * n, direction)
+    else:
+        if density is None:
+            density, key = isotropic_density, "isotropic"
+        f = open_fraction(scene, position, density, key)
+        weight = np.all(direction @ planes.T > 0, axis=1) / f
     for n in planes:
-        cos = direction @ n
-        direction = np.where((cos < 0)[:, None], direction - 2.0 * cos[:, None] * n, direction)
         origin = scene.geometry.offset_origin(origin, np.broadcast_to(n, origin.shape), np.broadcast_to(n, origin.shape))
-    return origin, direction
+    return origin, direction, weight
 
 
-def open_density(scene, position, towards, density):
+def isotropic_density(w):
+    """A point light's own directional density, ``1 / (4π)`` per steradian (w (m, 3))."""
+    return np.full(len(w), 1.0 / (4 * np.pi))
+
+
+def spot_density(light):
+    """(density, key): a spot light's own directional density (uniform in its cone, per
+    steradian) and a name for it in the cache of :func:`open_fraction`."""
+    cos_cut = np.cos(np.radians(light.cutoff_deg))
+
+    def density(w):
+        return np.where(w @ light.axis >= cos_cut, 1.0 / (2 * np.pi * (1 - cos_cut)), 0.0)
+    return density, ("spot", tuple(np.asarray(light.axis, float)), float(light.cutoff_deg))
+
+
+def open_density(scene, position, towards, density, key=None):
     """A point light's directional density after :func:`open_side` turned its photons.
 
-    A direction ω into the open side receives the photons first emitted along ω and along
-    each of its mirror images in the touching planes, so its density is the sum of
-    ``density`` over them; directions into a plane receive none.
+    With mirroring, a direction ω into the open side receives the photons first emitted
+    along ω and along each of its mirror images in the touching planes, so its density is
+    the sum of ``density`` over them; with planes that are not perpendicular it is
+    ``density / f`` in the open side. Directions into a plane receive none.
 
     Parameters
     ----------
@@ -144,6 +229,9 @@ def open_density(scene, position, towards, density):
     density : callable
         ``density(directions (m, 3)) -> (m,)``: the light's own density (per steradian,
         or any quantity proportional to it, such as the intensity over the flux).
+    key : hashable, optional
+        Names the density in the cache of :func:`open_fraction` (the same as for
+        :func:`open_side`).
 
     Returns
     -------
@@ -152,6 +240,9 @@ def open_density(scene, position, towards, density):
     planes = touching_planes(scene, position)
     if len(planes) == 0:
         return density(towards)
+    open_ = np.all(towards @ planes.T > 0, axis=1)
+    if not _perpendicular(planes):
+        return density(towards) * open_ / open_fraction(scene, position, density, key)
     total = np.zeros(len(towards))
     for signs in range(2 ** len(planes)):
         image = towards
@@ -159,7 +250,7 @@ def open_density(scene, position, towards, density):
             if signs >> i & 1:
                 image = image - 2.0 * (image @ n)[:, None] * n
         total += density(image)
-    return total * np.all(towards @ planes.T > 0, axis=1)
+    return total * open_
 
 
 def emitted_radiance(scene, origin, direction, hit):
