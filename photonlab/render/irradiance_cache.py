@@ -21,6 +21,14 @@ give less error, and the average no longer leans towards the side of a record's
 neighbourhood where E is larger (the bias of plain Ward interpolation in a corner). A record's
 R is then also limited to ``E_i / |∇_t E_i|`` (gradient limiting).
 
+Every R is also clamped by its neighbours, ``R_i ≤ R_j + |x_i − x_j|`` (Křivánek et al.
+2006). The harmonic mean distance of a record in the open reads the far walls, not the edge
+a little away where E bends; without the clamp such records reach over the darker strip
+along the Box's edges and lift it, a bias that gradients (first order) do not remove: +0.56 %
+at a = 0.4 with gradients, +0.10 % ± 0.08 % with the clamp (1 024 gather rays per record).
+Since later records shrink earlier ones' R, every point is interpolated once more with the
+final records when the cache is full.
+
 The cache fills in rounds over a batch of points: interpolate where the cache is valid,
 turn a spread-out subset of the uncovered points into new records (one gather each), repeat
 until every point is covered.
