@@ -484,11 +484,12 @@ def test_translational_gradient_beside_a_bright_wall(x, h):
 def test_irradiance_cache_with_gradients_is_unbiased_on_the_box():
     """The cache (a = 0.2, gradients) against final gathering at every point, with the same
     precomputed irradiance, at the Box's directly seen points (128², 8 repeats): the mean
-    indirect irradiance agrees to within 4σ and 0.1 % (σ from the repeats' spread, about
-    0.03 %). ``python -m photonlab.render.cache_study`` prints the whole table."""
+    indirect irradiance agrees to within 4σ, σ from the repeats' spread (measured 0.02 %;
+    required below 0.035 %, so that 4σ is about 0.1 %), and to 0.1 % (measured −0.02 %).
+    ``python -m photonlab.render.cache_study`` prints the whole table."""
     from photonlab.render.cache_study import run
 
     (_, _, records, bias, sigma, _), = run(size=128, n_global=200_000, bounds=(0.2,), repeats=8, rms=False,
                                           modes=(True,))
-    assert sigma < 0.0005
-    assert abs(bias) < max(4 * sigma, 0.001) and abs(bias) < 0.001, f"bias {bias:+.3%} ± {sigma:.3%}"
+    assert sigma < 0.00035, f"σ {sigma:.3%}: too noisy to hold the bias to 0.1 %"
+    assert abs(bias) < 4 * sigma and abs(bias) < 0.001, f"bias {bias:+.3%} ± {sigma:.3%}"
