@@ -21,7 +21,7 @@ QUALITIES = ("draft", "final")
 #: Final uses the lecture's counts (the Box: 200 000 global, 50 000 caustic photons); draft
 #: cuts everything so that every figure is made in well under three minutes.
 PRESETS = {
-    "draft": dict(size=112, render_quality="draft", n_global=20_000, n_caustic=5_000, dpi=70,
+    "draft": dict(size=112, render_quality="draft", n_global=20_000, n_caustic=5_000, dpi=80,
                   view_size=320, diagram_scale=0.5),
     "final": dict(size=512, render_quality="default", n_global=200_000, n_caustic=50_000, dpi=150,
                   view_size=640, diagram_scale=1.0),
@@ -73,37 +73,98 @@ def new_figure(width_in, height_in):
     return fig
 
 
-def save_figure(fig, out_path, quality):
-    """Write a diagram at the quality's resolution."""
+#: The smallest text of a diagram, in points at the size the deck shows it. Diagrams are
+#: designed at their slide size (13.33 × 7.5 in page): a 14 pt label stays 14 pt when
+#: projected in the deck.
+MIN_FONT_PT = 14.0
+
+
+def raise_small_text(fig, floor=MIN_FONT_PT):
+    """Set every text of ``fig`` smaller than ``floor`` points to ``floor`` (tick labels,
+    legends and annotations included)."""
+    from matplotlib.text import Text
+
+    fig.canvas.draw()  # creates the tick labels
+    for ax in fig.axes:
+        ax.tick_params(labelsize=max(floor, 10.0))
+    for t in fig.findobj(Text):
+        if t.get_fontsize() < floor:
+            t.set_fontsize(floor)
+
+
+def save_figure(fig, out_path, quality, dpi=None, floor=MIN_FONT_PT):
+    """Write a diagram at the quality's resolution (or ``dpi``), no text under ``floor`` pt.
+
+    The PNG records, in its text chunks, the figure's width in inches
+    (``photonlab:width_in``) and its smallest font in points (``photonlab:min_font_pt``):
+    the deck knows how wide it shows the figure, so ``min_font_pt × shown width / width_in``
+    is the smallest text size on the slide (:func:`photonlab.figures.deck_pdf.slide_font_sizes`).
+    """
     from ..io import atomic_write
 
     # Written and shrunk under a temporary name, then renamed: an interrupted run never
     # leaves a half-written figure in place of the committed one.
+    raise_small_text(fig, floor)
     with atomic_write(out_path) as tmp:
-        fig.savefig(tmp, dpi=preset(quality)["dpi"], facecolor="white")
-        fit_png(tmp)
+        fig.savefig(tmp, dpi=dpi or preset(quality)["dpi"], facecolor="white")
+        info = {"photonlab:width_in": f"{fig.get_figwidth():.4f}",
+                "photonlab:min_font_pt": f"{min_font_size(fig):.2f}"}
+        fit_png(tmp, info=info)
+
+
+def min_font_size(fig):
+    """The smallest font size (points) of the visible, non-empty text of a drawn figure."""
+    from matplotlib.text import Text
+
+    sizes = [t.get_fontsize() for t in fig.findobj(Text)
+             if t.get_visible() and t.get_text().strip() and _on_canvas(t, fig)]
+    return min(sizes) if sizes else float("inf")
+
+
+def _on_canvas(text, fig):
+    # Tick labels outside an axis' view limits are kept but not drawn.
+    try:
+        box = text.get_window_extent(fig.canvas.get_renderer())
+    except (RuntimeError, ValueError):
+        return True
+    w, h = fig.canvas.get_width_height()
+    return box.x1 > 0 and box.y1 > 0 and box.x0 < w and box.y0 < h and box.width > 0
+
+
+def png_text(path):
+    """The text chunks of a PNG (``{}`` if it has none)."""
+    from PIL import Image
+
+    with Image.open(path) as img:
+        return dict(getattr(img, "text", {}) or {})
 
 
 #: Committed PNGs stay below this size (the repository keeps every version of them).
 MAX_PNG_BYTES = 900_000
 
 
-def fit_png(path, max_bytes=MAX_PNG_BYTES):
+def fit_png(path, max_bytes=MAX_PNG_BYTES, info=None):
     """Re-save a PNG that is too large with an adaptive 256-colour palette.
 
     Dense point clouds and noisy renders compress badly as true colour; a dithered
     palette image of them looks the same and is a third of the size. Files already small
-    enough are left alone.
+    enough are left alone (but get the text chunks ``info``, if given).
     """
     from PIL import Image
+    from PIL.PngImagePlugin import PngInfo
 
     path = Path(path)
-    if path.stat().st_size <= max_bytes:
+    small = path.stat().st_size <= max_bytes
+    if small and not info:
         return
+    meta = PngInfo()
+    for k, v in (info or {}).items():
+        meta.add_text(k, v)
     with Image.open(path) as img:
         rgb = img.convert("RGB")
-    rgb.quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.FLOYDSTEINBERG).save(
-        path, optimize=True)
+    if not small:
+        rgb = rgb.quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.FLOYDSTEINBERG)
+    rgb.save(path, optimize=True, pnginfo=meta)
 
 
 def sibling(out_path, suffix):

@@ -246,19 +246,24 @@ def resolve_figures(slides, figures="figures", make_missing=True, out="slides/bu
 
 
 def figure_captions(figures="figures"):
-    """File name -> a line saying how it was made (photons, time, command), from the
-    records ``photonlab figures`` keeps in ``figures/figures.json``."""
-    from .readme import format_photons, format_seconds
+    """File name -> what a lecturer says under a render: its photon counts.
+
+    From the records ``photonlab figures`` keeps in ``figures/figures.json``. Only renders
+    (whose records count global and caustic photons) get one; no command, time or tool
+    name reaches the slide: those are in ``figures/README.md``.
+    """
     from .runner import load_records
 
     out = {}
-    for name, rec in load_records(figures).items():
-        line = f"{format_photons(rec.get('photons'))} · {format_seconds(rec['seconds'])}"
-        if rec.get("quality", "final") != "final":
-            line += f" ({rec['quality']})"
-        line += f" · {rec.get('command', 'photonlab figures --only ' + name)}"
+    for rec in load_records(figures).values():
+        photons = rec.get("photons")
+        if not isinstance(photons, dict) or not photons.get("global"):
+            continue
+        parts = [f"{photons['global']:,} global photons".replace(",", "\u2009")]
+        if photons.get("caustic"):
+            parts.append(f"{photons['caustic']:,} caustic photons".replace(",", "\u2009"))
         for f in rec.get("files", []):
-            out[f] = line
+            out[f] = ", ".join(parts)
     return out
 
 

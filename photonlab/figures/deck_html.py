@@ -41,14 +41,14 @@ body { margin: 0; background: #2b2b30; font-family: "DejaVu Sans", "Helvetica Ne
 .text pre { background: #f3f3f0; border: 1px solid #d8d8d0; border-radius: .4em; padding: .6em .8em;
   font-size: .78em; line-height: 1.35; overflow: hidden; }
 .math { margin: .5em 0 .5em 1em; }
-.math img { height: 2.1em; max-width: 100%; object-fit: contain; object-position: left; }
-.math img.tall { height: 3.0em; }
+.math img { max-width: 100%; height: auto; vertical-align: middle; }
+img.inline { vertical-align: middle; }
 .figs { flex: 1; display: flex; flex-direction: column; min-width: 0; min-height: 0; }
-.row { flex: 1; display: flex; gap: 2%; justify-content: center; align-items: center; min-height: 0; }
-.row img { max-width: 100%; max-height: 100%; min-width: 0; object-fit: contain; }
+.row { flex: 1; display: flex; gap: 2%; justify-content: center; align-items: stretch; min-height: 0; }
+.row img { flex: 1 1 0; width: 100%; height: 100%; min-width: 0; min-height: 0; object-fit: contain; }
 .caption { font-size: .72em; color: #555; font-style: italic; text-align: center; margin-top: .4em; }
-footer { display: flex; justify-content: space-between; border-top: 1px solid #ccc; color: #555;
-  font-size: .7em; padding: .5em 0 .8em; }
+footer { display: flex; justify-content: space-between; gap: 2em; align-self: stretch; border-top: 1px solid #ccc;
+  color: #555; font-size: .7em; padding: .5em 0 .8em; }
 footer .mid { color: #888; }
 @media print { body { background: white; } .slide { width: 100vw; height: 56.25vw; margin: 0;
   page-break-after: always; } }
@@ -94,6 +94,11 @@ def math_svg(tex, fontsize=20):
     PhotonlabError
         If mathtext cannot parse the equation (the message names it).
     """
+    return _math_svg_depth(tex, fontsize)[0]
+
+
+def _math_svg_depth(tex, fontsize=20):
+    """``(svg bytes, depth below the baseline in points)`` of an equation."""
     from matplotlib import mathtext, rcParams
     from matplotlib.font_manager import FontProperties
 
@@ -104,12 +109,52 @@ def math_svg(tex, fontsize=20):
     old = rcParams["svg.fonttype"]
     rcParams["svg.fonttype"] = "path"
     try:
-        mathtext.math_to_image(f"${tex}$", buf, prop=FontProperties(size=fontsize), dpi=100, format="svg")
+        depth = mathtext.math_to_image(f"${tex}$", buf, prop=FontProperties(size=fontsize), dpi=72,
+                                       format="svg")
     except ValueError as exc:
         raise PhotonlabError(f"cannot render the equation {tex!r}: {exc}") from None
     finally:
         rcParams["svg.fonttype"] = old
-    return buf.getvalue()
+    return buf.getvalue(), float(depth or 0.0)
+
+
+#: Equations are set this much larger than the text around them (as in the PDF deck).
+DISPLAY_MATH_SCALE = 1.3
+_MATH_PT = 20.0
+
+
+def math_img(tex, display=True):
+    """An ``<img>`` of an equation sized in ``em`` of the surrounding text.
+
+    Every equation keeps the glyph size of its font (``A + R + T = 1`` is as tall as a
+    letter, a fraction as tall as its two lines): the image's width is its natural width
+    in ems, shrunk only when it is wider than the column (``max-width``), never stretched
+    to a fixed height.
+    """
+    import re
+
+    svg, depth = _math_svg_depth(tex, _MATH_PT)
+    m = re.search(rb'width="([0-9.]+)pt"', svg)
+    width_pt = float(m.group(1)) if m else 100.0
+    scale = DISPLAY_MATH_SCALE if display else 1.0
+    width_em = width_pt / _MATH_PT * scale
+    style = f"width:{width_em:.3f}em"
+    if not display:
+        style += f";vertical-align:{-depth / _MATH_PT * scale:.3f}em"
+    cls = "" if display else " class=\"inline\""
+    return (f"<img{cls} style=\"{style}\" alt=\"{html.escape(tex)}\" "
+            f"src=\"{data_uri(svg, 'image/svg+xml')}\">")
+
+
+def inline_html(text):
+    """Escaped text with ``$...$`` spans set as inline equations."""
+    import re
+
+    parts = re.split(r"(?<!\\)\$(.+?)(?<!\\)\$", text)
+    out = []
+    for i, part in enumerate(parts):
+        out.append(math_img(part, display=False) if i % 2 else html.escape(part.replace("\\$", "$")))
+    return "".join(out)
 
 
 def _png_uri(path):
@@ -128,15 +173,13 @@ def _text_html(blocks):
             parts.append("<ul>")
             depth += 1
         if kind == "bullet":
-            parts.append(f"<li>{html.escape(value[1])}</li>")
+            parts.append(f"<li>{inline_html(value[1])}</li>")
         elif kind == "text":
-            parts.append(f"<p>{html.escape(value)}</p>")
+            parts.append(f"<p>{inline_html(value)}</p>")
         elif kind == "code":
             parts.append(f"<pre>{html.escape(value)}</pre>")
         elif kind == "math":
-            tall = " class=\"tall\"" if "frac" in value or "int" in value else ""
-            parts.append(f"<div class=\"math\"><img{tall} alt=\"{html.escape(value)}\" "
-                         f"src=\"{data_uri(math_svg(value), 'image/svg+xml')}\"></div>")
+            parts.append(f"<div class=\"math\">{math_img(value)}</div>")
     parts.extend("</ul>" for _ in range(depth))
     return "\n".join(parts)
 
@@ -165,7 +208,7 @@ def slide_html(slide, paths, captions, index, total):
     if slide.figures:
         imgs = "".join(f"<img alt=\"{html.escape(f)}\" src=\"{_png_uri(paths[f])}\">" for f in slide.figures)
         caption = " ".join(c for c in [slide.caption] + [captions.get(f, "") for f in slide.figures[:1]] if c)
-        cap = f"<div class=\"caption\">{html.escape(caption)}</div>" if caption else ""
+        cap = f"<div class=\"caption\">{inline_html(caption)}</div>" if caption else ""
         figs = f"<div class=\"figs\"><div class=\"row\">{imgs}</div>{cap}</div>"
     text_div = f"<div class=\"text\">{text}</div>" if text else ""
     return (f"<section class=\"slide kind-{kind}\" id=\"s{index}\"><h1>{html.escape(slide.title)}</h1>"

@@ -73,7 +73,7 @@ class _Column:
     def _wrap(self, text, size, indent=0.0):
         # Characters per line from the column width: about 0.5 em per character.
         chars = max(20, int((self.width - indent) * 72 / (0.52 * size)))
-        return "\n".join(textwrap.wrap(text, chars)) or text
+        return wrap_keeping_math(text, chars)
 
     def paragraph(self, text, size):
         self._place(self._wrap(text, size), size, linespacing=1.3)
@@ -97,6 +97,17 @@ class _Column:
                     bbox=dict(facecolor="#f3f3f0", edgecolor="#d8d8d0", boxstyle="round,pad=0.5"), space=0.3)
 
 
+def wrap_keeping_math(text, chars):
+    """``textwrap.wrap`` that never breaks a line inside ``$...$`` (mathtext)."""
+    import re
+
+    # A space inside an equation becomes a placeholder so no line ends there; an
+    # equation counts as about a third of its source length.
+    protected = re.sub(r"\$[^$]*\$", lambda m: m.group(0).replace(" ", "\x00"), text)
+    lines = textwrap.wrap(protected, chars)
+    return "\n".join(line.replace("\x00", " ") for line in lines) or text
+
+
 def _footer(fig, slide, index, total):
     fig.text(MARGIN / PAGE[0], 0.25 / PAGE[1], f"lesson: lessons/{slide.lesson}", fontsize=10, color="#555555",
              va="center")
@@ -117,14 +128,22 @@ def _hline(fig, y_in, color, lw):
 def _draw_images(fig, files, paths, x0, y0, w, h):
     images = [_load_image(paths[f]) for f in files]
     aspects = [im.shape[1] / im.shape[0] for im in images]
-    for im, (x, y, iw, ih) in zip(images, fit_row(aspects, x0, y0, w, h)):
+    rects = fit_row(aspects, x0, y0, w, h)
+    for im, (x, y, iw, ih) in zip(images, rects):
         ax = fig.add_axes([x / PAGE[0], y / PAGE[1], iw / PAGE[0], ih / PAGE[1]])
         ax.imshow(im, interpolation="antialiased")
         ax.set_axis_off()
+    return dict(zip(files, rects))
 
 
 def render_page(fig, slide, paths, captions, index, total):
-    """Draw one slide onto ``fig`` (a PAGE-sized matplotlib Figure)."""
+    """Draw one slide onto ``fig`` (a PAGE-sized matplotlib Figure).
+
+    Returns
+    -------
+    dict of str to tuple
+        Figure file -> the rectangle ``(x, y, width, height)`` (inches) it fills.
+    """
     if slide.is_title:
         fig.text(0.5, 0.6, slide.title, fontsize=44, ha="center", va="center", color=TITLE_COLOR, weight="bold")
         for i, sub in enumerate(slide.subtitle):
@@ -132,7 +151,7 @@ def render_page(fig, slide, paths, captions, index, total):
                      color="#333333")
         fig.add_artist(_hline(fig, PAGE[1] * 0.545, ACCENT, 3))
         _footer(fig, slide, index, total)
-        return
+        return {}
     fig.text(MARGIN / PAGE[0], (PAGE[1] - 0.45) / PAGE[1], slide.title, fontsize=28, va="top", color=TITLE_COLOR,
              weight="bold")
     fig.add_artist(_hline(fig, PAGE[1] - 1.1, ACCENT, 2.5))
@@ -146,7 +165,7 @@ def render_page(fig, slide, paths, captions, index, total):
         col = _Column(fig, MARGIN + 0.3, top - 0.1, full - 0.6, bottom, scale=1.4)
         _draw_text(col, slide.blocks, 22)
         _footer(fig, slide, index, total)
-        return
+        return {}
     if kind == "side":
         # The figure as tall as the slide allows; the text gets the rest of the width
         # (at least 4.6 in), so long equations need not shrink.
@@ -177,12 +196,13 @@ def render_page(fig, slide, paths, captions, index, total):
         _draw_text(col, slide.blocks, 16)
         fx, fw = MARGIN, full
         fy, fh = bottom + cap_h, col.y - 0.05 - bottom - cap_h
-    _draw_images(fig, slide.figures, paths, fx, fy, fw, fh)
+    rects = _draw_images(fig, slide.figures, paths, fx, fy, fw, fh)
     if caption:
-        wrapped = "\n".join(textwrap.wrap(caption, int(fw * 72 / (0.6 * 10.5))))
-        fig.text((fx + fw / 2) / PAGE[0], (bottom + cap_h - 0.02) / PAGE[1], wrapped, fontsize=10.5,
+        wrapped = wrap_keeping_math(caption, int(fw * 72 / (0.6 * 14)))
+        fig.text((fx + fw / 2) / PAGE[0], (bottom + cap_h - 0.02) / PAGE[1], wrapped, fontsize=14,
                  ha="center", va="top", color="#555555", style="italic")
     _footer(fig, slide, index, total)
+    return rects
 
 
 def _draw_text(col, blocks, size):
@@ -195,6 +215,39 @@ def _draw_text(col, blocks, size):
             col.math(value, size)
         elif kind == "code":
             col.code(value, size)
+
+
+#: The smallest text a diagram may show on a slide (points at the 13.33 × 7.5 in page).
+MIN_SLIDE_FONT_PT = 14.0
+
+
+def slide_font_sizes(slides, paths, captions=None):
+    """The smallest text size, at slide size, of every diagram the deck shows.
+
+    Each slide is laid out as in the PDF; a diagram's PNG records its width in inches
+    and its smallest font (:func:`photonlab.figures.common.save_figure`), so on the slide
+    that font is ``min_font_pt × shown width / width_in`` points.
+
+    Returns
+    -------
+    list of (slide title, file, points)
+        Only the figures that carry the record (diagrams, not renders).
+    """
+    from .common import new_figure, png_text
+
+    out = []
+    for i, slide in enumerate(slides, start=1):
+        if not slide.figures:
+            continue
+        fig = new_figure(*PAGE)
+        fig.set_layout_engine(None)
+        rects = render_page(fig, slide, paths, captions or {}, i, len(slides))
+        for f, (_, _, w, _) in rects.items():
+            meta = png_text(paths[f])
+            if "photonlab:min_font_pt" in meta:
+                pt = float(meta["photonlab:min_font_pt"]) * w / float(meta["photonlab:width_in"])
+                out.append((slide.title, f, pt))
+    return out
 
 
 def write_pdf(slides, paths, captions, out_path):

@@ -47,9 +47,9 @@ def make_point_light(out_path, quality="final"):
         origin, direction, power = point_emission(np.zeros(3), flux, n_rays, rng)
         _, d_hist, _ = point_emission(np.zeros(3), flux, n_hist, rng)
 
-        fig = new_figure(13.5, 4.6)
-        fig.suptitle(f"Diffuse point light: {n_rays} photons of Φ/N = {power[0, 0]:.3g} W each "
-                     f"(Φ = {flux[0]:.0f} W)", fontsize=14)
+        fig = new_figure(9.6, 3.6)
+        fig.suptitle(f"Diffuse point light: {n_rays} photons of $\\Phi/N$ = {power[0, 0]:.3g} W each "
+                     f"($\\Phi$ = {flux[0]:.0f} W)", fontsize=17)
         ax = fig.add_subplot(1, 3, 1, projection="3d")
         # Each photon as a segment from the light to the unit sphere, coloured by height so
         # the 3D distribution reads on a flat page.
@@ -67,7 +67,8 @@ def make_point_light(out_path, quality="final"):
         ax.set_xlabel("x")
         ax.set_ylabel("y")
         ax.set_zlabel("z")
-        ax.set_title("photons leaving the light (point_emission)\ncolour: height z", fontsize=10)
+        fig.get_layout_engine().set(wspace=0.12)
+        ax.set_title("photons leaving the light\n(colour: height z)", fontsize=14)
 
         # The slide's loop, drawn: the same draws as rejection_sphere makes (2·random() − 1
         # per coordinate), with the test x² + y² + z² ≤ 1 that keeps a candidate.
@@ -78,20 +79,18 @@ def make_point_light(out_path, quality="final"):
         # (outside the ball in z) inside the circle.
         slab = np.abs(cand[:, 2]) < 0.12
         ax.scatter(*cand[slab & ~inside, :2].T, s=8, color=COLORS["absorbed"], alpha=0.6,
-                   label="rejected (outside)")
-        ax.scatter(*cand[slab & inside, :2].T, s=8, color=COLORS["reflected"], alpha=0.8, label="kept (inside)")
+                   label="rejected")
+        ax.scatter(*cand[slab & inside, :2].T, s=8, color=COLORS["reflected"], alpha=0.8, label="kept")
         circle = np.linspace(0, 2 * np.pi, 200)
         ax.plot(np.cos(circle), np.sin(circle), color="k", lw=1)
         ax.plot([-1, 1, 1, -1, -1], [-1, -1, 1, 1, -1], color="k", lw=1, ls=":")
         ax.set_aspect("equal")
         ax.set_xlim(-1.15, 1.15)
-        ax.set_ylim(-1.15, 1.45)
+        ax.set_ylim(-1.15, 1.6)
         ax.set_xlabel("x")
         ax.set_ylabel("y")
-        ax.set_title(f"do {{ x, y, z = 2·random() − 1 }} while (x²+y²+z² > 1)\n"
-                     f"candidates in the slab |z| < 0.12; kept {inside.mean():.1%} of all "
-                     f"(π/6 = {np.pi / 6:.1%})", fontsize=10)
-        ax.legend(loc="upper center", ncol=2, fontsize=9, frameon=False)
+        ax.set_title(f"rejection sampling: kept\n{inside.mean():.1%} (π/6 = {np.pi / 6:.1%})", fontsize=14)
+        ax.legend(loc="upper center", ncol=2, fontsize=14, frameon=False, handletextpad=0.1, columnspacing=0.6)
 
         ax = fig.add_subplot(1, 3, 3)
         phi = np.arctan2(d_hist[:, 1], d_hist[:, 0]) / np.pi
@@ -99,12 +98,12 @@ def make_point_light(out_path, quality="final"):
         ax.hist(d_hist[:, 2], bins=bins, density=True, histtype="step", lw=2, color=COLORS["reflected"],
                 label="z = cos θ")
         ax.hist(phi, bins=bins, density=True, histtype="step", lw=2, color=COLORS["specular"], label="φ / π")
-        ax.axhline(0.5, color="k", ls="--", lw=1, label="uniform on the sphere")
-        ax.set_ylim(0, 0.8)
+        ax.axhline(0.5, color="k", ls="--", lw=1, label="uniform: 1/2")
+        ax.set_ylim(0, 0.75)
         ax.set_xlabel("value")
         ax.set_ylabel("density")
-        ax.set_title(f"{n_hist:,} directions: uniform over the sphere")
-        ax.legend(loc="upper center", ncol=2, fontsize=9, frameon=False)
+        ax.set_title(f"{n_hist:,} directions:\nuniform over the sphere", fontsize=14)
+        ax.legend(loc="lower center", ncol=1, fontsize=14, frameon=False, handlelength=1.2)
         save_figure(fig, out_path, quality)
     return {"photons": n_rays + n_hist, "seconds": t["seconds"]}
 
@@ -140,9 +139,9 @@ def make_square_light(out_path, quality="final"):
         origin, direction, power = square_emission(corner, edge_u, edge_v, flux, n_rays, rng)
         o_hist, d_hist, _ = square_emission(corner, edge_u, edge_v, flux, n_hist, rng)
 
-        fig = new_figure(13.5, 4.6)
-        fig.suptitle(f"Diffuse square light: {n_rays} photons of Φ/N = {power[0, 0]:.3g} W each "
-                     f"(Φ = {flux[0]:.0f} W)", fontsize=14)
+        fig = new_figure(10.8, 3.95)
+        fig.suptitle(f"Diffuse square light: {n_rays} photons of $\\Phi/N$ = {power[0, 0]:.3g} W each "
+                     f"($\\Phi$ = {flux[0]:.0f} W)", fontsize=17)
         ax = fig.add_subplot(1, 3, 1, projection="3d")
         sq = corner + np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]]) @ np.stack([edge_u, edge_v])
         ax.plot(*sq.T, color="k", lw=1.5)
@@ -167,8 +166,8 @@ def make_square_light(out_path, quality="final"):
         ax.set_xlabel("x")
         ax.set_ylabel("y")
         ax.set_zlabel("z")
-        ax.set_title("photons leaving the light (square_emission)\ncolour: cos θ to the normal (yellow = 1)",
-                     fontsize=10)
+        fig.get_layout_engine().set(wspace=0.12)
+        ax.set_title("photons leaving the light\n(colour: cos θ, yellow = 1)", fontsize=14)
 
         ax = fig.add_subplot(1, 3, 2)
         shown = o_hist[:2000]
@@ -177,8 +176,7 @@ def make_square_light(out_path, quality="final"):
         ax.set_aspect("equal")
         ax.set_xlabel("x")
         ax.set_ylabel("y")
-        ax.set_title("p = corner + s·edge_u + t·edge_v, s, t = random()\n2,000 start points: uniform on the square",
-                     fontsize=10)
+        ax.set_title("2,000 start points:\nuniform on the square", fontsize=14)
 
         ax = fig.add_subplot(1, 3, 3)
         theta = np.degrees(np.arccos(np.clip(-d_hist[:, 2], -1, 1)))
@@ -187,13 +185,13 @@ def make_square_light(out_path, quality="final"):
                 label=f"{n_hist:,} photons")
         th = np.linspace(0, 90, 200)
         r = np.radians(th)
-        ax.plot(th, np.sin(2 * r) * np.pi / 180, color="k", lw=2, label="cosine law: sin 2θ")
-        ax.plot(th, np.sin(r) * np.pi / 180, color="k", lw=1, ls="--", label="uniform hemisphere: sin θ")
-        ax.set_xlabel("angle to the light's normal θ (degrees)")
+        ax.plot(th, np.sin(2 * r) * np.pi / 180, color="k", lw=2, label="cosine law sin 2θ")
+        ax.plot(th, np.sin(r) * np.pi / 180, color="k", lw=1, ls="--", label="uniform: sin θ")
+        ax.set_xlabel("angle to the normal θ (°)")
         ax.set_ylabel("density (per degree)")
-        ax.set_title("d = (cos v·√u, sin v·√u, √(1−u)): cosine-weighted", fontsize=10)
-        ax.legend(fontsize=9, frameon=False, loc="upper left")
-        ax.set_ylim(0, 0.03)
+        ax.set_title("directions: cosine-weighted", fontsize=14)
+        ax.legend(fontsize=14, frameon=False, loc="upper left", handlelength=1.2)
+        ax.set_ylim(0, 0.036)
         save_figure(fig, out_path, quality)
     return {"photons": n_rays + n_hist, "seconds": t["seconds"]}
 

@@ -54,12 +54,14 @@ def _clean(ax, xlim, ylim):
 
 def make_surface_interactions(out_path, quality="final"):
     """A photon at a surface is stored (if it is diffuse), then absorbed, reflected or
-    transmitted, with ``A + R + T = 1``.
+    transmitted, with ``A + R + T = 1``; reflection is diffuse or glossy (specular).
 
-    Left: photons arriving at a translucent diffuse sheet; every one is stored
-    (``store_photon``), then one uniform number per photon (``russian_roulette``) picks its
-    fate; reflected photons bounce diffusely (``sample_brdf``), transmitted ones refract
-    (``refract``). Right: the fractions of each fate over many photons against A, R and T.
+    Top: photons arriving at a translucent sheet with a diffuse and a glossy coat; every
+    one is stored (``store_photon``), then one uniform number per photon
+    (``russian_roulette``) picks its fate; reflected photons bounce diffusely or into the
+    glossy lobe about the mirror direction (``sample_brdf``, weights = the albedos
+    ``R_d``, ``R_s``), transmitted ones refract (``refract``). Bottom: the fraction of each
+    fate over many photons against A, R_d, R_s and T.
 
     Parameters
     ----------
@@ -76,9 +78,10 @@ def make_surface_interactions(out_path, quality="final"):
     from ..stages.scattering import refract
     from ..stages.storage import store_photon
 
-    R, T = 0.5, 0.3
+    R_d, R_s, T = 0.3, 0.2, 0.3
+    R = R_d + R_s
     A = 1.0 - R - T
-    n_draw = 40
+    n_draw = 36
     n_count = int(100_000 * preset(quality)["diagram_scale"])
     with timer() as t:
         rng = np.random.default_rng(3)
@@ -86,61 +89,65 @@ def make_surface_interactions(out_path, quality="final"):
         incoming /= np.linalg.norm(incoming)
 
         def fates(n):
-            diffuse = _rows([R, R, R], n)
-            stored, _ = store_photon(diffuse, np.zeros(n, int), np.zeros(n, int))
-            event, scale = russian_roulette(_rows([R] * 3, n), _rows([T] * 3, n), rng.random(n))
-            return stored, event, scale
+            stored, _ = store_photon(_rows([R_d] * 3, n), np.zeros(n, int), np.zeros(n, int))
+            event, _ = russian_roulette(_rows([R] * 3, n), _rows([T] * 3, n), rng.random(n))
+            refl = event == REFLECT
+            d_in = _rows(incoming, int(refl.sum()))
+            # Weights = the albedos: the component is chosen in proportion to its share of R.
+            d_r, scale, spec = sample_brdf(d_in, _rows(UP, len(d_in)), _rows([R_d] * 3, len(d_in)),
+                                           _rows([R_s] * 3, len(d_in)), _rows([R_d, R_s], len(d_in)),
+                                           np.full(len(d_in), 40.0), rng)
+            return stored, event, d_r, spec
 
-        x_hit = np.sort(rng.uniform(-1.6, 1.6, n_draw))
+        x_hit = np.sort(rng.uniform(-1.7, 1.7, n_draw))
         hit = np.stack([x_hit, np.zeros(n_draw), np.zeros(n_draw)], axis=1)
-        stored, event, _ = fates(n_draw)
+        stored, event, d_r, spec = fates(n_draw)
         d_in = _rows(incoming, n_draw)
 
-        fig = new_figure(13.5, 5.0)
-        fig.suptitle(f"Surface interactions: stored at the diffuse surface, then absorbed (A = {A:.1f}), "
-                     f"reflected (R = {R:.1f}) or transmitted (T = {T:.1f})", fontsize=13)
-        gs = fig.add_gridspec(1, 3)
-        ax = fig.add_subplot(gs[0, :2])
-        _surface(ax, -2.4, 2.4, "translucent\ndiffuse surface", color="#e6e0f0")
-        _rays(ax, hit - 1.25 * d_in, d_in, 1.25, COLORS["photon"], lw=1.0, alpha=0.7)
+        fig = new_figure(7.4, 5.4)
+        gs = fig.add_gridspec(2, 1, height_ratios=[3, 2])
+        ax = fig.add_subplot(gs[0])
+        _surface(ax, -2.4, 2.4, color="#e6e0f0")
+        _rays(ax, hit - 1.1 * d_in, d_in, 1.1, COLORS["photon"], lw=1.0, alpha=0.7)
         refl = event == REFLECT
         trans = event == TRANSMIT
         absorbed = event == ABSORB
         normal = _rows(UP, n_draw)
-        d_r, _, _ = sample_brdf(d_in[refl], normal[refl], _rows([R] * 3, refl.sum()), np.zeros((refl.sum(), 3)),
-                                _rows([1.0, 0.0], refl.sum()), np.full(refl.sum(), np.inf), rng)
-        _rays(ax, hit[refl], d_r, 0.9, COLORS["reflected"], lw=1.4)
+        _rays(ax, hit[refl][~spec], d_r[~spec], 0.85, COLORS["reflected"], lw=1.6)
+        _rays(ax, hit[refl][spec], d_r[spec], 0.85, COLORS["specular"], lw=1.6)
         d_t, _ = refract(d_in[trans], normal[trans], np.full(trans.sum(), 1 / 1.5))
-        _rays(ax, hit[trans], d_t, 0.9, COLORS["transmitted"], lw=1.4)
-        ax.scatter(hit[stored, 0], hit[stored, 1] + 0.03, s=22, color=COLORS["stored"], zorder=4,
-                   label=f"stored: {stored.sum()} of {n_draw}")
-        ax.scatter(hit[absorbed, 0], hit[absorbed, 1] - 0.13, marker="x", s=30, color=COLORS["absorbed"],
-                   zorder=4, label=f"absorbed: {absorbed.sum()}")
+        _rays(ax, hit[trans], d_t, 0.75, COLORS["transmitted"], lw=1.6)
+        ax.scatter(hit[stored, 0], hit[stored, 1] + 0.03, s=26, color=COLORS["stored"], zorder=4)
+        ax.scatter(hit[absorbed, 0], hit[absorbed, 1] - 0.12, marker="x", s=40, color=COLORS["absorbed"],
+                   zorder=4)
         from matplotlib.lines import Line2D
 
-        handles = ax.get_legend_handles_labels()[0] + [
-            Line2D([], [], color=COLORS["photon"], label=f"incoming: {n_draw} photons"),
-            Line2D([], [], color=COLORS["reflected"], lw=1.4, label=f"reflected (diffuse): {refl.sum()}"),
-            Line2D([], [], color=COLORS["transmitted"], lw=1.4, label=f"transmitted (refracted): {trans.sum()}")]
-        ax.legend(handles=handles, loc="upper left", fontsize=9, frameon=False, ncol=2)
-        _clean(ax, (-2.5, 2.5), (-1.0, 1.45))
+        handles = [
+            Line2D([], [], ls="", marker="o", color=COLORS["stored"], label=f"stored: {stored.sum()}"),
+            Line2D([], [], ls="", marker="x", color=COLORS["absorbed"], label=f"absorbed: {absorbed.sum()}"),
+            Line2D([], [], color=COLORS["reflected"], lw=2, label=f"diffuse: {(~spec).sum()}"),
+            Line2D([], [], color=COLORS["specular"], lw=2, label=f"glossy: {spec.sum()}"),
+            Line2D([], [], color=COLORS["transmitted"], lw=2, label=f"transmitted: {trans.sum()}")]
+        ax.legend(handles=handles, loc="upper left", fontsize=14, frameon=False, ncol=3, handlelength=1.2,
+                  columnspacing=0.8, handletextpad=0.4, borderaxespad=0.0, bbox_to_anchor=(0.0, 1.08))
+        _clean(ax, (-2.4, 2.4), (-0.8, 1.3))
 
-        stored_n, event_n, scale_n = fates(n_count)
-        ax = fig.add_subplot(gs[0, 2])
-        measured = [np.mean(event_n == e) for e in (ABSORB, REFLECT, TRANSMIT)]
-        expected = [A, R, T]
-        names = ["absorbed", "reflected", "transmitted"]
-        x = np.arange(3)
-        ax.bar(x - 0.2, expected, width=0.4, color="#dddddd", edgecolor="k", label="A, R, T of the surface")
-        ax.bar(x + 0.2, measured, width=0.4, color=[COLORS[k] for k in names], edgecolor="k",
-               label=f"measured, {n_count:,} photons")
-        for xi, m in zip(x, measured):
-            ax.text(xi + 0.2, m + 0.01, f"{m:.3f}", ha="center", fontsize=9)
-        ax.set_xticks(x, ["A", "R", "T"])
-        ax.set_ylim(0, 0.7)
-        ax.set_ylabel("fraction of photons")
-        ax.set_title(f"A + R + T = {sum(measured):.3f}   (stored: {stored_n.mean():.0%})", fontsize=11)
-        ax.legend(fontsize=9, frameon=False, loc="upper right")
+        _, event_n, _, spec_n = fates(n_count)
+        refl_n = event_n == REFLECT
+        ax = fig.add_subplot(gs[1])
+        measured = [np.mean(event_n == ABSORB), np.mean(refl_n) * np.mean(~spec_n), np.mean(refl_n) * np.mean(spec_n),
+                    np.mean(event_n == TRANSMIT)]
+        expected = [A, R_d, R_s, T]
+        colors = [COLORS["absorbed"], COLORS["reflected"], COLORS["specular"], COLORS["transmitted"]]
+        x = np.arange(4)
+        ax.bar(x - 0.2, expected, width=0.4, color="#dddddd", edgecolor="k", label="the surface")
+        ax.bar(x + 0.2, measured, width=0.4, color=colors, edgecolor="k", label=f"{n_count:,} photons")
+        ax.set_xticks(x, ["$A$", "$R_d$", "$R_s$", "$T$"])
+        ax.set_ylim(0, 0.42)
+        ax.set_yticks([0, 0.1, 0.2, 0.3])
+        ax.set_ylabel("fraction")
+        ax.set_title(f"$A + R + T$ = {sum(measured):.3f}", fontsize=15)
+        ax.legend(fontsize=14, frameon=False, loc="upper left", ncol=2)
         save_figure(fig, out_path, quality)
     return {"photons": n_draw + n_count, "seconds": t["seconds"]}
 
@@ -166,11 +173,9 @@ def make_specular_reflection(out_path, quality="final"):
     from ..stages.scattering import reflect
 
     r_s = np.array([0.95, 0.64, 0.54])   # copper: the reflected flux shows the product R_s Φ
-    n_ball = 31
+    n_ball = 32
     with timer() as t:
-        fig = new_figure(13.5, 5.6)
-        fig.suptitle(r"Photon scattering, specular reflection: $\omega_r = -2(\omega\cdot n)\,n + \omega$, "
-                     r"carrying $\Phi_r(x, \omega_r) = R_s\,\Phi_i(x, \omega)$", fontsize=14)
+        fig = new_figure(9.5, 3.95)
         ax = fig.add_subplot(1, 2, 1)
         _surface(ax, -1.6, 1.6, "mirror", color="#dde3ea")
         w = np.array([[0.8, -0.6, 0.0]])
@@ -191,9 +196,9 @@ def make_specular_reflection(out_path, quality="final"):
         ax.text(0.55 * w_r[0] + 0.12, 0.55 * w_r[1] - 0.02, r"$\omega_r,\ \Phi_r = R_s\,\Phi_i$",
                 color=COLORS["specular"], fontsize=16, va="top")
         ax.text(0.06, 0.85, r"$n$", fontsize=16)
-        ax.text(1.2 * w[0] + 0.06, -0.3, r"$-2(\omega\cdot n)\,n$", color="#666666", fontsize=14)
-        ax.text(-1.65, -0.95, f"reflect(ω = ({w[0]:.1f}, {w[1]:.1f}), n = (0, 1)) = ({w_r[0]:.1f}, {w_r[1]:.1f})",
-                ha="left", fontsize=11, family="monospace")
+        ax.text(1.2 * w[0] + 0.06, -0.3, r"$-2(\omega\cdot n)\,n$", color="#666666", fontsize=16)
+        ax.text(-1.65, -0.95, rf"$\omega$ = ({w[0]:.1f}, {w[1]:.1f}), $n$ = (0, 1): $\omega_r$ = ({w_r[0]:.1f}, {w_r[1]:.1f})",
+                ha="left", fontsize=15)
         _clean(ax, (-1.7, 1.9), (-1.05, 1.25))
 
         # A mirror ball hit by a parallel bundle; intersections by the framework's sphere
@@ -222,19 +227,19 @@ def make_specular_reflection(out_path, quality="final"):
         circle = np.linspace(0, 2 * np.pi, 300)
         ax.fill(np.cos(circle), np.sin(circle), color="#6b4a3a")
         ax.plot(np.cos(circle), np.sin(circle), color=tuple(r_s), lw=2)
-        ax.text(0, 0, f"copper mirror\nR_s = ({r_s[0]:.2f}, {r_s[1]:.2f}, {r_s[2]:.2f})", ha="center",
-                va="center", color="white", fontsize=11)
-        ax.text(-3.3, 2.0, f"{ok.sum()} photons, Φ_i = (1, 1, 1) W", color="white", fontsize=11,
+        ax.text(0, 0, f"copper\n$R_s$ = ({r_s[0]:.2f},\n{r_s[1]:.2f}, {r_s[2]:.2f})", ha="center",
+                va="center", color="white", fontsize=14)
+        ax.text(-3.3, 2.0, rf"{ok.sum()} photons, $\Phi_i$ = (1, 1, 1) W", color="white", fontsize=15,
                 bbox=dict(facecolor="#15151a", edgecolor="none", alpha=0.85))
-        ax.text(-3.3, -2.3, f"reflected: Φ_r = R_s·Φ_i = ({phi_r[0]:.2f}, {phi_r[1]:.2f}, {phi_r[2]:.2f}) W",
-                color=tuple(phi_r), fontsize=11, bbox=dict(facecolor="#15151a", edgecolor="none", alpha=0.85))
+        ax.text(-3.3, -2.3, rf"$\Phi_r = R_s\,\Phi_i$ = ({phi_r[0]:.2f}, {phi_r[1]:.2f}, {phi_r[2]:.2f}) W",
+                color=tuple(phi_r), fontsize=15, bbox=dict(facecolor="#15151a", edgecolor="none", alpha=0.85))
         ax.set_xlim(-3.4, 2.6)
         ax.set_ylim(-2.45, 2.25)
         ax.set_aspect("equal")
         ax.set_xticks([])
         ax.set_yticks([])
         save_figure(fig, out_path, quality)
-    return {"photons": 1 + n_ball, "seconds": t["seconds"]}
+    return {"photons": n_ball, "seconds": t["seconds"]}
 
 
 def make_russian_roulette(out_path, quality="final"):
@@ -273,14 +278,10 @@ def make_russian_roulette(out_path, quality="final"):
         survived = event == REFLECT
         power_rr = phi_p * scale[:, 0]
 
-        fig = new_figure(14.5, 4.3)
-        fig.suptitle(f"Russian roulette: R = {R}, {n} incoming photons of $\\Phi_p$ = {phi_p:.0f} W "
-                     f"({n * phi_p:.0f} W in, {n * phi_p * R:.0f} W reflected on average)", fontsize=13)
+        fig = new_figure(12.3, 3.65)
         for col, (title, keep, power, lw) in enumerate((
-                (f"the simple way: reflect all {n} photons with R·Φp = {R * phi_p:.0f} W", np.ones(n, bool),
-                 np.full(n, R * phi_p), 0.7),
-                (f"Russian roulette: {survived.sum()} photons survive with {power_rr[survived][0]:.0f} W, "
-                 f"{n - survived.sum()} absorbed", survived, power_rr, 1.5))):
+                ("the simple way: $R\\,\\Phi_p$ each", np.ones(n, bool), np.full(n, R * phi_p), 0.7),
+                (f"roulette: {n - survived.sum()} absorbed", survived, power_rr, 1.5))):
             ax = fig.add_subplot(1, 3, col + 1)
             _surface(ax, -1.9, 1.9, f"R = {R}")
             _rays(ax, hit - 0.9 * d_in, d_in, 0.9, COLORS["photon"], lw=0.5, alpha=0.35)
@@ -288,10 +289,8 @@ def make_russian_roulette(out_path, quality="final"):
             if not keep.all():
                 ax.scatter(hit[~keep, 0], hit[~keep, 1] - 0.07, marker="x", s=14, color=COLORS["absorbed"], lw=1)
             total = power[keep].sum()
-            ax.text(0, 1.2, f"reflected power: {keep.sum()} × {power[keep][0]:.0f} W = {total:.0f} W",
-                    ha="center", fontsize=11)
-            ax.set_title(title, fontsize=10.5)
-            _clean(ax, (-2.0, 2.0), (-0.3, 1.35))
+            ax.set_title(f"{title}\n{keep.sum()} × {power[keep][0]:.0f} W = {total:.0f} W", fontsize=15)
+            _clean(ax, (-2.0, 2.0), (-0.3, 1.1))
 
         # The experiment repeated: the reflected power per repetition is 2 W times the
         # survivors; its mean is what the simple way gives every time.
@@ -299,17 +298,17 @@ def make_russian_roulette(out_path, quality="final"):
         ev, sc = russian_roulette(_rows([R] * 3, n * trials), np.zeros((n * trials, 3)), rng.random(n * trials))
         totals = (phi_p * sc[:, 0]).reshape(trials, n).sum(axis=1)
         bins = np.arange(totals.min() - 1, totals.max() + 5, 4)
-        ax.hist(totals, bins=bins, color=COLORS["reflected"], alpha=0.7, label=f"roulette, {trials:,} repetitions")
-        ax.axvline(n * phi_p * R, color="k", lw=2, label=f"simple way: {n * phi_p * R:.0f} W every time")
+        ax.hist(totals, bins=bins, color=COLORS["reflected"], alpha=0.7, label=f"{trials:,} runs")
+        ax.axvline(n * phi_p * R, color="k", lw=2, label=f"simple: {n * phi_p * R:.0f} W")
         ax.axvline(totals.mean(), color=COLORS["specular"], lw=2, ls="--",
-                   label=f"roulette mean: {totals.mean():.1f} W")
+                   label=f"mean: {totals.mean():.1f} W")
         ax.set_xlabel("reflected power (W)")
-        ax.set_ylabel("repetitions")
-        ax.set_title("same expected power, half the photons", fontsize=11)
-        ax.legend(fontsize=8.5, frameon=False, loc="upper left")
+        ax.set_yticks([])
+        ax.set_title("same expected power", fontsize=15)
+        ax.legend(fontsize=14, frameon=False, loc="upper left", handlelength=1.2)
         ax.set_ylim(0, ax.get_ylim()[1] * 1.15)
         # Room on the left for the legend, clear of the lines at the mean.
-        ax.set_xlim(totals.min() - 0.55 * (totals.max() - totals.min()), totals.max() + 5)
+        ax.set_xlim(totals.min() - 0.9 * (totals.max() - totals.min()), totals.max() + 5)
         save_figure(fig, out_path, quality)
     return {"photons": n + n * trials, "seconds": t["seconds"]}
 
@@ -336,8 +335,10 @@ def make_brdf_sampling(out_path, quality="final"):
     from ..stages.brdf import sample_brdf
     from ..stages.scattering import reflect
 
-    w1, w2 = 0.6, 0.4
     a_d, a_s, exponent = 0.5, 0.3, 60.0
+    # The weights are the albedos: each component is chosen in proportion to the power it
+    # reflects, so a reflected photon keeps its power (the scale is 1, not A/w).
+    w1, w2 = a_d, a_s
     n = 400
     n_sweep = int(20_000 * preset(quality)["diagram_scale"])
     with timer() as t:
@@ -349,9 +350,7 @@ def make_brdf_sampling(out_path, quality="final"):
                                      _rows(weights, count), np.full(count, exponent), rng)
 
         d_in, (d_out, scale, spec) = sample(n, [w1, w2])
-        fig = new_figure(14.5, 5.0)
-        fig.suptitle(rf"Sampling a BRDF: $f_r = w_1 f_{{r,d}} + w_2 f_{{r,s}}$ with $w_1 = {w1}$, $w_2 = {w2}$; "
-                     "r = random()·(w1 + w2), diffuse if r < w1", fontsize=14)
+        fig = new_figure(11.1, 3.85)
         ax = fig.add_subplot(1, 3, 1)
         _surface(ax, -1.3, 1.3)
         ax.annotate("", xy=(0, 0), xytext=-1.1 * d_in[0, :2],
@@ -361,27 +360,26 @@ def make_brdf_sampling(out_path, quality="final"):
         _rays(ax, origin[spec], d_out[spec], 1.0, COLORS["specular"], lw=0.8, alpha=0.6)
         mirror = reflect(d_in[:1], UP[None])[0]
         ax.plot([0, 1.15 * mirror[0]], [0, 1.15 * mirror[1]], color="k", ls=":", lw=1)
-        ax.text(1.15 * mirror[0], 1.15 * mirror[1] + 0.03, "mirror\ndirection", fontsize=9, ha="center")
-        ax.text(-1.25, 1.1, f"diffuse: {(~spec).sum()} photons, power × {scale[~spec][0, 0]:.2f}",
-                color=COLORS["diffuse"], fontsize=10)
-        ax.text(-1.25, 0.98, f"specular (Phong n = {exponent:.0f}): {spec.sum()} photons, power × "
-                f"{scale[spec][0, 0]:.2f}", color=COLORS["specular"], fontsize=10)
-        ax.set_title(f"{n} photons reflected by sample_brdf (A_d = {a_d}, A_s = {a_s})", fontsize=10.5)
-        _clean(ax, (-1.3, 1.3), (-0.15, 1.2))
+        ax.text(-1.25, 1.15, f"diffuse: {(~spec).sum()}", color=COLORS["diffuse"], fontsize=15)
+        ax.text(-1.25, 1.0, f"specular: {spec.sum()}", color=COLORS["specular"], fontsize=15)
+        ax.set_title(rf"{n} photons" "\n" rf"$w_1 = A_d = {a_d}$, $w_2 = A_s = {a_s}$", fontsize=15)
+        _clean(ax, (-1.3, 1.3), (-0.15, 1.3))
 
         ax = fig.add_subplot(1, 3, 2)
         ax.barh([0], [w1], color=COLORS["diffuse"], height=0.5)
         ax.barh([0], [w2], left=[w1], color=COLORS["specular"], height=0.5)
-        ax.text(w1 / 2, 0, "r < w1:\nreflect diffuse", ha="center", va="center", color="white", fontsize=11)
-        ax.text(w1 + w2 / 2, 0, "else:\nreflect specular", ha="center", va="center", color="white", fontsize=11)
-        ax.set_xticks([0, w1, w1 + w2], ["0", "w1", "w1 + w2"])
+        ax.text(w1 / 2, 0, "$r < w_1$:\ndiffuse", ha="center", va="center", color="white", fontsize=15)
+        ax.text(w1 + w2 / 2, 0, "else:\nspecular", ha="center", va="center", color="white", fontsize=15)
+        ax.set_xticks([0, w1, w1 + w2], ["0", "$w_1$", "$w_1 + w_2$"])
         ax.set_yticks([])
         ax.set_xlim(-0.02, w1 + w2 + 0.02)
+        ax.get_xticklabels()[-1].set_horizontalalignment("right")
         ax.set_ylim(-1.1, 0.6)
-        ax.text(w1 / 2, -0.5, f"{(~spec).mean():.1%} of photons\n(w1/(w1+w2) = {w1 / (w1 + w2):.0%})",
-                ha="center", va="top", fontsize=10)
-        ax.text(w1 + w2 / 2, -0.5, f"{spec.mean():.1%}\n({w2 / (w1 + w2):.0%})", ha="center", va="top", fontsize=10)
-        ax.set_title("r = random()·(w1 + w2)", fontsize=11)
+        ax.text(w1 / 2, -0.45, f"{(~spec).mean():.1%}\n(expected {w1 / (w1 + w2):.1%})",
+                ha="center", va="top", fontsize=14)
+        ax.text(w1 + w2 / 2, -0.45, f"{spec.mean():.1%}\n({w2 / (w1 + w2):.1%})", ha="center", va="top",
+                fontsize=14)
+        ax.set_title(rf"$r$ = random()·$(w_1 + w_2)$" "\n" f"photon power × {scale[0, 0]:.2f}", fontsize=15)
 
         ax = fig.add_subplot(1, 3, 3)
         ratios = np.linspace(0.0, 1.0, 11)
@@ -389,12 +387,12 @@ def make_brdf_sampling(out_path, quality="final"):
         for q in ratios:
             _, (_, _, s) = sample(n_sweep, [1.0 - q, q])
             measured.append(s.mean())
-        ax.plot([0, 1], [0, 1], color="k", lw=1, ls="--", label="w2 / (w1 + w2)")
-        ax.plot(ratios, measured, "o", color=COLORS["specular"], label=f"measured, {n_sweep:,} photons each")
-        ax.set_xlabel("w2 / (w1 + w2)")
-        ax.set_ylabel("fraction reflected specularly")
+        ax.plot([0, 1], [0, 1], color="k", lw=1, ls="--", label="expected")
+        ax.plot(ratios, measured, "o", color=COLORS["specular"], label="measured")
+        ax.set_xlabel("$w_2 / (w_1 + w_2)$")
+        ax.set_ylabel("specular fraction")
         ax.set_aspect("equal")
-        ax.set_title("the choice follows the weights", fontsize=11)
-        ax.legend(fontsize=9, frameon=False, loc="upper left")
+        ax.set_title("the choice follows the weights", fontsize=15)
+        ax.legend(fontsize=14, frameon=False, loc="upper left", handlelength=1.0)
         save_figure(fig, out_path, quality)
     return {"photons": n + n_sweep * len(ratios), "seconds": t["seconds"]}
