@@ -166,14 +166,15 @@ def test_bench_scenes_rows_and_figure(tmp_path):
 def test_matterhorn_is_a_big_sunlit_peak_seen_from_its_foot():
     scene = load_scene("matterhorn")
     assert len(scene.triangles) >= 250_000
-    names = scene.materials.names
-    used = {names[m] for m in np.unique(scene.triangle_material)}
-    assert {"rock", "snow"} <= used
+    albedo = scene.materials.diffuse[scene.triangle_material]
     y = scene.triangles[:, :, 1]
     peak = scene.triangles.reshape(-1, 3)[np.argmax(y)]
     assert np.hypot(peak[0], peak[2]) < 1000 and y.max() > 1500
-    snow = scene.triangle_material == names.index("snow")
-    assert y[snow].mean() > y[~snow].mean() + 500
+    # Snow high up, green low down: the blend follows altitude.
+    yc = y.mean(axis=1)
+    high, low = yc > 0.75 * y.max(), yc < 0.1 * y.max()
+    assert albedo[high].mean() > 0.5 and albedo[low].mean() < 0.25
+    assert (albedo[low, 1] > albedo[low, 0]).mean() > 0.8 and (albedo[low, 1] > albedo[low, 2]).mean() > 0.8
     sun = [lt for lt in scene.lights if type(lt).__name__ == "SunLight"][0]
     assert sun.direction[1] < -0.3
     cam = scene.camera
@@ -182,6 +183,47 @@ def test_matterhorn_is_a_big_sunlit_peak_seen_from_its_foot():
     assert down.hit[0] and 10 < down.t[0] < 1000
     to_peak = (peak - cam.position) / np.linalg.norm(peak - cam.position)
     assert to_peak @ cam.direction > np.cos(np.radians(20)) and cam.direction[1] > 0
+
+
+def test_matterhorn_covers_blend_smoothly():
+    # The two triangles of a grid cell share an edge: their reflectances differ by little
+    # (no per-triangle blocks of forest or snow), and the palette uses many materials.
+    scene = load_scene("matterhorn", resolution=120)
+    tree = generators.scene_tree("matterhorn", resolution=120)
+    assert len(tree["materials"]) >= 32
+    from photonlab.scenes.procedural import matterhorn
+
+    terrain = matterhorn.Terrain(4478, 2200.0)
+    ax = matterhorn._grid_axis(360)
+    zz, xx = np.meshgrid(ax, ax, indexing="ij")
+    v = np.stack([xx, terrain(xx, zz), zz], axis=-1).reshape(-1, 3)
+    from photonlab.scenes.procedural import fractal
+
+    w = matterhorn.cover_weights(terrain, v, fractal.grid_faces(360, 360), 2200.0)
+    total = sum(w.values())
+    assert np.allclose(total, 1.0) and all((x >= 0).all() for x in w.values())
+    step = np.abs(np.diff(np.stack(list(w.values()), axis=1)[::1].reshape(-1, 2, 4), axis=1))
+    # Sharing two of three vertices bounds a step by 1/3; at the default 360² grid most
+    # steps are far smaller (measured: 95th percentile 0.07, 99th 0.16).
+    assert np.percentile(step, 95) < 0.1 and np.percentile(step, 99) < 0.2 and step.max() <= 1 / 3 + 1e-9
+    assert len(scene.triangles) == 2 * 120 * 120
+
+
+def test_daylight_scenes_have_the_preetham_sky():
+    from photonlab.scenes.procedural.sky import PreethamSky
+
+    for name in ("matterhorn", "mies"):
+        scene = load_scene(name, **({"resolution": 40} if name == "matterhorn" else {}))
+        sky = [lt for lt in scene.lights if type(lt).__name__ == "SkyLight"]
+        assert len(sky) == 1 and isinstance(sky[0].distribution, PreethamSky)
+        # Blue at the zenith; brighter towards the sun than away from it.
+        zen = sky[0].radiance_towards(np.array([[0.0, 1.0, 0.0]]))[0]
+        assert zen[2] > zen[1] > zen[0] > 0
+        to_sun = sky[0].distribution.to_sun
+        near = to_sun + np.array([0.0, 0.05, 0.0])
+        away = np.array([-to_sun[0], 0.3, -to_sun[2]])
+        assert (sky[0].radiance_towards(near[None] / np.linalg.norm(near))[0].sum()
+                > 2 * sky[0].radiance_towards(away[None] / np.linalg.norm(away))[0].sum())
 
 
 def test_matterhorn_traces():

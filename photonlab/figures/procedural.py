@@ -18,6 +18,8 @@ from .renders import _save_render, capped_exposure, render_scene
 #: field of view) and leaves the house or the mountain.
 MIES_ASPECT = 16 / 9
 MATTERHORN_ASPECT = 4 / 3
+#: Width (px) of the final showcase renders: sharp when projected full-slide.
+SHOWCASE_WIDTH = 1024
 
 
 #: Draft builds of the big meshes: coarser, so the draft run stays within its minutes.
@@ -39,20 +41,58 @@ def _load(name, quality, **options):
     return load_scene(name, **options)
 
 
-def daylight_exposure(hdr):
-    """Exposure for a sunlit scene: :func:`.renders.capped_exposure` with a stricter cap.
+#: Luminance weights of linear sRGB.
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 
-    Outdoors whole sunlit walls and pavements, not just a light source, are many times
-    brighter than the median (sky, shade): the 99th percentile is held at 0.9, so the
-    sunlit travertine keeps its texture instead of clipping to white.
+
+def sunlit_exposure(day, albedo, level=0.92):
+    """A camera exposure fixed by the daylight, not by the image: a diffuse surface of
+    ``albedo`` facing the sun, lit by the sun and the whole sky, maps to ``level``.
+
+    Like a photographer's "sunny 16" rule, it does not look at the picture, so two images
+    exposed with the same value compare: a dimmer light makes a darker image.
+
+    Parameters
+    ----------
+    day : photonlab.scenes.procedural.solar.Daylight
+    albedo : float
+        Reflectance of the brightest sunlit material that should keep its texture.
+    level : float
+        Its linear display value (before the sRGB curve).
     """
-    return capped_exposure(hdr, percentile=99.0, highlight=0.9)
+    e = day.irradiance + np.pi * day.sky_radiance     # W/m² per channel on a sun-facing surface
+    radiance = albedo * float(e @ LUMINANCE) / np.pi
+    return level / radiance
 
 
-def _render_wide(scene, out_path, quality, aspect, final_width, **counts):
+def _daylight_of(module, **options):
+    """The Daylight of a procedural daylight scene with its default options (and ``options``)."""
+    from ..scenes.procedural import solar
+
+    o = {**module.DEFAULTS, **options}
+    scene = module.options(o)
+    return solar.daylight(scene["date"], scene["time"], scene["latitude"], scene["longitude"],
+                          scene["utc_offset"], scene.get("turbidity", 2.2), scene=module.NAME)
+
+
+def mies_exposure():
+    """The one exposure of both Mies house images: the sunlit travertine (0.62) at 3 pm."""
+    from ..scenes.procedural import mies
+
+    return sunlit_exposure(_daylight_of(mies, time="15:00"), 0.62)
+
+
+def matterhorn_exposure():
+    """The Little Matterhorn's exposure: sunlit snow (0.86) just below white."""
+    from ..scenes.procedural import matterhorn
+
+    return sunlit_exposure(_daylight_of(matterhorn), 0.86, level=0.95)
+
+
+def _render_wide(scene, out_path, quality, aspect, final_width, exposure, **counts):
     width, height = _wide(quality, aspect, final_width)
     result, photons = render_scene(scene, quality, size=width, height=height, **counts)
-    _save_render(out_path, result.image, daylight_exposure(result.image))
+    _save_render(out_path, result.image, exposure)
     return result, photons
 
 
@@ -180,8 +220,8 @@ def make_matterhorn(out_path, quality="final"):
     """
     with timer() as t:
         scene = _load("matterhorn", quality)
-        result, photons = _render_wide(scene, out_path, quality, MATTERHORN_ASPECT, 512,
-                                       n_global=200_000, n_caustic=0)
+        result, photons = _render_wide(scene, out_path, quality, MATTERHORN_ASPECT, SHOWCASE_WIDTH,
+                                       matterhorn_exposure(), n_global=200_000, n_caustic=0)
     return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1],
             "triangles": int(len(scene.triangles))}
 
@@ -200,8 +240,8 @@ def _make_mies(out_path, quality, time_of_day):
 
     with timer() as t:
         scene = _load("mies", quality, time=time_of_day)
-        result, photons = _render_wide(scene, out_path, quality, MIES_ASPECT, 512,
-                                       n_global=200_000, n_caustic=50_000)
+        result, photons = _render_wide(scene, out_path, quality, MIES_ASPECT, SHOWCASE_WIDTH,
+                                       mies_exposure(), n_global=200_000, n_caustic=50_000)
     elevation, rgb = _sun(scene)
     return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1],
             "sun_elevation_deg": round(elevation, 1), "sun_rgb": [round(float(c), 1) for c in rgb],

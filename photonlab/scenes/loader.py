@@ -391,7 +391,17 @@ def _light(r, spec, where, materials):
         return SunLight(d, e, name)
     if kind == "sky":
         up = r.unit(r.get(spec, "up", where, [0.0, 1.0, 0.0]), f"{where}.up")
-        return SkyLight(r.vector(r.get(spec, "radiance", where), f"{where}.radiance", 3, 0), up, name)
+        radiance = r.vector(r.get(spec, "radiance", where), f"{where}.radiance", 3, 0)
+        distribution = None
+        if "model" in spec:
+            # A sky whose radiance varies with direction (docs/scene-format.md, "sky").
+            from .procedural.sky import sky_from_spec
+
+            try:
+                distribution = sky_from_spec(spec["model"], up, "model")
+            except ValueError as exc:
+                r.fail(where, str(exc))
+        return SkyLight(radiance, up, name, distribution)
     r.fail(f"{where}.type", f"unknown light type {kind!r}; use one of {', '.join(_LIGHT_TYPES)}")
 
 

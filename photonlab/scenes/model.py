@@ -159,25 +159,35 @@ class SunLight:
 
 @dataclass(frozen=True)
 class SkyLight:
-    """A sky dome: constant RGB ``radiance`` arriving from every direction above the horizon.
+    """A sky dome over the upper hemisphere (``up`` (3,) is the zenith).
 
-    ``up`` (3,) is the zenith. Photons enter through a disk of the scene's bounding sphere
-    (radius R) from every downward direction, so the flux the scene receives is
-    ``radiance · π R² · 2π``.
+    Uniform by default: RGB ``radiance`` from every direction above the horizon. With a
+    ``distribution`` (a function of view directions (N, 3) -> RGB radiance (N, 3), such as
+    :class:`photonlab.scenes.procedural.sky.PreethamSky`) the sky's radiance varies with
+    direction wherever a ray leaves the scene, and ``radiance`` is its uniform equivalent
+    (the constant radiance with the same horizontal irradiance), which photon emission
+    uses. Photons enter through a disk of the scene's bounding sphere (radius R) from every
+    downward direction, so the flux the scene receives is ``radiance · π R² · 2π``.
     """
 
     radiance: np.ndarray
     up: np.ndarray
     name: str = "sky"
+    distribution: object = None
 
     def radiance_towards(self, direction):
         """Sky radiance seen along rays of travel ``direction`` (N, 3) that leave the scene."""
         above = direction @ self.up > 0
-        return np.outer(above, self.radiance)
+        if self.distribution is None:
+            return np.outer(above, self.radiance)
+        out = np.zeros((len(direction), 3))
+        if above.any():
+            out[above] = self.distribution(direction[above])
+        return out
 
     def irradiance_at(self, scene, point, normal, rng, samples):
         """Sky irradiance ``∫ L V cos θ dω`` at points, by cosine-weighted shadow rays:
-        ``E ≈ π L · (fraction of rays that escape upwards)``."""
+        ``E ≈ π · mean(L(ω) V(ω))`` (``π L`` times the open fraction for a uniform sky)."""
         from ..render.direct import stratified_square
         from ..stages.sampling import cosine_hemisphere, to_world
 
@@ -191,7 +201,10 @@ class SkyLight:
         o = scene.geometry.offset_origin(np.repeat(point, samples, axis=0), nr, d)
         hit = scene.geometry.intersect(o, d)
         open_sky = (~hit.hit) & (d @ self.up > 0)
-        return np.pi * np.outer(open_sky.reshape(m, samples).mean(axis=1), self.radiance)
+        if self.distribution is None:
+            return np.pi * np.outer(open_sky.reshape(m, samples).mean(axis=1), self.radiance)
+        seen = self.radiance_towards(d) * open_sky[:, None]
+        return np.pi * seen.reshape(m, samples, 3).mean(axis=1)
 
 
 @dataclass(frozen=True)

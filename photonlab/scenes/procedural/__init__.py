@@ -23,7 +23,9 @@ def sky_supported():
     from ..loader import parse_scene
 
     try:
+        # A whole (tiny) scene: the loader rejects one without a surface for photons.
         parse_scene({"materials": {"m": {"type": "diffuse", "reflectance": [0.5, 0.5, 0.5]}},
+                     "quads": [{"material": "m", "vertices": [[0, 0, 0], [0, 0, 1], [1, 0, 1], [1, 0, 0]]}],
                      "lights": [{"type": "sky", "radiance": [1.0, 1.0, 1.0]}]}, origin="sky probe")
     except SceneError:
         return False

@@ -8,11 +8,12 @@ detail grows with the profile, so the rock is rough high up and the valley floor
 
 The grid is denser near the peak (the coordinate ``u ∈ [−1, 1]`` maps to
 ``x = S (u + c u³) / (1 + c)``), so most of the ``resolution²·2`` triangles (259 200 by
-default) are where the camera looks. Materials by height and slope: snow on high, not too
-steep triangles, grey-brown rock, green-brown meadow low down with patches of dark forest.
+default) are where the camera looks. Ground covers by altitude and slope, blended smoothly
+(:func:`cover_weights`): snow on high, not too steep slopes, grey-brown rock, green-brown
+meadow low down with patches of dark forest.
 
 Lit by the sun of a summer afternoon at Zermatt (:mod:`.solar`: date, time, latitude,
-longitude, UTC offset are options) and, when the scene format has it, a uniform sky dome.
+longitude, UTC offset are options) and the clear sky of Preetham's model (:mod:`.sky`).
 Scene axes: +y up, +x east, −z north.
 """
 
@@ -27,7 +28,7 @@ from .options import boolean, check_options, date, integer, number, time_of_day
 
 NAME = "matterhorn"
 DEFAULTS = {"resolution": 360, "seed": 4478, "height": 2200.0, "time": "17:00", "date": "2026-08-15",
-            "latitude": 45.98, "longitude": 7.66, "utc_offset": 2.0, "sky": True}
+            "latitude": 45.98, "longitude": 7.66, "utc_offset": 2.0, "turbidity": 2.0, "sky": True}
 
 HALF_SIZE = 6000.0   # m, half the side of the square of terrain
 CAMERA_XZ = (2500.0, 4200.0)          # m
@@ -35,12 +36,16 @@ CAMERA_HEIGHT = 200.0                # m above the ground there
 CAMERA_TARGET = (-300.0, 0.42, 0.0)  # x, y as a fraction of the peak's height, z
 WARP = 1.5            # grid density: spacing at the centre is 1/(1 + 3·WARP) of that at the edge
 
-MATERIALS = {
-    "rock": {"type": "diffuse", "reflectance": [0.24, 0.21, 0.18]},
-    "snow": {"type": "diffuse", "reflectance": [0.86, 0.88, 0.92]},
-    "meadow": {"type": "diffuse", "reflectance": [0.13, 0.17, 0.07]},
-    "forest": {"type": "diffuse", "reflectance": [0.05, 0.08, 0.035]},
+#: The four ground covers; each triangle's reflectance is a smooth blend of them.
+COVERS = {
+    "snow": np.array([0.86, 0.88, 0.92]),
+    "rock": np.array([0.24, 0.21, 0.18]),
+    "meadow": np.array([0.13, 0.17, 0.07]),
+    "forest": np.array([0.05, 0.08, 0.035]),
 }
+#: Distinct reflectances the blend is quantized to (one material each): enough that
+#: neighbouring triangles differ by less than the eye resolves.
+PALETTE_SIZE = 48
 
 
 def options(given):
@@ -54,6 +59,7 @@ def options(given):
         "latitude": number(NAME, "latitude", o["latitude"], -90.0, 90.0),
         "longitude": number(NAME, "longitude", o["longitude"], -180.0, 180.0),
         "utc_offset": number(NAME, "utc_offset", o["utc_offset"], -14.0, 14.0),
+        "turbidity": number(NAME, "turbidity", o["turbidity"], 1.7, 10.0),
         "sky": boolean(NAME, "sky", o["sky"]),
     }
 
@@ -137,7 +143,60 @@ def _compact(vertices, faces):
     return vertices[used], remap[faces]
 
 
-def build(resolution, seed, height, time, date, latitude, longitude, utc_offset, sky):
+def _smoothstep(a, b, x):
+    t = np.clip((x - a) / (b - a), 0.0, 1.0)
+    return t * t * (3 - 2 * t)
+
+
+def cover_weights(terrain, vertices, faces, height):
+    """Smooth weights of snow, rock, meadow and forest per triangle (they sum to 1).
+
+    Altitude and slope decide, each through a smooth step, never a threshold: snow above
+    a wandering snow line where the slope holds it (less on steep faces), meadow and forest
+    below the tree line on gentle slopes, forest where a fractal density field is high,
+    bare rock everywhere else. Neighbouring triangles get nearly the same blend, so the
+    ground covers fade into each other instead of forming per-triangle blocks.
+
+    Returns
+    -------
+    dict of str to ndarray of shape (n_faces,)
+    """
+    # Weights at the vertices (with area-weighted vertex normals), averaged per triangle:
+    # two triangles that share an edge share two of their three vertices' blends.
+    tri = vertices[faces]
+    face_n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    vn = np.zeros_like(vertices)
+    for k in range(3):
+        np.add.at(vn, faces[:, k], face_n)
+    up = np.abs(vn[:, 1]) / np.maximum(np.linalg.norm(vn, axis=1), 1e-30)
+    y = vertices[:, 1] / height
+    cx, cz = vertices[:, 0], vertices[:, 2]
+    # The snow line and the tree line wander with a fractal so they are not contour lines.
+    wobble = terrain._sample(terrain.detail.T, cx, cz)
+    snow = _smoothstep(0.44, 0.56, y + 0.06 * wobble + 0.08 * (up - 0.6))
+    snow *= _smoothstep(0.30, 0.62, up)
+    vegetation = 1 - _smoothstep(0.20, 0.30, y + 0.04 * wobble)
+    vegetation *= _smoothstep(0.55, 0.80, up)
+    forest = vegetation * _smoothstep(0.0, 0.3, terrain.forest_density(cx, cz)) * _smoothstep(0.01, 0.05, y)
+    meadow = vegetation - forest
+    rest = 1 - snow
+    at_vertex = {"snow": snow, "rock": rest * (1 - vegetation), "meadow": rest * meadow, "forest": rest * forest}
+    return {k: w[faces].mean(axis=1) for k, w in at_vertex.items()}
+
+
+def quantize_colors(colors, k, seed):
+    """``k`` representative colours (k-means) and each row's label.
+
+    The scene format gives each mesh one material; a palette of ``k`` reflectances keeps a
+    smooth blend to a few dozen materials.
+    """
+    from scipy.cluster.vq import kmeans2
+
+    centroids, label = kmeans2(colors, k, minit="++", seed=seed, iter=12)
+    return centroids, label
+
+
+def build(resolution, seed, height, time, date, latitude, longitude, utc_offset, turbidity, sky):
     terrain = Terrain(seed, height)
     ax = _grid_axis(resolution)
     # Vertex (i, j) at x = ax[j], z = ax[i]; grid_faces walks i then j.
@@ -146,29 +205,24 @@ def build(resolution, seed, height, time, date, latitude, longitude, utc_offset,
     vertices = np.stack([xx, yy, zz], axis=-1).reshape(-1, 3)
     faces = fractal.grid_faces(resolution, resolution)
 
-    tri = vertices[faces]
-    centroid_y = tri[:, :, 1].mean(axis=1)
-    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    up = np.abs(n[:, 1]) / np.linalg.norm(n, axis=1)
-    # The snow line wanders with a second fractal so it is not a contour line.
-    wobble = terrain._sample(terrain.detail.T, tri[:, 0, 0], tri[:, 0, 2])
-    snow_line = height * (0.5 + 0.06 * wobble)
-    snow = (centroid_y > snow_line) & (up > 0.55)
-    snow |= (centroid_y > snow_line + 0.12 * height) & (up > 0.35)
-    meadow = ~snow & (centroid_y < height * (0.22 + 0.04 * wobble)) & (up > 0.8)
-    rock = ~snow & ~meadow
-    # Patches of dark conifer forest on the lower slopes, where a third fractal field is high.
-    patches = terrain.forest_density(tri[:, 0, 0], tri[:, 0, 2])
-    forest = meadow & (patches > 0.1) & (centroid_y > 0.02 * height)
-    meadow &= ~forest
+    weights = cover_weights(terrain, vertices, faces, height)
+    albedo = sum(w[:, None] * COVERS[k] for k, w in weights.items())
+    # Rock is not one grey: strata of lighter and darker stone, from a fractal field.
+    strata = terrain._sample(terrain.detail, vertices[faces[:, 0], 0] * 0.37 + 900.0,
+                             vertices[faces[:, 0], 2] * 0.37 - 400.0)
+    albedo *= (1.0 + 0.25 * weights["rock"] * strata)[:, None]
+    palette, label = quantize_colors(albedo, PALETTE_SIZE, seed)
 
-    meshes = []
-    for name, sel in (("rock", rock), ("snow", snow), ("meadow", meadow), ("forest", forest)):
+    meshes, materials = [], {}
+    for k, colour in enumerate(palette):
+        sel = label == k
         if sel.any():
+            name = f"ground{k:02d}"
+            materials[name] = {"type": "diffuse", "reflectance": [round(float(c), 4) for c in colour]}
             v, f = _compact(vertices, faces[sel])
             meshes.append({"name": name, "material": name, "vertices": v, "faces": f})
 
-    day = solar.daylight(date, time, latitude, longitude, utc_offset, scene=NAME)
+    day = solar.daylight(date, time, latitude, longitude, utc_offset, turbidity, scene=NAME)
     # Camera: south-east of the peak, a little above the valley floor, looking up at the
     # summit so that the far terrain's edge (the horizon) is in the frame.
     cam_xz = np.array(CAMERA_XZ)
@@ -184,12 +238,13 @@ def build(resolution, seed, height, time, date, latitude, longitude, utc_offset,
                   "into a four-faced peak",
         "generator": {"scene": NAME, "options": {"resolution": resolution, "seed": seed, "height": height,
                                                  "time": time, "date": date.isoformat(), "latitude": latitude,
-                                                 "longitude": longitude, "utc_offset": utc_offset, "sky": sky}},
+                                                 "longitude": longitude, "utc_offset": utc_offset,
+                                                 "turbidity": turbidity, "sky": sky}},
         "sun": {"elevation_deg": day.position.elevation_deg, "azimuth_deg": day.position.azimuth_deg,
                 "air_mass": day.air_mass},
         "camera": {"position": position.tolist(), "direction": direction.tolist(), "up": [0.0, 1.0, 0.0],
                    "fov_deg": 55.0},
-        "materials": MATERIALS,
+        "materials": materials,
         "lights": day.lights(sky=sky and sky_supported()),
         "meshes": meshes,
     }

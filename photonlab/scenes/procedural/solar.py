@@ -44,11 +44,11 @@ The scene's :class:`~photonlab.scenes.SunLight` irradiance is the direct *normal
 irradiance ``E₀ T_c``; the renderer applies the cosine of the surface, so a horizontal
 ground receives ``E₀ T_c sin(elevation)`` and darkens twice over as the sun sinks.
 
-The sky's radiance (a uniform dome) is a rough single-scattering estimate: the light
-scattered out of the direct beam, half of the Rayleigh part and 40 % of the aerosol part
-going down, itself dimmed over a quarter of the sun's path, spread uniformly over the upper hemisphere
-(``L = E_sky / π``). It is blue when the sun is high and fades with it; it is not a sky
-model (no Preetham or Hosek-Wilkie), only enough to give shadows a plausible bluish fill.
+The scenes' sun and sky come from Preetham's model (:mod:`.sky`), whose sun
+transmittance is this formula with ozone added and ``β`` set by the turbidity;
+:func:`sun_irradiance` and :func:`sky_radiance` below are the simpler estimates kept for
+comparison (:func:`sky_radiance` is a uniform dome: the light scattered out of the direct
+beam, half of the Rayleigh part and 40 % of the aerosol part going down, ``L = E_sky / π``).
 """
 
 from __future__ import annotations
@@ -218,31 +218,45 @@ def sun_direction(elevation_deg, azimuth_deg):
 
 @dataclass(frozen=True)
 class Daylight:
-    """The sun and sky of one moment, ready for a scene file."""
+    """The sun and sky of one moment, ready for a scene file.
+
+    ``sky`` is the :class:`~.sky.PreethamSky` of the moment; ``sky_radiance`` its uniform
+    equivalent (the constant radiance with the same horizontal irradiance).
+    """
 
     position: SolarPosition
     direction: np.ndarray
     irradiance: np.ndarray
     sky_radiance: np.ndarray
     air_mass: float
+    sky: object = None
+    turbidity: float = None
 
     def lights(self, sky=True):
-        """The JSON light objects: the sun, and the sky dome if ``sky``."""
+        """The JSON light objects: the sun, and the sky (Preetham's model) if ``sky``."""
+        from .sky import sky_spec
+
         out = [{"type": "sun", "name": "sun", "direction": [float(x) for x in self.direction],
                 "irradiance": [float(x) for x in self.irradiance]}]
         if sky:
-            out.append({"type": "sky", "name": "sky", "radiance": [float(x) for x in self.sky_radiance]})
+            out.append(sky_spec(self.sky))
         return out
 
 
-def daylight(day, local_time_h, latitude, longitude, utc_offset, aerosol=0.05, scene="scene"):
-    """Sun direction, sun irradiance and sky radiance at a place and moment.
+def daylight(day, local_time_h, latitude, longitude, utc_offset, turbidity=2.2, scene="scene"):
+    """Sun direction, sun irradiance and sky of Preetham's model at a place and moment.
+
+    One turbidity sets both: the sun's colour is the transmittance of the model's
+    atmosphere along the air mass (:func:`.sky.sun_transmittance`), the sky is its Perez
+    distribution (:class:`.sky.PreethamSky`).
 
     Raises
     ------
     SceneError
         If the sun is below the horizon then (the message gives sunrise and sunset).
     """
+    from .sky import PreethamSky, sun_transmittance
+
     pos = solar_position(day, local_time_h, latitude, longitude, utc_offset)
     if pos.elevation_deg <= 0.5:
         rise, _, set_ = sunrise_sunset(day, latitude, longitude, utc_offset)
@@ -252,9 +266,11 @@ def daylight(day, local_time_h, latitude, longitude, utc_offset, aerosol=0.05, s
             f"scene {scene!r}: the sun is {'below' if pos.elevation_deg <= 0 else 'on'} the horizon at "
             f"{_clock(local_time_h)} on {_as_date(day).isoformat()} (elevation {pos.elevation_deg:.1f}°); "
             f"{when} there; choose a time in between")
-    return Daylight(pos, sun_direction(pos.elevation_deg, pos.azimuth_deg),
-                    sun_irradiance(pos.elevation_deg, aerosol), sky_radiance(pos.elevation_deg, aerosol),
-                    air_mass(pos.elevation_deg))
+    direction = sun_direction(pos.elevation_deg, pos.azimuth_deg)
+    m = air_mass(pos.elevation_deg)
+    sun = SOLAR_CONSTANT_RGB * sun_transmittance(m, turbidity, WAVELENGTHS_UM)
+    sky = PreethamSky(-direction, turbidity)
+    return Daylight(pos, direction, sun, sky.uniform_equivalent(), m, sky, turbidity)
 
 
 def _clock(hours):
