@@ -74,11 +74,14 @@ def test_fractal_box_is_the_box_with_100k_rough_triangles():
     assert scene.camera.fov_x_deg == box.camera.fov_x_deg
     lo, hi = box.bounds
     size = (hi - lo).max()
-    # Rough, but only a little: displacement within 3 % of the box.
-    assert np.all(scene.triangles.reshape(-1, 3) > lo - 0.03 * size)
-    assert np.all(scene.triangles.reshape(-1, 3) < hi + 0.03 * size)
+    # Strongly fractal (hills and valleys of several cm), within the 6 % amplitude.
+    assert np.all(scene.triangles.reshape(-1, 3) > lo - 0.061 * size)
+    assert np.all(scene.triangles.reshape(-1, 3) < hi + 0.061 * size)
     floor = scene.triangles[scene.triangle_object == scene.objects.index("floor")]
-    assert np.ptp(floor[:, :, 1]) > 0.01 * size
+    assert np.ptp(floor[:, :, 1]) > 0.04 * size
+    # The ceiling only rises: nothing of it hangs below the light.
+    ceiling = scene.triangles[scene.triangle_object == scene.objects.index("ceiling")]
+    assert ceiling[:, :, 1].min() >= hi[1] - 1e-9
 
 
 def test_fractal_box_light_is_not_buried_and_spheres_are_free():

@@ -27,7 +27,7 @@ LECTURE = [
     "Russian Roulette", "Russian Roulette Example", "Russian Roulette Intuition", "Russian Roulette",
     "Sampling a BRDF", "Sampling a BRDF", "Rendering", "Direct Illumination", "Specular Reflection", "Caustics",
     "Indirect Illumination", "Rendering Equation Solution", "Features", "Box", "Box: Global Photons",
-    "Fractal Box", "Cornell Box", "Indirect Illumination", "Little Matterhorn", "Mies house (3pm)",
+    "Fractal Box", "Fractal Box: photon cost", "Cornell Box", "Indirect Illumination", "Little Matterhorn", "Mies house (3pm)",
     "Mies house (6pm)", "Box: Indirect Irradiance",
 ]
 
@@ -69,7 +69,9 @@ def test_every_figure_is_on_a_slide(slides):
             assert file in shown, file
     titled = {s.title: s for s in slides}
     assert titled["Box"].figures == ["box.png"]
-    assert titled["Fractal Box"].figures == ["fractal_box.png", "fractal_box_cost.png"]
+    # The cost chart has a slide of its own: beside the render it would squeeze it.
+    assert titled["Fractal Box"].figures == ["fractal_box.png"]
+    assert titled["Fractal Box: photon cost"].figures == ["fractal_box_cost.png"]
     assert titled["Box: Indirect Irradiance"].figures == ["box_indirect_irradiance.png"]
 
 
@@ -104,7 +106,12 @@ def test_html_is_self_contained(built, slides):
     n_figures = sum(len(s.figures) for s in slides)
     assert text.count('src="data:image/png;base64,') == n_figures
     n_equations = sum(len(s.equations) for s in slides)
-    assert text.count('src="data:image/svg+xml;base64,') == n_equations
+    # Displayed equations, and $...$ spans inside text, bullets and captions.
+    n_inline = sum(len(re.findall(r"\$[^$]+\$", v if k == "text" else v[1]))
+                   for s in slides for k, v in s.blocks if k in ("text", "bullet"))
+    n_inline += sum(len(re.findall(r"\$[^$]+\$", s.caption)) for s in slides)
+    assert n_inline >= 5
+    assert text.count('src="data:image/svg+xml;base64,') == n_equations + n_inline
     for s in slides:
         assert f"lessons/{s.lesson}" in text
     sections = text.split('<section class="slide')[1:]
@@ -181,3 +188,35 @@ def test_parse_errors_name_the_problem(text, message):
 def test_bad_equation_is_a_clear_error():
     with pytest.raises(PhotonlabError, match="cannot render the equation"):
         math_svg(r"\frac{1}{")
+
+
+def test_equations_keep_their_font_size_in_the_html():
+    # Each equation is as wide as its glyphs at 1.3 × the text size: a short one is short,
+    # not stretched to the height of a fraction.
+    import re as _re
+
+    from photonlab.figures.deck_html import math_img
+
+    def width_em(tex):
+        return float(_re.search(r"width:([0-9.]+)em", math_img(tex)).group(1))
+
+    short, long_ = width_em("A + R + T = 1.0"), width_em(r"\Phi_r(x, \vec{\omega}_r) = R_s\,\Phi_i(x, \vec{\omega})")
+    assert 4 < short < 12 and long_ > 1.5 * short
+    assert "max-width: 100%" in __import__("photonlab.figures.deck_html", fromlist=["CSS"]).CSS
+
+
+def test_committed_diagrams_are_readable_on_the_slides():
+    # Every diagram of figures/ records its smallest font and width; laid out as in the
+    # PDF deck, no text is under 14 pt at slide size (13.33 × 7.5 in).
+    from pathlib import Path
+
+    from photonlab.figures.deck import load_deck
+    from photonlab.figures.deck_pdf import MIN_SLIDE_FONT_PT, slide_font_sizes
+
+    root = Path(__file__).resolve().parents[1]
+    slides = load_deck(root / "slides" / "slides.md")
+    paths = {f: root / "figures" / f for s in slides for f in s.figures}
+    sizes = slide_font_sizes(slides, paths)
+    assert len({f for _, f, _ in sizes}) >= 8
+    small = [(t, f, round(pt, 1)) for t, f, pt in sizes if pt < MIN_SLIDE_FONT_PT - 0.05]
+    assert not small, small

@@ -101,7 +101,7 @@ FIGURES = (
          "the Box's 200 000 global photons themselves, in a 3D view (pyvista)"),
     _fig("fractal_box", "procedural", ["Fractal Box"], "10_two_passes",
          "a Box whose walls are fractal surfaces, 200 000 global and 50 000 caustic photons"),
-    _fig("fractal_box_cost", "procedural", ["Fractal Box (benchmark)"], "10_two_passes",
+    _fig("fractal_box_cost", "procedural", ["Fractal Box: photon cost"], "10_two_passes",
          "photon-tracing cost against triangle count (log x)"),
     _fig("cornell_box", "renders", ["Cornell Box"], "10_two_passes", "the Cornell box"),
     _fig("indirect_illumination", "renders", ["Indirect Illumination"], "08_irradiance_caching",

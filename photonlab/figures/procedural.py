@@ -163,41 +163,41 @@ def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
         tri = np.array([r["triangles"] for r in rows], dtype=float)
         secs = np.array([r["seconds"] for r in rows])
         us = np.array([r["us_per_ray"] for r in rows])
-        fig = new_figure(12.0, 4.6)
-        fig.suptitle(f"Fractal Box: tracing {n_photons:,} global photons against triangle count "
-                     f"(median of {repeats}, one process on {os.cpu_count()} cores, pure NumPy)", fontsize=13)
+        fig = new_figure(12.3, 5.0)
+        fig.suptitle(f"Tracing {n_photons:,} global photons through ever more triangles "
+                     f"(median of {repeats} runs, {os.cpu_count()} cores)", fontsize=17)
         for i, (y, label, title) in enumerate((
                 (secs, "trace time (s)", "photon tracing time"),
-                (us, "µs per photon ray", "cost of one photon ray (cast, hit, scattered)"))):
+                (us, "µs per photon ray", "cost of one photon ray"))):
             ax = fig.add_subplot(1, 2, i + 1)
             ax.plot(tri, y, "o-", color=COLORS["reflected"] if i == 0 else COLORS["specular"], lw=2, ms=7)
             for x_, y_, r in zip(tri, y, rows):
                 tag = "Box" if r["scene"] == "box" else f"res {r['scene'].split('=')[-1]}"
-                ax.annotate(tag, (x_, y_), textcoords="offset points", xytext=(4, 7), fontsize=9)
+                ax.annotate(tag, (x_, y_), textcoords="offset points", xytext=(4, 7), fontsize=14)
             top = y.max()
             if i == 1 and rows[0]["scene"] == "box":
                 ax.axhline(us[0], color="0.4", ls="--", lw=1)
-                ax.annotate("the Box (brute force, no BVH)", (tri.min() / 1.8, us[0]), textcoords="offset points",
-                            xytext=(0, -13), fontsize=9, color="0.3")
+                ax.annotate("the Box (no BVH)", (tri.min() / 1.8, us[0]), textcoords="offset points",
+                            xytext=(0, -18), fontsize=14, color="0.3")
             if i == 1 and others:
                 ox = [r["triangles"] for r in others]
                 oy = [r["us_per_ray"] for r in others]
-                ax.plot(ox, oy, "D", color=COLORS["transmitted"], ms=7, label="the lecture's daylight scenes")
+                ax.plot(ox, oy, "D", color=COLORS["transmitted"], ms=7, label="daylight scenes")
                 for x_, y_, r in zip(ox, oy, others):
                     ax.annotate(r["scene"].replace("_", " "), (x_, y_), textcoords="offset points",
-                                xytext=(-6, -14), ha="right", fontsize=9, color=COLORS["transmitted"])
-                ax.legend(loc="lower right", fontsize=9)
+                                xytext=(-6, -18), ha="right", fontsize=14, color=COLORS["transmitted"])
+                ax.legend(loc="lower right", fontsize=14)
                 top = max(top, max(oy))
             ax.set_xscale("log")
             ax.set_xlim(tri.min() / 2, max([tri.max()] + [r["triangles"] for r in others or ()]) * 4)
             ax.set_ylim(0, top * 1.25)
             ax.set_xlabel("triangles (log scale)")
             ax.set_ylabel(label)
-            ax.set_title(title, fontsize=11)
+            ax.set_title(title, fontsize=15)
             ax.grid(True, which="both", alpha=0.3)
         # supxlabel, not fig.text: the constrained layout makes room for it.
         fig.supxlabel(f"{tri[0]:,.0f} → {tri[-1]:,.0f} triangles (×{tri[-1] / tri[0]:,.0f}): "
-                      f"{us[-1] / us[0]:.1f}× the cost per photon ray", fontsize=11)
+                      f"{us[-1] / us[0]:.1f}× the cost per photon ray", fontsize=15)
         save_figure(fig, out_path, quality)
     keys = ("scene", "triangles", "seconds", "us_per_ray")
     return {"photons": {"global": n_photons}, "seconds": t["seconds"],

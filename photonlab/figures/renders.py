@@ -14,6 +14,21 @@ import numpy as np
 
 from .common import new_figure, preset, project, save_figure, sibling, timer
 
+#: Width (and height) of the final square showcase renders (Box, Cornell box, fractal Box).
+SHOWCASE_SIZE = 1024
+#: Caustic photons of the Box's renders: the lecture's 50 000 leave the mirror ball's
+#: reflected caustics (spread over the whole room) as blotches; this many make them smooth.
+BOX_CAUSTIC = 400_000
+#: Grey level (0..1) of a fully unoccluded point in the AO figure: below white, so no
+#: pixel clips.
+AO_WHITE = 0.94
+
+
+def showcase_size(quality):
+    """Render width of a showcase figure at ``quality`` (the preset's size for drafts)."""
+    return SHOWCASE_SIZE if quality == "final" else preset(quality)["size"]
+
+
 #: The four terms of the slide "Rendering Equation Solution", with their slide titles.
 TERM_TITLES = {"direct": "Direct Illumination", "specular": "Specular Reflection", "caustics": "Caustics",
                "indirect": "Indirect Illumination"}
@@ -117,7 +132,7 @@ def make_box(out_path, quality="final"):
     dict
         ``photons``, ``seconds`` and ``size``.
     """
-    return _simple("box", out_path, quality, n_global=200_000, n_caustic=50_000)
+    return _simple("box", out_path, quality, size=showcase_size(quality), n_global=200_000, n_caustic=BOX_CAUSTIC)
 
 
 def make_cornell_box(out_path, quality="final"):
@@ -132,7 +147,7 @@ def make_cornell_box(out_path, quality="final"):
     -------
     dict
     """
-    return _simple("cornell", out_path, quality, n_global=200_000, n_caustic=0)
+    return _simple("cornell", out_path, quality, size=showcase_size(quality), n_global=200_000, n_caustic=0)
 
 
 def make_ambient_occlusion(out_path, quality="final"):
@@ -152,12 +167,14 @@ def make_ambient_occlusion(out_path, quality="final"):
     from ..render.tonemap import save_png
 
     with timer() as t:
-        # 32 rays × 4 samples per pixel at final: smooth, and a third of the cost of 64.
-        ao_rays = 32 if quality == "final" else 16
-        result, photons = render_scene("box", quality, method="ao", ao_rays=ao_rays)
+        # 96 rays × the preset's samples per pixel at final: smooth grey ramps, no grain.
+        ao_rays = 96 if quality == "final" else 16
+        result, photons = render_scene("box", quality, size=768 if quality == "final" else None, method="ao",
+                                       ao_rays=ao_rays)
         # Visibility is a display value, not radiance: undo the sRGB curve save_png
-        # applies (about a 1/2.2 power), so that grey level = fraction of open sky.
-        save_png(out_path, np.clip(result.image, 0.0, 1.0) ** 2.2, 1.0)
+        # applies (about a 1/2.2 power), so that grey level = fraction of open sky; fully
+        # open points (visibility 1) map to AO_WHITE, not to the clipped 255.
+        save_png(out_path, (AO_WHITE * np.clip(result.image, 0.0, 1.0)) ** 2.2, 1.0)
     return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1]}
 
 
@@ -182,29 +199,26 @@ def make_four_terms(out_path, quality="final"):
     from ..render.tonemap import to_srgb
 
     p = preset(quality)
-    size = 384 if quality == "final" else p["size"]
+    size = 512 if quality == "final" else p["size"]
     with timer() as t:
-        result, photons = render_scene("box", quality, size=size, n_global=200_000, n_caustic=50_000)
+        result, photons = render_scene("box", quality, size=size, n_global=200_000, n_caustic=BOX_CAUSTIC)
         exposure = capped_exposure(result.image)
         files = {}
         for term in TERM_TITLES:
             img = result.terms.get(term, np.zeros_like(result.image))
             files[term] = sibling(out_path, term)
             _save_render(files[term], img, exposure)
-        fig = new_figure(8.4, 9.0)
-        fig.suptitle("The four terms of one image (the Box), each alone, same exposure", fontsize=13)
+        # One row across the slide (12.3 in wide), titles at 15 pt: readable when projected.
+        fig = new_figure(12.3, 3.9)
         for i, (term, title) in enumerate(TERM_TITLES.items()):
-            ax = fig.add_subplot(2, 2, i + 1)
+            ax = fig.add_subplot(1, 4, i + 1)
             ax.imshow(to_srgb(result.terms.get(term, np.zeros_like(result.image)), exposure),
                       interpolation="antialiased")
             share = result.terms.get(term, np.zeros(1)).sum() / max(result.image.sum(), 1e-30)
-            ax.set_title(f"{title} ({share:.0%} of the light)", fontsize=11)
+            ax.set_title(f"{title}\n{share:.0%} of the light", fontsize=15)
             ax.axis("off")
         # About one image pixel per figure pixel: a finer grid would only upsample.
-        from ..io import atomic_write
-
-        with atomic_write(out_path) as tmp:
-            fig.savefig(tmp, dpi=100 if quality == "final" else p["dpi"], facecolor="white")
+        save_figure(fig, out_path, quality, dpi=None if quality != "final" else 160)
     return {"photons": photons, "seconds": t["seconds"], "size": (size, size),
             "files": [str(f) for f in files.values()]}
 
@@ -257,11 +271,10 @@ def make_box_indirect_irradiance(out_path, quality="final"):
         img = to_srgb(result.image, capped_exposure(result.image))
         xy, visible = project(scene.camera, result.cache_points, size, size)
         xy = xy[visible]
-        fig = new_figure(10.4, 5.6)
-        fig.suptitle("Box: indirect irradiance, interpolated from the irradiance cache", fontsize=13)
+        fig = new_figure(9.4, 5.0)
         ax = fig.add_subplot(1, 2, 1)
         ax.imshow(img, interpolation="antialiased")
-        ax.set_title("indirect illumination alone", fontsize=11)
+        ax.set_title(r"indirect light $L = \frac{\rho}{\pi}E$, $E$ from the cache", fontsize=15)
         ax.axis("off")
         ax = fig.add_subplot(1, 2, 2)
         ax.imshow((img * 0.55).astype(np.uint8), interpolation="antialiased")
@@ -269,7 +282,7 @@ def make_box_indirect_irradiance(out_path, quality="final"):
         ax.scatter(xy[:, 0] - 0.5, xy[:, 1] - 0.5, s=dot, color="#ffdd33", linewidths=0)
         ax.set_xlim(-0.5, size - 0.5)
         ax.set_ylim(size - 0.5, -0.5)
-        ax.set_title(f"{len(xy):,} irradiance cache records (final gathers)", fontsize=11)
+        ax.set_title(f"{len(xy):,} cache records (final gathers)", fontsize=15)
         ax.axis("off")
         save_figure(fig, out_path, quality)
     return {"photons": photons, "seconds": t["seconds"], "size": (size, size), "records": int(len(xy))}

@@ -5,11 +5,13 @@ of its five walls (floor, ceiling, back, red left, green right) becomes a grid o
 ``resolution × resolution`` cells (two triangles each) over the wall's quad, displaced along
 the wall's normal by a diamond-square heightfield (:mod:`.fractal`):
 
-- the amplitude is ``amplitude`` times the box's size (2.5 % by default, about 14 mm);
+- the amplitude is ``amplitude`` times the box's size (6 % by default, about 3.3 cm), with
+  ``roughness`` 0.5: a strong relief of hills and valleys, not a fine stucco;
 - the displacement is pinned to zero at the walls' edges (a smooth taper), so walls still
   meet along the box's edges;
-- on the ceiling it is zero under the light and within ``light_margin`` of it, so the
-  light (0.1 mm below the ceiling) is never buried;
+- on the ceiling it goes only upwards (out of the room), and it is zero under the light and
+  within ``light_margin`` of it, so the light (0.1 mm below the ceiling) is never buried
+  and nothing casts a shadow next to it;
 - on the floor it is held down near the points where the spheres touch the floor, so no
   bump pokes into a sphere.
 
@@ -33,7 +35,7 @@ from . import fractal
 from .options import check_options, integer, number
 
 NAME = "fractal_box"
-DEFAULTS = {"resolution": 128, "amplitude": 0.025, "roughness": 0.55, "seed": 7, "light_margin": 25.0}
+DEFAULTS = {"resolution": 128, "amplitude": 0.06, "roughness": 0.5, "seed": 7, "light_margin": 25.0}
 WALLS = ("floor", "ceiling", "back", "right_green", "left_red")
 
 
@@ -42,7 +44,7 @@ def options(given):
     o = check_options(NAME, given, DEFAULTS)
     return {
         "resolution": integer(NAME, "resolution", o["resolution"], 1, 2048),
-        "amplitude": number(NAME, "amplitude", o["amplitude"], 0.0, 0.05),
+        "amplitude": number(NAME, "amplitude", o["amplitude"], 0.0, 0.12),
         "roughness": number(NAME, "roughness", o["roughness"], 0.05, 0.95),
         "seed": integer(NAME, "seed", o["seed"], 0),
         "light_margin": number(NAME, "light_margin", o["light_margin"], 0.0, 200.0),
@@ -80,6 +82,9 @@ def build(resolution, amplitude, roughness, seed, light_margin):
         points, u, v = fractal.bilinear_grid(q, n, n)
         mask = fractal.edge_taper(u, v)
         if wall == "ceiling":
+            # The ceiling's relief goes only upwards, away from the room: nothing hangs
+            # below the light's plane to cut into it or shadow the ceiling next to it.
+            h = -(h + 1.0) / 2.0
             # Distance (in x, z) from the light's rectangle: no displacement within the
             # rectangle, a smooth ramp up to full displacement light_margin beyond it.
             dx = np.maximum(np.maximum(light_lo[0] - points[..., 0], points[..., 0] - light_hi[0]), 0)

@@ -27,7 +27,7 @@ from . import fractal, solar
 from .options import boolean, check_options, date, integer, number, time_of_day
 
 NAME = "matterhorn"
-DEFAULTS = {"resolution": 360, "seed": 4478, "height": 2200.0, "time": "17:00", "date": "2026-08-15",
+DEFAULTS = {"resolution": 360, "seed": 4478, "height": 2200.0, "time": "15:00", "date": "2026-08-15",
             "latitude": 45.98, "longitude": 7.66, "utc_offset": 2.0, "turbidity": 2.0, "sky": True}
 
 HALF_SIZE = 6000.0   # m, half the side of the square of terrain

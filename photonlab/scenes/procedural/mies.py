@@ -35,7 +35,10 @@ MATERIALS = {
     "ebony": {"type": "diffuse", "reflectance": [0.07, 0.05, 0.04]},
     "green_marble": {"type": "diffuse", "reflectance": [0.10, 0.19, 0.14]},
     "lawn": {"type": "diffuse", "reflectance": [0.17, 0.24, 0.09]},
-    "trees": {"type": "diffuse", "reflectance": [0.05, 0.09, 0.04]},
+    "trees": {"type": "diffuse", "reflectance": [0.06, 0.11, 0.04]},
+    "hedge": {"type": "diffuse", "reflectance": [0.07, 0.13, 0.05]},
+    "bark": {"type": "diffuse", "reflectance": [0.13, 0.10, 0.08]},
+    "undergrowth": {"type": "diffuse", "reflectance": [0.03, 0.05, 0.025]},
     "glass": {"type": "dielectric", "ior": 1.5},
     "water": {"type": "mixture", "diffuse": [0.03, 0.06, 0.07], "specular": [0.5, 0.5, 0.5],
               "weights": [1.0, 1.0]},
@@ -151,34 +154,117 @@ def geometry():
         # A low bench on the porch.
         _box("bench", "travertine", [4.2, PODIUM_TOP, -3.2], [5.8, PODIUM_TOP + 0.42, -2.6]),
     ]
-    meshes.append(_tree_line(g))
+    meshes += _tree_line(g)
     return quads, meshes
 
 
-def _tree_line(g, seed=1951):
-    """A ring of woods around the lawn's edge: boxes 1.5 m deep of varied (seeded) heights.
+def crown_meshes(centers, radii, rng, segments=(14, 9), roughness=0.16):
+    """Closed, lumpy ellipsoids: tree crowns and hedge bushes, all in one mesh.
 
-    It hides the lawn's edge, beyond which eye rays would leave the scene below the
-    horizon and see nothing; on the west it is a low hedge (1.8 to 2.4 m), so the evening
+    A latitude-longitude sphere per crown, scaled by ``radii`` (n, 3) and displaced radially
+    by a few random waves of the direction, so every crown has its own rounded, uneven
+    shape: lit on the sun's side, in its own shade on the other, casting soft-edged
+    shadows (where a box has three flat faces of one tone each).
+
+    Parameters
+    ----------
+    centers, radii : ndarray of shape (n, 3)
+    rng : numpy.random.Generator
+    segments : (int, int)
+        Around and from pole to pole.
+    roughness : float
+        Relative size of the bumps.
+
+    Returns
+    -------
+    vertices : ndarray of shape (n · V, 3)
+    faces : ndarray of shape (n · F, 3)
+    """
+    nu, nv = segments
+    u = np.linspace(0, 2 * np.pi, nu + 1)
+    v = np.linspace(0, np.pi, nv + 1)
+    vv, uu = np.meshgrid(v, u, indexing="ij")
+    # The seam's last column repeats the first exactly, so the surface is closed.
+    d = np.stack([np.sin(vv) * np.cos(uu), np.cos(vv), np.sin(vv) * np.sin(uu)], -1).reshape(-1, 3)
+    pole = np.isclose(np.abs(d[:, 1]), 1.0)
+    d[pole] = np.sign(d[pole]) * [0.0, 1.0, 0.0]
+    faces = fractal.grid_faces(nv, nu)
+    n = len(centers)
+    # Four random plane waves over the direction per crown: smooth lumps, seeded.
+    k = rng.normal(size=(n, 4, 3)) * 2.2
+    phase = rng.uniform(0, 2 * np.pi, (n, 4))
+    bumps = np.sin(np.einsum("nkc,vc->nvk", k, d) + phase[:, None, :]).mean(axis=2)
+    scale = 1 + roughness * 2 * bumps                                      # (n, V)
+    verts = centers[:, None, :] + radii[:, None, :] * d[None] * scale[..., None]
+    offsets = (np.arange(n) * len(d))[:, None, None]
+    return verts.reshape(-1, 3), (faces[None] + offsets).reshape(-1, 3)
+
+
+def _tree_line(g, seed=1951):
+    """Woods around the lawn's edge: rows of lumpy crowns on trunks, a low hedge to the west.
+
+    Behind the crowns a dark band of undergrowth (thin boxes at the very edge) closes the
+    gaps between them: beyond the lawn's edge eye rays would leave the scene below the
+    horizon and see nothing. To the west the hedge is low (1.8 to 2.4 m), so the evening
     sun still reaches the house over it.
+
+    Returns
+    -------
+    list of dict
+        Meshes: ``trees`` (crowns), ``hedge``, ``trunks`` and ``undergrowth``.
     """
     rng = np.random.default_rng(seed)
-    parts, depth, seg = [], 1.5, 5.0
-    edges = np.arange(-g, g + 1e-9, seg)
-    for side in ("north", "south", "east", "west"):
-        low, high = {"north": (5.0, 11.0), "east": (4.0, 9.0), "south": (2.0, 4.0), "west": (1.8, 2.4)}[side]
-        heights = rng.uniform(low, high, len(edges) - 1)
-        for a, b, h in zip(edges[:-1], edges[1:], heights):
+    crowns_c, crowns_r, hedge_c, hedge_r, trunks, backing = [], [], [], [], [], []
+    tall = {"north": (6.0, 11.0), "east": (5.0, 9.0), "south": (3.0, 5.0)}
+    for side, (low, high) in tall.items():
+        along = np.arange(-g + 1.5, g - 1.0, 3.2) + rng.uniform(-0.8, 0.8, int(np.ceil((2 * g - 2.5) / 3.2)))
+        for row, inset in enumerate((1.6, 3.4)):
+            a = along + (1.6 if row else 0.0)
+            h = rng.uniform(low, high, len(a)) * (1.0 if row == 0 else 0.8)
+            rh = rng.uniform(1.6, 2.4, len(a))                      # crown half-width
+            rv = np.minimum(h * 0.42, rh * 1.5)                     # crown half-height
+            inward = inset + rng.uniform(-0.4, 0.4, len(a))
             if side == "north":
-                parts.append(fractal.box_mesh([a, 0.0, -g], [b, h, -g + depth]))
+                x, z = a, np.full(len(a), -g + inward)
             elif side == "south":
-                parts.append(fractal.box_mesh([a, 0.0, g - depth], [b, h, g]))
-            elif side == "east":
-                parts.append(fractal.box_mesh([g - depth, 0.0, a], [g, h, b]))
+                x, z = a, np.full(len(a), g - inward)
             else:
-                parts.append(fractal.box_mesh([-g, 0.0, a], [-g + depth, h, b]))
-    v, f = fractal.merge_meshes(parts)
-    return {"name": "trees", "material": "trees", "vertices": v, "faces": f}
+                x, z = np.full(len(a), g - inward), a
+            crowns_c.append(np.stack([x, h - rv, z], 1))
+            crowns_r.append(np.stack([rh, rv, rh * rng.uniform(0.85, 1.15, len(a))], 1))
+            for xi, zi, top in zip(x, z, h - 2 * rv + 0.3):
+                trunks.append(fractal.cylinder_mesh([xi, 0.0, zi], max(top, 0.5), 0.16, 8))
+        for lo, hi in _edge_segments(g, side, 0.6 * low):
+            backing.append(fractal.box_mesh(lo, hi))
+    # The west hedge: overlapping low bushes, with undergrowth behind.
+    a = np.arange(-g + 0.8, g - 0.5, 1.3)
+    h = rng.uniform(1.8, 2.4, len(a))
+    hedge_c.append(np.stack([np.full(len(a), -g + 1.2), h * 0.5, a + rng.uniform(-0.2, 0.2, len(a))], 1))
+    hedge_r.append(np.stack([rng.uniform(0.9, 1.1, len(a)), h * 0.5, rng.uniform(0.9, 1.2, len(a))], 1))
+    for lo, hi in _edge_segments(g, "west", 1.5):
+        backing.append(fractal.box_mesh(lo, hi))
+
+    meshes = []
+    v, f = crown_meshes(np.concatenate(crowns_c), np.concatenate(crowns_r), rng)
+    meshes.append({"name": "trees", "material": "trees", "vertices": v, "faces": f})
+    v, f = crown_meshes(np.concatenate(hedge_c), np.concatenate(hedge_r), rng, roughness=0.1)
+    meshes.append({"name": "hedge", "material": "hedge", "vertices": v, "faces": f})
+    v, f = fractal.merge_meshes(trunks)
+    meshes.append({"name": "trunks", "material": "bark", "vertices": v, "faces": f})
+    v, f = fractal.merge_meshes(backing)
+    meshes.append({"name": "undergrowth", "material": "undergrowth", "vertices": v, "faces": f})
+    return meshes
+
+
+def _edge_segments(g, side, height, depth=0.5):
+    """A thin box along one edge of the lawn (its outermost ``depth`` metres)."""
+    if side == "north":
+        return [([-g, 0.0, -g], [g, height, -g + depth])]
+    if side == "south":
+        return [([-g, 0.0, g - depth], [g, height, g])]
+    if side == "east":
+        return [([g - depth, 0.0, -g], [g, height, g])]
+    return [([-g, 0.0, -g], [-g + depth, height, g])]
 
 
 def build(time, date, latitude, longitude, utc_offset, turbidity, sky):
