@@ -74,9 +74,9 @@ def test_fractal_box_is_the_box_with_100k_rough_triangles():
     assert scene.camera.fov_x_deg == box.camera.fov_x_deg
     lo, hi = box.bounds
     size = (hi - lo).max()
-    # Strongly fractal (hills and valleys of several cm), within the 6 % amplitude.
-    assert np.all(scene.triangles.reshape(-1, 3) > lo - 0.061 * size)
-    assert np.all(scene.triangles.reshape(-1, 3) < hi + 0.061 * size)
+    # Strongly fractal (hills and valleys of several cm), within the 10 % amplitude.
+    assert np.all(scene.triangles.reshape(-1, 3) > lo - 0.101 * size)
+    assert np.all(scene.triangles.reshape(-1, 3) < hi + 0.101 * size)
     floor = scene.triangles[scene.triangle_object == scene.objects.index("floor")]
     assert np.ptp(floor[:, :, 1]) > 0.04 * size
     # The ceiling only rises: nothing of it hangs below the light.

@@ -92,7 +92,7 @@ def raise_small_text(fig, floor=MIN_FONT_PT):
             t.set_fontsize(floor)
 
 
-def save_figure(fig, out_path, quality, dpi=None, floor=MIN_FONT_PT):
+def save_figure(fig, out_path, quality, dpi=None, floor=MIN_FONT_PT, facecolor="white"):
     """Write a diagram at the quality's resolution (or ``dpi``), no text under ``floor`` pt.
 
     The PNG records, in its text chunks, the figure's width in inches
@@ -106,7 +106,7 @@ def save_figure(fig, out_path, quality, dpi=None, floor=MIN_FONT_PT):
     # leaves a half-written figure in place of the committed one.
     raise_small_text(fig, floor)
     with atomic_write(out_path) as tmp:
-        fig.savefig(tmp, dpi=dpi or preset(quality)["dpi"], facecolor="white")
+        fig.savefig(tmp, dpi=dpi or preset(quality)["dpi"], facecolor=facecolor)
         info = {"photonlab:width_in": f"{fig.get_figwidth():.4f}",
                 "photonlab:min_font_pt": f"{min_font_size(fig):.2f}"}
         fit_png(tmp, info=info)

@@ -11,7 +11,7 @@ import numpy as np
 
 from pathlib import Path
 
-from .common import fit_png, new_figure, preset, project, timer
+from .common import fit_png, new_figure, preset, project, save_figure, timer
 
 
 def _visible_photons(scene, positions):
@@ -59,10 +59,10 @@ def make_two_maps(out_path, quality="final"):
         size = 512
         # Fewer pixels than the other diagrams: a cloud of points compresses badly, and
         # at 150 dpi the PNG would pass 1 MB.
-        dpi = 100 if quality == "final" else p["dpi"]
-        fig = new_figure(12.0, 6.4)
+        dpi = 160 if quality == "final" else p["dpi"]
+        # Designed at its slide size (beside the slide's bullets): titles stay 14 pt.
+        fig = new_figure(7.2, 4.6)
         fig.patch.set_facecolor("black")
-        fig.suptitle("Practical two-pass photon mapping: the Box's two photon maps", color="white", fontsize=14)
         for i, (name, m, point) in enumerate((("global photon map", maps.global_map, 0.35),
                                                ("caustics photon map", maps.caustic_map, 0.6))):
             ax = fig.add_subplot(1, 2, i + 1)
@@ -74,19 +74,15 @@ def make_two_maps(out_path, quality="final"):
             # Point area scales with the figure's resolution, and inversely with the number
             # of photons: a draft map of a tenth of the photons keeps the same coverage.
             n_ref = 200_000 if i == 0 else 50_000
-            area = point * 4 * (dpi / 100) ** 2 * min(n_ref / max(len(m), 1), 20.0)
+            area = point * 1.45 * (dpi / 100) ** 2 * min(n_ref / max(len(m), 1), 20.0) * (100 / dpi) ** 2
             ax.scatter(xy[sel, 0], xy[sel, 1], s=area, c=colors, marker=".", linewidths=0)
             ax.set_xlim(0, size)
             ax.set_ylim(size, 0)
             ax.set_aspect("equal")
             ax.set_xticks([])
             ax.set_yticks([])
-            ax.set_title(f"{name}: {len(m):,} photons ({sel.sum():,} in view)", color="white", fontsize=12)
-        from ..io import atomic_write
-
-        with atomic_write(out_path) as tmp:
-            fig.savefig(tmp, dpi=dpi, facecolor="black")
-            fit_png(tmp)
+            ax.set_title(f"{name}\n{len(m):,} photons", color="white", fontsize=15)
+        save_figure(fig, out_path, quality, dpi=dpi, facecolor="black")
     return {"photons": {"global": len(maps.global_map), "caustic": len(maps.caustic_map)},
             "seconds": t["seconds"]}
 

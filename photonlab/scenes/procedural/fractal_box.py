@@ -5,7 +5,7 @@ of its five walls (floor, ceiling, back, red left, green right) becomes a grid o
 ``resolution × resolution`` cells (two triangles each) over the wall's quad, displaced along
 the wall's normal by a diamond-square heightfield (:mod:`.fractal`):
 
-- the amplitude is ``amplitude`` times the box's size (6 % by default, about 3.3 cm), with
+- the amplitude is ``amplitude`` times the box's size (10 % by default, about 5.5 cm), with
   ``roughness`` 0.5: a strong relief of hills and valleys, not a fine stucco;
 - the displacement is pinned to zero at the walls' edges (a smooth taper), so walls still
   meet along the box's edges;
@@ -35,7 +35,7 @@ from . import fractal
 from .options import check_options, integer, number
 
 NAME = "fractal_box"
-DEFAULTS = {"resolution": 128, "amplitude": 0.06, "roughness": 0.5, "seed": 7, "light_margin": 25.0}
+DEFAULTS = {"resolution": 128, "amplitude": 0.1, "roughness": 0.5, "seed": 7, "light_margin": 25.0}
 WALLS = ("floor", "ceiling", "back", "right_green", "left_red")
 
 
