@@ -29,6 +29,8 @@ import re
 import sys
 from pathlib import Path
 
+from . import student
+
 _state = {"names": {}, "labels": {}, "depth": 0, "problem": None, "root": "", "snapshot": None, "hook": None}
 
 
@@ -42,14 +44,13 @@ def references(names):
     dict of str to object
     """
     from .catalog import LESSONS
-    from .student import load_module
 
     found = {}
     for lesson in LESSONS:
         wanted = [n for n in lesson.functions if n in names and n not in found]
         if not wanted:
             continue
-        module = load_module(lesson.solution)
+        module = student.load_module(lesson.solution)
         for n in wanted:
             obj = getattr(module, n, None)
             if obj is not None:
@@ -69,7 +70,7 @@ def reference_module(obj):
 _MODULE_NAME = re.compile(r"^photonlab(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 
 
-def _imported_modules(tree):
+def _imported_modules(tree, strings=True):
     """(module name, imported names) for every import or module-name string of a syntax tree."""
     found = []
     for node in ast.walk(tree):
@@ -77,8 +78,37 @@ def _imported_modules(tree):
             found += [(a.name, ()) for a in node.names]
         elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
             found.append((node.module, tuple(a.name for a in node.names)))
-        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and _MODULE_NAME.match(node.value):
+        elif strings and isinstance(node, ast.Constant) and isinstance(node.value, str) \
+                and _MODULE_NAME.match(node.value):
             found.append((node.value, ()))
+    return found
+
+
+def local_imports(path, roots=()):
+    """The student's own files that ``path`` imports, at any depth, with ``path`` first.
+
+    A module imported by name is the student's when ``name.py`` (or ``name/__init__.py``)
+    lies in the importing file's folder or in one of ``roots``; other files of the
+    submission are not what this file runs, and are not held against it.
+    """
+    path = Path(path)
+    found, queue = [path], [path]
+    while queue:
+        current = queue.pop()
+        try:
+            tree = ast.parse(current.read_bytes(), filename=str(current))
+        except (SyntaxError, ValueError, OSError, RecursionError, MemoryError):
+            continue
+        for module, imported in _imported_modules(tree, strings=False):
+            # ``from pkg import tools`` may import the submodule pkg/tools.py.
+            for name in (module, *(f"{module}.{n}" for n in imported)):
+                parts = name.split(".")
+                for folder in (current.parent, *map(Path, roots)):
+                    for candidate in (folder.joinpath(*parts).with_suffix(".py"),
+                                      folder.joinpath(*parts, "__init__.py")):
+                        if candidate.is_file() and candidate not in found:
+                            found.append(candidate)
+                            queue.append(candidate)
     return found
 
 
@@ -157,7 +187,7 @@ def _reference_called(frame, ref):
 
 
 def enter():
-    """A student's function starts (called by :class:`.student._Wrapped`).
+    """A student's function starts (told by :class:`.student._Wrapped`, once installed).
 
     The hook watches only while the student's code runs: the grader's own code between the
     calls (the reference tracer of lesson 10, say) runs at full speed.
@@ -258,6 +288,7 @@ def install(uses, student_root=""):
         there counts as the student's.
     """
     import importlib
+    import inspect
     import threading
 
     # Everything the collect step relies on, imported now so that the snapshot covers it:
@@ -269,8 +300,6 @@ def install(uses, student_root=""):
         importlib.import_module(name)
 
     refs = references(set(uses))
-    import inspect
-
     names, labels = {}, {}
     for name, obj in refs.items():
         code = getattr(inspect.unwrap(obj), "__code__", None)
@@ -278,6 +307,7 @@ def install(uses, student_root=""):
             names.setdefault(code.co_name, []).append(code)
             labels[id(code)] = f"{name} ({reference_module(obj)}.{name})"
     _state.update(names=names, labels=labels, depth=0, problem=None, root=student_root, hook=_hook)
+    student.WATCH = sys.modules[__name__]      # student's calls now tell enter() and leave()
     _state["seal"] = _seal()
     _state["snapshot"] = _snapshot()
     if names:
