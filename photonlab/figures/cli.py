@@ -29,7 +29,7 @@ def register(sub):
                     "DIR/README.md listing each slide's figure, the command that remakes it, "
                     "its photon counts and its measured render time.")
     p.add_argument("--quality", default="final", choices=("draft", "final"),
-                   help="final: the lecture's photon counts, 512 px renders (default); "
+                   help="final: the lecture's photon counts, 1024 px showcase renders (default); "
                         "draft: small and fast, for checking")
     p.add_argument("--only", type=_names, action="append", default=[], metavar="NAME",
                    help="make only this figure (repeatable, or comma-separated); "
