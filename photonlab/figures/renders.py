@@ -167,10 +167,10 @@ def make_ambient_occlusion(out_path, quality="final"):
     from ..render.tonemap import save_png
 
     with timer() as t:
-        # 96 rays × the preset's samples per pixel at final: smooth grey ramps, no grain.
-        ao_rays = 96 if quality == "final" else 16
-        result, photons = render_scene("box", quality, size=768 if quality == "final" else None, method="ao",
-                                       ao_rays=ao_rays)
+        # 48 rays × the preset's 4 samples per pixel at final: smooth grey ramps (96 rays at
+        # 768 px took over 8 GB and minutes on a shared machine, for no visible gain).
+        ao_rays = 48 if quality == "final" else 16
+        result, photons = render_scene("box", quality, method="ao", ao_rays=ao_rays)
         # Visibility is a display value, not radiance: undo the sRGB curve save_png
         # applies (about a 1/2.2 power), so that grey level = fraction of open sky; fully
         # open points (visibility 1) map to AO_WHITE, not to the clipped 255.
