@@ -120,6 +120,8 @@ def test_mies_6pm_is_warmer_lower_and_longer_shadowed(draft):
     m3 = _rgb(out / "mies_3pm.png").reshape(-1, 3).mean(axis=0)
     m6 = _rgb(out / "mies_6pm.png").reshape(-1, 3).mean(axis=0)
     assert m6[0] / m6[2] > m3[0] / m3[2]
+    # One exposure for both (fixed by the 3 pm daylight): the evening image is darker.
+    assert m6.mean() < 0.85 * m3.mean()
 
 
 def test_benchmark_rows_grow_in_triangles(draft):

@@ -96,7 +96,7 @@ FIGURES = (
          "07_four_terms", "the four terms of one image of the Box, each alone, at the full image's exposure",
          extra=[f"four_terms_{t}.png" for t in _TERMS]),
     _fig("box", "renders", ["Box"], "10_two_passes",
-         "the Box: 200 000 global photons, 50 000 caustic photons"),
+         "the Box: 200 000 global photons, 400 000 caustic photons (smooth caustics from the mirror ball)"),
     _fig("box_global_photons", "maps", ["Box: Global Photons"], "05_storage",
          "the Box's 200 000 global photons themselves, in a 3D view (pyvista)"),
     _fig("fractal_box", "procedural", ["Fractal Box"], "10_two_passes",
