@@ -65,6 +65,10 @@ def compare(image, ref, light):
     """
     size = image.shape[0]
     out = {"mean_ratio": float(image.mean() / ref.mean()), "blocks": []}
+    # The mean over the pixels whose 64² reference pixel does not see the light: the light's
+    # own pixels weigh hundreds of times more than the rest and depend on pixel coverage.
+    up = np.repeat(np.repeat(light, size // REFERENCE_SIZE, axis=0), size // REFERENCE_SIZE, axis=1)
+    out["mean_ratio_without_light"] = float(image[~up].mean() / ref[~light].mean())
     for grid in (32, 16, 8):
         if REFERENCE_SIZE % grid:
             continue
@@ -85,16 +89,21 @@ def main(argv=None):
     p.add_argument("--scene", default="cornell", choices=("cornell", "box"))
     p.add_argument("--size", type=int, default=256)
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--save", metavar="FILE.npy", help="also save the rendered image (linear radiance)")
     args = p.parse_args(argv)
     if args.size % REFERENCE_SIZE:
         p.error(f"--size must be a multiple of {REFERENCE_SIZE}")
     t0 = time.perf_counter()
     image = render(args.scene, settings_for("default", width=args.size, height=args.size, seed=args.seed)).image
     seconds = time.perf_counter() - t0
+    if args.save:
+        np.save(args.save, image)
     ref, light = reference(args.scene)
     r = compare(image, ref, light)
     print(f"{args.scene} at {args.size}² (default settings, seed {args.seed}), rendered in {seconds:.1f} s")
-    print(f"mean radiance, photon map / path tracing: {r['mean_ratio']:.4f} ({r['mean_ratio'] - 1:+.2%})")
+    print(f"mean radiance, photon map / path tracing: {r['mean_ratio']:.4f} ({r['mean_ratio'] - 1:+.2%}); "
+          f"without the pixels that see the light: {r['mean_ratio_without_light']:.4f} "
+          f"({r['mean_ratio_without_light'] - 1:+.2%})")
     for b in r["blocks"]:
         print(f"{b['block_px']:3d}×{b['block_px']:<3d} blocks ({b['blocks']:4d} compared): worst {b['worst']:.1%}, "
               f"99th percentile {b['p99']:.1%}, median {b['median']:.1%}; reference noise ≈ {b['ref_noise']:.1%}")
