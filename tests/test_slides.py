@@ -191,18 +191,24 @@ def test_bad_equation_is_a_clear_error():
 
 
 def test_equations_keep_their_font_size_in_the_html():
-    # Each equation is as wide as its glyphs at 1.3 × the text size: a short one is short,
-    # not stretched to the height of a fraction.
+    # Each equation is shown at 1.3 × the text size: its height on the slide follows from
+    # its glyphs (a one-line sum is about a line high, a fraction taller), not one fixed
+    # height for all.
+    import base64
     import re as _re
 
-    from photonlab.figures.deck_html import math_img
+    from photonlab.figures import deck_html
 
-    def width_em(tex):
-        return float(_re.search(r"width:([0-9.]+)em", math_img(tex)).group(1))
+    def height_em(tex):
+        img = deck_html.math_img(tex)
+        width = float(_re.search(r"width:([0-9.]+)em", img).group(1))
+        svg = base64.b64decode(img.split("base64,")[1].rstrip('">'))
+        w, h = (float(x) for x in _re.search(rb'width="([0-9.]+)pt" height="([0-9.]+)pt"', svg).groups())
+        return width * h / w
 
-    short, long_ = width_em("A + R + T = 1.0"), width_em(r"\Phi_r(x, \vec{\omega}_r) = R_s\,\Phi_i(x, \vec{\omega})")
-    assert 4 < short < 12 and long_ > 1.5 * short
-    assert "max-width: 100%" in __import__("photonlab.figures.deck_html", fromlist=["CSS"]).CSS
+    line, frac = height_em("A + R + T = 1.0"), height_em(r"\Phi_p = \frac{\Phi}{N}\ \mathrm{Watt}")
+    assert 0.9 < line < 2.0 and frac > 1.5 * line
+    assert "max-width: 100%" in deck_html.CSS
 
 
 def test_committed_diagrams_are_readable_on_the_slides():

@@ -257,7 +257,7 @@ def figure_captions(figures="figures"):
     out = {}
     for rec in load_records(figures).values():
         photons = rec.get("photons")
-        if not isinstance(photons, dict) or not photons.get("global"):
+        if not isinstance(photons, dict) or not photons.get("global") or "size" not in rec:
             continue
         parts = [f"{photons['global']:,} global photons".replace(",", "\u2009")]
         if photons.get("caustic"):

@@ -207,7 +207,7 @@ def slide_html(slide, paths, captions, index, total):
     figs = ""
     if slide.figures:
         imgs = "".join(f"<img alt=\"{html.escape(f)}\" src=\"{_png_uri(paths[f])}\">" for f in slide.figures)
-        caption = " ".join(c for c in [slide.caption] + [captions.get(f, "") for f in slide.figures[:1]] if c)
+        caption = " — ".join(c for c in [slide.caption] + [captions.get(f, "") for f in slide.figures[:1]] if c)
         cap = f"<div class=\"caption\">{inline_html(caption)}</div>" if caption else ""
         figs = f"<div class=\"figs\"><div class=\"row\">{imgs}</div>{cap}</div>"
     text_div = f"<div class=\"text\">{text}</div>" if text else ""

@@ -156,7 +156,7 @@ def render_page(fig, slide, paths, captions, index, total):
              weight="bold")
     fig.add_artist(_hline(fig, PAGE[1] - 1.1, ACCENT, 2.5))
     top, bottom = PAGE[1] - 1.35, 0.65
-    caption = " ".join(c for c in [slide.caption] + [captions.get(f, "") for f in slide.figures[:1]] if c)
+    caption = " — ".join(c for c in [slide.caption] + [captions.get(f, "") for f in slide.figures[:1]] if c)
     aspects = image_aspects(slide.figures, paths)
     kind = layout(slide, aspects)
     cap_h = 0.45 if caption else 0.0

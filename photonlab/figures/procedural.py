@@ -195,7 +195,7 @@ def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
                 for x_, y_, r in zip(ox, oy, others):
                     ax.annotate(r["scene"].replace("_", " "), (x_, y_), textcoords="offset points",
                                 xytext=(-6, -18), ha="right", fontsize=14, color=COLORS["transmitted"])
-                ax.legend(loc="lower right", fontsize=14)
+                ax.legend(loc="upper left", fontsize=14)
                 top = max(top, max(oy))
             ax.set_xscale("log")
             ax.set_xlim(tri.min() / 2, max([tri.max()] + [r["triangles"] for r in others or ()]) * 4)
