@@ -11,13 +11,15 @@ from __future__ import annotations
 import numpy as np
 
 from .common import COLORS, new_figure, preset, save_figure, timer
-from .renders import _save_render, capped_exposure, render_scene
+from .renders import _save_render, capped_exposure, render_scene, showcase_size
 
 #: Width : height of the outdoor renders. The daylight scenes' cameras are square; a wide
 #: frame crops sky and lawn (the renderer keeps square pixels by narrowing the vertical
 #: field of view) and leaves the house or the mountain.
 MIES_ASPECT = 16 / 9
 MATTERHORN_ASPECT = 4 / 3
+#: Width (px) of the final showcase renders: sharp when projected full-slide.
+SHOWCASE_WIDTH = 1024
 
 
 #: Draft builds of the big meshes: coarser, so the draft run stays within its minutes.
@@ -39,20 +41,66 @@ def _load(name, quality, **options):
     return load_scene(name, **options)
 
 
-def daylight_exposure(hdr):
-    """Exposure for a sunlit scene: :func:`.renders.capped_exposure` with a stricter cap.
+#: Luminance weights of linear sRGB.
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 
-    Outdoors whole sunlit walls and pavements, not just a light source, are many times
-    brighter than the median (sky, shade): the 99th percentile is held at 0.9, so the
-    sunlit travertine keeps its texture instead of clipping to white.
+
+def sunlit_exposure(day, albedo, level=0.92):
+    """A camera exposure fixed by the daylight, not by the image: a diffuse surface of
+    ``albedo`` facing the sun, lit by the sun and the whole sky, maps to ``level``.
+
+    Like a photographer's "sunny 16" rule, it does not look at the picture, so two images
+    exposed with the same value compare: a dimmer light makes a darker image.
+
+    Parameters
+    ----------
+    day : photonlab.scenes.procedural.solar.Daylight
+    albedo : float
+        Reflectance of the brightest sunlit material that should keep its texture.
+    level : float
+        Its linear display value (before the sRGB curve).
     """
-    return capped_exposure(hdr, percentile=99.0, highlight=0.9)
+    e = day.irradiance + np.pi * day.sky_radiance     # W/m² per channel on a sun-facing surface
+    radiance = albedo * float(e @ LUMINANCE) / np.pi
+    return level / radiance
 
 
-def _render_wide(scene, out_path, quality, aspect, final_width, **counts):
+def _daylight_of(module, **options):
+    """The Daylight of a procedural daylight scene with its default options (and ``options``)."""
+    from ..scenes.procedural import solar
+
+    o = {**module.DEFAULTS, **options}
+    scene = module.options(o)
+    return solar.daylight(scene["date"], scene["time"], scene["latitude"], scene["longitude"],
+                          scene["utc_offset"], scene.get("turbidity", 2.2), scene=module.NAME)
+
+
+def mies_exposure():
+    """The one exposure of both Mies house images: the sunlit travertine (0.62) at 3 pm."""
+    from ..scenes.procedural import mies
+
+    return sunlit_exposure(_daylight_of(mies, time="15:00"), 0.62)
+
+
+def matterhorn_exposure():
+    """The Little Matterhorn's exposure: sunlit snow (0.86) just below white."""
+    from ..scenes.procedural import matterhorn
+
+    return sunlit_exposure(_daylight_of(matterhorn), 0.86, level=0.95)
+
+
+#: Final gathering rays of the daylight renders: sun and sky are direct light there, the
+#: indirect term is a small part of the image, and half the default's rays halve the cost
+#: of a 1024 px render.
+DAYLIGHT_GATHER_RAYS = 128
+
+
+def _render_wide(scene, out_path, quality, aspect, final_width, exposure, **counts):
     width, height = _wide(quality, aspect, final_width)
+    if quality == "final":
+        counts.setdefault("gather_rays", DAYLIGHT_GATHER_RAYS)
     result, photons = render_scene(scene, quality, size=width, height=height, **counts)
-    _save_render(out_path, result.image, daylight_exposure(result.image))
+    _save_render(out_path, result.image, exposure)
     return result, photons
 
 
@@ -72,7 +120,8 @@ def make_fractal_box(out_path, quality="final"):
     """
     with timer() as t:
         scene = _load("fractal_box", quality)
-        result, photons = render_scene(scene, quality, n_global=200_000, n_caustic=50_000)
+        result, photons = render_scene(scene, quality, size=showcase_size(quality), n_global=200_000,
+                                       n_caustic=50_000)
         _save_render(out_path, result.image)
     return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1],
             "triangles": int(len(scene.triangles))}
@@ -123,41 +172,41 @@ def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
         tri = np.array([r["triangles"] for r in rows], dtype=float)
         secs = np.array([r["seconds"] for r in rows])
         us = np.array([r["us_per_ray"] for r in rows])
-        fig = new_figure(12.0, 4.6)
-        fig.suptitle(f"Fractal Box: tracing {n_photons:,} global photons against triangle count "
-                     f"(median of {repeats}, one process on {os.cpu_count()} cores, pure NumPy)", fontsize=13)
+        fig = new_figure(12.3, 5.0)
+        fig.suptitle(f"Tracing {n_photons:,} global photons through ever more triangles "
+                     f"(median of {repeats} runs, {os.cpu_count()} cores)", fontsize=17)
         for i, (y, label, title) in enumerate((
                 (secs, "trace time (s)", "photon tracing time"),
-                (us, "µs per photon ray", "cost of one photon ray (cast, hit, scattered)"))):
+                (us, "µs per photon ray", "cost of one photon ray"))):
             ax = fig.add_subplot(1, 2, i + 1)
             ax.plot(tri, y, "o-", color=COLORS["reflected"] if i == 0 else COLORS["specular"], lw=2, ms=7)
             for x_, y_, r in zip(tri, y, rows):
                 tag = "Box" if r["scene"] == "box" else f"res {r['scene'].split('=')[-1]}"
-                ax.annotate(tag, (x_, y_), textcoords="offset points", xytext=(4, 7), fontsize=9)
+                ax.annotate(tag, (x_, y_), textcoords="offset points", xytext=(4, 7), fontsize=14)
             top = y.max()
             if i == 1 and rows[0]["scene"] == "box":
                 ax.axhline(us[0], color="0.4", ls="--", lw=1)
-                ax.annotate("the Box (brute force, no BVH)", (tri.min() / 1.8, us[0]), textcoords="offset points",
-                            xytext=(0, -13), fontsize=9, color="0.3")
+                ax.annotate("the Box (no BVH)", (tri.min() / 1.8, us[0]), textcoords="offset points",
+                            xytext=(0, -18), fontsize=14, color="0.3")
             if i == 1 and others:
                 ox = [r["triangles"] for r in others]
                 oy = [r["us_per_ray"] for r in others]
-                ax.plot(ox, oy, "D", color=COLORS["transmitted"], ms=7, label="the lecture's daylight scenes")
+                ax.plot(ox, oy, "D", color=COLORS["transmitted"], ms=7, label="daylight scenes")
                 for x_, y_, r in zip(ox, oy, others):
                     ax.annotate(r["scene"].replace("_", " "), (x_, y_), textcoords="offset points",
-                                xytext=(-6, -14), ha="right", fontsize=9, color=COLORS["transmitted"])
-                ax.legend(loc="lower right", fontsize=9)
+                                xytext=(-6, -18), ha="right", fontsize=14, color=COLORS["transmitted"])
+                ax.legend(loc="upper left", fontsize=14)
                 top = max(top, max(oy))
             ax.set_xscale("log")
             ax.set_xlim(tri.min() / 2, max([tri.max()] + [r["triangles"] for r in others or ()]) * 4)
             ax.set_ylim(0, top * 1.25)
             ax.set_xlabel("triangles (log scale)")
             ax.set_ylabel(label)
-            ax.set_title(title, fontsize=11)
+            ax.set_title(title, fontsize=15)
             ax.grid(True, which="both", alpha=0.3)
         # supxlabel, not fig.text: the constrained layout makes room for it.
         fig.supxlabel(f"{tri[0]:,.0f} → {tri[-1]:,.0f} triangles (×{tri[-1] / tri[0]:,.0f}): "
-                      f"{us[-1] / us[0]:.1f}× the cost per photon ray", fontsize=11)
+                      f"{us[-1] / us[0]:.1f}× the cost per photon ray", fontsize=15)
         save_figure(fig, out_path, quality)
     keys = ("scene", "triangles", "seconds", "us_per_ray")
     return {"photons": {"global": n_photons}, "seconds": t["seconds"],
@@ -180,8 +229,8 @@ def make_matterhorn(out_path, quality="final"):
     """
     with timer() as t:
         scene = _load("matterhorn", quality)
-        result, photons = _render_wide(scene, out_path, quality, MATTERHORN_ASPECT, 512,
-                                       n_global=200_000, n_caustic=0)
+        result, photons = _render_wide(scene, out_path, quality, MATTERHORN_ASPECT, SHOWCASE_WIDTH,
+                                       matterhorn_exposure(), n_global=200_000, n_caustic=0)
     return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1],
             "triangles": int(len(scene.triangles))}
 
@@ -200,8 +249,8 @@ def _make_mies(out_path, quality, time_of_day):
 
     with timer() as t:
         scene = _load("mies", quality, time=time_of_day)
-        result, photons = _render_wide(scene, out_path, quality, MIES_ASPECT, 512,
-                                       n_global=200_000, n_caustic=50_000)
+        result, photons = _render_wide(scene, out_path, quality, MIES_ASPECT, SHOWCASE_WIDTH,
+                                       mies_exposure(), n_global=200_000, n_caustic=50_000)
     elevation, rgb = _sun(scene)
     return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1],
             "sun_elevation_deg": round(elevation, 1), "sun_rgb": [round(float(c), 1) for c in rgb],
