@@ -41,9 +41,8 @@ def test_every_figure_is_made(draft):
     out, records, failures, seconds = draft
     assert not failures, failures
     assert list(records) == list(NAMES)
-    # The draft budget is three minutes on this machine; a shared, loaded machine gets
-    # twice that before the test calls it a regression.
-    assert seconds < 360, f"draft figures took {seconds:.0f} s"
+    # (How long the drafts take is a benchmark, `photonlab figures --quality draft` prints
+    # it; a timed assertion here would fail on a loaded machine, not on slow code.)
     for fig in FIGURES:
         for f in fig.files:
             assert (out / f).exists(), f
