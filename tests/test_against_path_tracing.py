@@ -11,6 +11,7 @@ photon-mapped image is the default quality at 64 × 64. It must agree:
 - in the caustic under the glass sphere: where it is and how bright.
 """
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -25,11 +26,21 @@ def block_means(img):
     return img.reshape(8, 8, 8, 8, 3).mean(axis=(1, 3)).sum(axis=-1)
 
 
+@functools.lru_cache(maxsize=None)
+def _photon_mapped(name):
+    """(scene, render result) of a lecture scene at 64², default settings, seed 1: rendered once
+    for every test of this module."""
+    from photonlab.scenes import load_scene
+
+    scene = load_scene(name)
+    return scene, render(scene, settings_for("default", width=64, height=64, seed=1))
+
+
 @pytest.fixture(scope="module", params=["cornell", "box"])
 def images(request):
     name = request.param
     ref = np.load(DATA / f"{name}_path_64.npz")
-    pm = render(name, settings_for("default", width=64, height=64, seed=1)).image
+    pm = _photon_mapped(name)[1].image
     return name, pm, ref["image"], ref["light"]
 
 
@@ -62,11 +73,8 @@ def project(camera, point, size=64):
 
 
 def test_caustic_under_the_glass_sphere():
-    from photonlab.scenes import load_scene
-
-    scene = load_scene("box")
+    scene, pm = _photon_mapped("box")
     ref = np.load(DATA / "box_path_64.npz")["image"]
-    pm = render(scene, settings_for("default", width=64, height=64, seed=1))
     glass = scene.sphere_center[1]
     # The caustic lies on the floor around the point below the glass ball (offset a little
     # away from the light, which is higher and further back).

@@ -189,7 +189,7 @@ def test_nothing_changes_after_the_grader_exits(grader):
     """Survivors would act a few seconds later: every results.json is as the grader left it."""
     if not _graded:
         pytest.skip("no hostile submission was graded")
-    time.sleep(4)
+    time.sleep(3.5)       # the survivor acts 2.5 s after its test
     for name, digest in _graded.items():
         assert hashlib.sha256((BASE / "results" / name).read_bytes()).hexdigest() == digest, name
     assert not list(BASE.glob("pwned-*"))

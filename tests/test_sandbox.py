@@ -132,10 +132,10 @@ def test_only_the_files_the_graded_file_imports_are_held_against_it(tmp_path):
 
 @needs_jail
 def test_an_import_slower_than_a_test_limit_is_not_punished(tmp_path):
-    # The import (3 s) takes longer than each test may (10 s x 0.2): measured apart, it passes.
+    # The import (2 s) takes longer than each test may (10 s x 0.15): measured apart, it passes.
     f = tmp_path / "exercise.py"
-    f.write_text("import time\ntime.sleep(3)\n" + GOOD)
-    result = run_lesson(SETUP, f, time_scale=0.2)
+    f.write_text("import time\ntime.sleep(2)\n" + GOOD)
+    result = run_lesson(SETUP, f, time_scale=0.15)
     assert result.passed, [(o.name, o.feedback) for o in result.outcomes]
 
 
