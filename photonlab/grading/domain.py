@@ -70,6 +70,19 @@ def parallelogram(rng, normal, scale):
     return lu * u, lv * (w + shear * u) / np.sqrt(1 + shear**2)
 
 
+def _same_then_different(out, differ, same):
+    """Fail with ``differ`` unless calls a and b agree, with ``same`` if call c agrees too.
+
+    ``out`` holds each output of three calls as ``a_<key>``, ``b_<key>``, ``c_<key>``: a and b
+    with the same random stream, c with another.
+    """
+    keys = sorted(k[2:] for k in out if k.startswith("a_"))
+    if not all(np.array_equal(out[f"a_{k}"], out[f"b_{k}"], equal_nan=True) for k in keys):
+        raise Fail(differ)
+    if all(np.array_equal(out[f"a_{k}"], out[f"c_{k}"], equal_nan=True) for k in keys):
+        raise Fail(same)
+
+
 def declare_stream_test(suite, name, title, uses, call, *, points=1, visibility="hidden", what="results"):
     """Declare the test that a stochastic function draws from the generator it is given.
 
@@ -90,14 +103,12 @@ def declare_stream_test(suite, name, title, uses, call, *, points=1, visibility=
 
     @test.judge
     def _(out, seed, ctx):
-        keys = sorted(k[2:] for k in out if k.startswith("a_"))
-        if not all(np.array_equal(out[f"a_{k}"], out[f"b_{k}"], equal_nan=True) for k in keys):
-            raise Fail(f"two calls with generators of the same seed gave different {what}: draw every random number "
-                       "from the rng argument (rng.random(...)), not from np.random or the random module, so that "
-                       "a run can be repeated")
-        if all(np.array_equal(out[f"a_{k}"], out[f"c_{k}"], equal_nan=True) for k in keys):
-            raise Fail(f"generators of different seeds gave the same {what}: the random numbers must come from "
-                       "the rng argument")
+        _same_then_different(
+            out, f"two calls with generators of the same seed gave different {what}: draw every random number "
+                 "from the rng argument (rng.random(...)), not from np.random or the random module, so that "
+                 "a run can be repeated",
+            f"generators of different seeds gave the same {what}: the random numbers must come from "
+            "the rng argument")
         return "the same stream gives the same results, another stream other results"
 
     return test
@@ -122,12 +133,10 @@ def declare_xi_test(suite, name, title, uses, call, *, points=1, visibility="hid
 
     @test.judge
     def _(out, seed, ctx):
-        keys = sorted(k[2:] for k in out if k.startswith("a_"))
-        if not all(np.array_equal(out[f"a_{k}"], out[f"b_{k}"], equal_nan=True) for k in keys):
-            raise Fail("two calls with the same xi gave different events: the choice must be made with the uniform "
-                       "numbers xi you are given, not with numbers drawn from np.random or the random module")
-        if all(np.array_equal(out[f"a_{k}"], out[f"c_{k}"], equal_nan=True) for k in keys):
-            raise Fail("xi and 1 − xi gave the same events: the choice must depend on the xi you are given")
+        _same_then_different(
+            out, "two calls with the same xi gave different events: the choice must be made with the uniform "
+                 "numbers xi you are given, not with numbers drawn from np.random or the random module",
+            "xi and 1 − xi gave the same events: the choice must depend on the xi you are given")
         return "the events follow the xi given"
 
     return test

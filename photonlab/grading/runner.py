@@ -323,14 +323,12 @@ def _run_child(request, staged, test_limit, masks=()):
     printed = ("..." if out[1] else "") + printed
     if status is not None:
         return status, {}, printed, {}
-    return _parse_result(res, proc.returncode, nonce, request) + (printed,) + (_import_info(res[0]),)
+    status, arrays, info = _parse_result(res, proc.returncode, nonce, request)
+    return status, arrays, printed, info
 
 
-def _import_info(data):
-    try:
-        frames = channel.split_frames(data)
-    except channel.ChannelError:
-        return {}
+def _import_report(frames):
+    """The ``IMPT`` frame's JSON (callables defined, import seconds), or {}."""
     for kind, payload in frames:
         if kind == b"IMPT":
             try:
@@ -341,13 +339,15 @@ def _import_info(data):
 
 
 def _parse_result(res, returncode, nonce, request):
-    """(status, arrays) from the child's frames: never trusted, never a crash."""
+    """(status, arrays, import report) from the child's frames: never trusted, never a crash."""
     data, overflow = res
     if overflow:
         return {"ok": False, "message": f"your code's results are larger than {MAX_RESULT_BYTES >> 20} MB; "
-                                        "the grader does not read them"}, {}
+                                        "the grader does not read them"}, {}, {}
+    info = {}
     try:
         frames = channel.split_frames(data)
+        info = _import_report(frames)
         results = [p for k, p in frames if k == b"RSLT"]
         kinds = [k for k, _ in frames]
         if not results:
@@ -361,16 +361,16 @@ def _parse_result(res, returncode, nonce, request):
         if returncode == -signal.SIGKILL or returncode == 137:
             how += " (a hard limit: memory, CPU time, file size or processes)"
         return {"ok": False, "message": f"the grading process {how} before your code returned "
-                                        "(did it call sys.exit or os._exit, or crash the interpreter?)"}, {}
+                                        "(did it call sys.exit or os._exit, or crash the interpreter?)"}, {}, info
     except channel.ChannelError as exc:
         return {"ok": False, "message": f"the grader could not read your code's results back ({exc}); "
-                                        "this test scores zero"}, {}
+                                        "this test scores zero"}, {}, info
     echo = status.get("echo", {})
     if echo.get("nonce") != nonce or (request["mode"] == "collect" and (
             echo.get("test") != request.get("test") or echo.get("seed") != request.get("seed"))):
         return {"ok": False, "message": "the results that came back are not the ones this test asked for "
-                                        "(forged or replayed); this test scores zero"}, {}
-    return status, {k: np.array(v) for k, v in arrays.items()}
+                                        "(forged or replayed); this test scores zero"}, {}, info
+    return status, {k: np.array(v) for k, v in arrays.items()}, info
 
 
 def probe(path, names, staged=None):

@@ -414,7 +414,7 @@ def launch(config):
         except InterruptedError:
             continue
     if m == "basic":
-        _kill_leftovers(config, pid)
+        _kill_leftovers(pid)
     if config.get("uid") is not None:
         _kill_uid(config["uid"])
     return os.waitstatus_to_exitcode(status) if status else 0
@@ -534,22 +534,18 @@ def _kill_uid(uid):
     if uid is None:
         return
     for _ in range(200):
-        found = False
-        for entry in os.scandir("/proc"):
-            if not entry.name.isdigit():
-                continue
+        pids = processes_of(uid)
+        if not pids:
+            return
+        for pid in pids:
             try:
-                if entry.stat().st_uid == uid:
-                    found = True
-                    os.kill(int(entry.name), signal.SIGKILL)
+                os.kill(pid, signal.SIGKILL)
             except (OSError, ProcessLookupError):
                 continue
-        if not found:
-            return
         time.sleep(0.01)
 
 
-def _kill_leftovers(config, pid):
+def _kill_leftovers(pid):
     """Basic mode: kill the child's session (all that can be found without namespaces)."""
     try:
         os.killpg(pid, signal.SIGKILL)
