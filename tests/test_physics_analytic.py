@@ -427,7 +427,7 @@ def test_sky_reaches_the_floor_by_way_of_a_mirror():
 
 
 def _gather_directions(normal, strata, seed):
-    from photonlab.render.direct import stratified_square
+    from photonlab.stages.sampling import stratified_square
     from photonlab.stages.sampling import cosine_hemisphere, to_world
 
     s2 = strata * strata

@@ -10,7 +10,7 @@ shades the surface as if it were lit by a uniform sky, darkening creases and con
 import numpy as np
 
 from ..stages.sampling import cosine_hemisphere, to_world
-from .direct import stratified_square
+from ..stages.sampling import stratified_square
 
 
 def ambient_occlusion(scene, point, normal, rng, n_rays=16, max_distance=None):

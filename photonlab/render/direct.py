@@ -13,6 +13,7 @@ spot's cone) intensity over ``|x − y|²``; the sun gives ``E cos θ_x``.
 import numpy as np
 
 from ..scenes.model import PointLight, SpotLight, SquareLight, SunLight
+from ..stages.sampling import stratified_square  # noqa: F401  (re-exported)
 from .surfaces import isotropic_density, open_density, spot_density
 
 
@@ -22,24 +23,6 @@ def _visible(scene, point, normal, to_light, distance):
     # Stop just short of the light so its own surface does not shadow it: a relative
     # margin, far above the rounding of t and far below any gap between a wall and a light.
     return ~geom.occluded(origin, to_light, distance * (1 - 1e-6))
-
-
-def stratified_square(n_points, samples, rng):
-    """``samples`` jittered points per shading point on the unit square.
-
-    The first ``s²`` samples (``s = ⌊√samples⌋``) fill an s × s grid of strata, one jittered
-    point each; the rest are uniform.
-
-    Returns
-    -------
-    ndarray of shape (n_points, samples, 2)
-    """
-    s = max(int(np.floor(np.sqrt(samples))), 1)
-    k = np.arange(samples)
-    strat = k < s * s
-    cell = np.stack([k % s, k // s], axis=1).astype(float)
-    u = rng.random((n_points, samples, 2))
-    return np.where(strat[None, :, None], (cell[None] + u) / s, u)
 
 
 def irradiance_direct(scene, point, normal, rng, light_samples=4):

@@ -19,7 +19,7 @@ import numpy as np
 from ..photonmap import PhotonMap
 from ..stages.sampling import cosine_hemisphere, to_world
 from ..stages.scattering import fresnel, reflect, refract
-from .direct import stratified_square
+from ..stages.sampling import stratified_square
 from .estimate import irradiance_estimate, on_surface
 from .surfaces import AIR, facing_normal, glass_crossing
 

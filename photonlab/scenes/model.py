@@ -188,7 +188,7 @@ class SkyLight:
     def irradiance_at(self, scene, point, normal, rng, samples):
         """Sky irradiance ``∫ L V cos θ dω`` at points, by cosine-weighted shadow rays:
         ``E ≈ π · mean(L(ω) V(ω))`` (``π L`` times the open fraction for a uniform sky)."""
-        from ..render.direct import stratified_square
+        from ..stages.sampling import stratified_square
         from ..stages.sampling import cosine_hemisphere, to_world
 
         m = len(point)

@@ -148,3 +148,21 @@ def rejection_sphere(n, rng):
         out[filled:filled + len(keep)] = keep
         filled += len(keep)
     return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
+def stratified_square(n_points, samples, rng):
+    """``samples`` jittered points per shading point on the unit square.
+
+    The first ``s²`` samples (``s = ⌊√samples⌋``) fill an s × s grid of strata, one jittered
+    point each; the rest are uniform.
+
+    Returns
+    -------
+    ndarray of shape (n_points, samples, 2)
+    """
+    s = max(int(np.floor(np.sqrt(samples))), 1)
+    k = np.arange(samples)
+    strat = k < s * s
+    cell = np.stack([k % s, k // s], axis=1).astype(float)
+    u = rng.random((n_points, samples, 2))
+    return np.where(strat[None, :, None], (cell[None] + u) / s, u)

@@ -7,7 +7,7 @@ shadow rays and gather rays replaced by the callables the exercise is given.
 
 import numpy as np
 
-from photonlab.render.direct import stratified_square
+from photonlab.stages.sampling import stratified_square
 from photonlab.stages.sampling import cosine_hemisphere, to_world
 
 

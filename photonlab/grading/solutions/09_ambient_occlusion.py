@@ -3,7 +3,7 @@
 
 import numpy as np
 
-from photonlab.render.direct import stratified_square
+from photonlab.stages.sampling import stratified_square
 from photonlab.stages.sampling import cosine_hemisphere, to_world
 
 

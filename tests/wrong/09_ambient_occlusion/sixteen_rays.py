@@ -2,7 +2,7 @@
 the visible tests' 16 rays, not for n_rays that is not a square."""
 import numpy as np
 
-from photonlab.render.direct import stratified_square
+from photonlab.stages.sampling import stratified_square
 from photonlab.stages.sampling import cosine_hemisphere, to_world
 
 EXPECT = {"ao_domain": "cast exactly n_rays rays per point"}

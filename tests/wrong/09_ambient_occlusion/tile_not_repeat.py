@@ -3,7 +3,7 @@ with np.repeat, so each point averages other points' rays. Every visible test's 
 looks the same from every point, so it passes them."""
 import numpy as np
 
-from photonlab.render.direct import stratified_square
+from photonlab.stages.sampling import stratified_square
 from photonlab.stages.sampling import cosine_hemisphere, to_world
 
 EXPECT = {"ao_domain": "np.tile mixes the points up"}
