@@ -1,0 +1,52 @@
+"""Lesson 00's warm-up (slide "What is a photon?"): rows of vectors, and random numbers from a
+generator. Every function in photonlab works on whole arrays, N photons as N rows of an (N, 3)
+array, and draws randomness only from the ``numpy.random.Generator`` it is given.
+"""
+
+import numpy as np
+
+
+def normalize(v):
+    """Unit vectors along the rows of ``v``.
+
+    Parameters
+    ----------
+    v : ndarray of shape (N, 3)
+        Non-zero vectors, one per row.
+
+    Returns
+    -------
+    ndarray of shape (N, 3)
+        ``v[i] / |v[i]|`` for every row ``i``.
+
+    Examples
+    --------
+    >>> normalize(np.array([[3.0, 0.0, 4.0]]))
+    array([[0.6, 0. , 0.8]])
+    """
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def cube_points(n, rng):
+    """``n`` points uniform in the cube ``[-1, 1]³``.
+
+    This is the first line of the lecture's loop for a random direction::
+
+        x = 2.0*random()-1.0;  y = 2.0*random()-1.0;  z = 2.0*random()-1.0;
+
+    done for ``n`` points at once.
+
+    Parameters
+    ----------
+    n : int
+        Number of points.
+    rng : numpy.random.Generator
+        The only source of random numbers to use (``rng.random(shape)`` is uniform on
+        [0, 1)).
+
+    Returns
+    -------
+    ndarray of shape (n, 3)
+    """
+    return 2.0 * rng.random((n, 3)) - 1.0
