@@ -122,6 +122,24 @@ def _cmd_scenes(args):
     return 0
 
 
+def _cmd_stages(args):
+    import json
+
+    from .stages.registry import STAGES
+
+    records = [r for r in STAGES.values() if args.pass_ in (None, r.pass_)]
+    if args.json:
+        print(json.dumps([r.as_dict() for r in records], indent=2, ensure_ascii=False))
+        return 0
+    rows = [("stage", "pass", "lesson", "reference", "slides")]
+    rows += [(r.name, r.pass_, r.lesson or "-", r.reference, "; ".join(r.slides)) for r in records]
+    widths = [max(len(row[i]) for row in rows) for i in range(4)]
+    for row in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(row, widths)) + "  " + row[4])
+    print("\nreplace one with --use STAGE=FILE.py (photonlab trace / render); photonlab stages --json for more")
+    return 0
+
+
 def _cmd_trace(args):
     from .io import save_photon_maps
     from .pipeline import Pipeline
@@ -210,6 +228,12 @@ def build_parser():
 
     p = sub.add_parser("scenes", help="list the built-in scenes")
     p.set_defaults(func=_cmd_scenes)
+
+    p = sub.add_parser("stages", help="the stages of both passes: name, pass, lesson, reference function, slides")
+    p.add_argument("--json", action="store_true",
+                   help="print a JSON list of objects (name, pass, lesson, reference as module:function, ...)")
+    p.add_argument("--pass", dest="pass_", choices=("tracing", "rendering", "setup"), help="only this pass")
+    p.set_defaults(func=_cmd_stages)
 
     p = sub.add_parser("trace", help="trace photons into a global and a caustics photon map")
     p.add_argument("scene", help="built-in scene name (cornell, box) or path to a scene .json")

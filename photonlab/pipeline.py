@@ -1,74 +1,55 @@
-"""Named, swappable stages.
+"""Named, swappable stages of both passes.
 
-A :class:`Pipeline` holds one function per stage of the lecture. The reference
-implementation of each is the default; any stage can be replaced by a function with the same
-signature, from code::
+A :class:`Pipeline` holds one function per stage of the lecture, the photon tracing pass's
+(emission, scattering, Russian roulette, BRDF sampling, storage) and the rendering pass's
+(the radiance estimate, direct light, final gathering, the irradiance cache's weights and
+interpolation, ambient occlusion). The stages and their signatures are the records of
+:mod:`photonlab.stages.registry`; the reference implementation of each is the default, and
+any stage can be replaced by a function with the same signature, from code::
 
     Pipeline(roulette=my_roulette)
+    Pipeline(direct_irradiance=my_direct_irradiance)
 
-or from the command line (``--use roulette=my_roulette.py``). A replacement is checked when
-it is plugged in (its signature) and every time it runs (the shape, dtype and finiteness of
-what it returns), so a mistake gets a :class:`~photonlab.errors.StageError` naming the
-stage instead of a wrong image.
+or from the command line (``photonlab trace --use roulette=my_roulette.py``, ``photonlab render
+--use final_gather=my_gather.py``). A replacement is checked when it is plugged in (its
+signature) and every time it runs (the shape, dtype and finiteness of what it returns), so a
+mistake gets a :class:`~photonlab.errors.StageError` naming the stage instead of a wrong image.
+The grader wraps a student's functions in the same checks, so ``photonlab check`` and
+``--use`` give the same messages.
 """
 
 from __future__ import annotations
 
 import importlib.util
 import inspect
-from dataclasses import dataclass
+import types
 from pathlib import Path
 
 import numpy as np
 
 from .errors import StageError
-from .stages import brdf, emission, roulette, scattering, storage
+from .stages.registry import STAGES, by_function
+
+#: Output kinds of shape (N, K) and of shape (N,); the others are (N, 3).
+MATRIX_KINDS = ("dist2", "index", "weight")
+ROW_KINDS = ("scalar", "fraction", "bool", "event")
 
 
-@dataclass(frozen=True)
-class Stage:
-    """What a stage is: its reference function, parameters and outputs.
+def stage_named(name):
+    """The registry record for a stage name or its function's name (``roulette`` or
+    ``russian_roulette``); raise StageError naming the stages if there is none."""
+    record = STAGES.get(name) or by_function(name)
+    if record is None:
+        from .scenes.loader import did_you_mean
 
-    ``outputs`` lists ``(name, kind)`` with kind one of ``"vec"`` (N, 3) finite floats,
-    ``"unit"`` (N, 3) unit vectors, ``"power"`` (N, 3) finite non-negative floats,
-    ``"scalar"`` (N,) finite floats, ``"bool"`` (N,) booleans and ``"event"`` (N,) integers in
-    {0, 1, 2}. ``size`` says where N comes from: the name of a parameter that is N itself
-    (``"n"``) or whose length is N.
-    """
-
-    reference: callable
-    params: tuple
-    outputs: tuple
-    size: str
-    lesson: str
+        raise StageError(f"unknown stage {name!r}{did_you_mean(name, list(STAGES))}; the stages are: "
+                         f"{', '.join(STAGES)}")
+    return record
 
 
-STAGES = {
-    "point_emission": Stage(emission.point_emission, ("position", "flux", "n", "rng"),
-                            (("origin", "vec"), ("direction", "unit"), ("power", "power")), "n", "emission"),
-    "square_emission": Stage(emission.square_emission, ("corner", "edge_u", "edge_v", "flux", "n", "rng"),
-                             (("origin", "vec"), ("direction", "unit"), ("power", "power")), "n", "emission"),
-    "spot_emission": Stage(emission.spot_emission, ("position", "axis", "cutoff_deg", "flux", "n", "rng"),
-                           (("origin", "vec"), ("direction", "unit"), ("power", "power")), "n", "emission"),
-    "sun_emission": Stage(emission.sun_emission, ("direction", "irradiance", "center", "radius", "n", "rng"),
-                          (("origin", "vec"), ("direction", "unit"), ("power", "power")), "n", "emission"),
-    "sky_emission": Stage(emission.sky_emission, ("radiance", "up", "center", "radius", "n", "rng"),
-                          (("origin", "vec"), ("direction", "unit"), ("power", "power")), "n", "emission"),
-    "reflect": Stage(scattering.reflect, ("direction", "normal"), (("direction", "unit"),), "direction", "scattering"),
-    "refract": Stage(scattering.refract, ("direction", "normal", "eta"),
-                     (("direction", "unit"), ("total_internal", "bool")), "direction", "scattering"),
-    "fresnel": Stage(scattering.fresnel, ("cos_i", "eta"), (("reflectance", "fraction"),), "cos_i", "scattering"),
-    "roulette": Stage(roulette.russian_roulette, ("reflectance", "transmittance", "xi"),
-                      (("event", "event"), ("power_scale", "power")), "xi", "roulette"),
-    "brdf": Stage(brdf.sample_brdf, ("direction", "normal", "diffuse", "specular", "weights", "exponent", "rng"),
-                  (("direction", "unit"), ("power_scale", "power"), ("is_specular", "bool")), "direction", "brdf"),
-    "storage": Stage(storage.store_photon, ("diffuse", "specular_bounces", "diffuse_bounces"),
-                     (("global_map", "bool"), ("caustic_map", "bool")), "diffuse", "storage"),
-}
-
-
-def _check_signature(name, fn):
-    stage = STAGES[name]
+def check_signature(name, fn):
+    """Raise StageError unless ``fn`` can be called as stage ``name`` is called."""
+    record = STAGES[name]
     try:
         sig = inspect.signature(fn)
     except (TypeError, ValueError):
@@ -78,59 +59,109 @@ def _check_signature(name, fn):
         return
     positional = [p for p in params if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
     required = [p for p in positional if p.default is p.empty]
-    if len(required) > len(stage.params) or len(positional) < len(stage.params):
+    if len(required) > len(record.params) or len(positional) < len(record.params):
         got = ", ".join(p.name for p in positional) or "no parameters"
         raise StageError(
             f"stage {name!r}: the replacement {getattr(fn, '__name__', fn)!r} takes ({got}) but the "
-            f"stage is called as {name}({', '.join(stage.params)}); give it that signature"
+            f"stage is called as {record.function}({', '.join(record.params)}); give it that signature"
         )
 
 
-def _check_outputs(name, result, n):
-    """Raise StageError unless ``result`` matches the stage's declared outputs for size n."""
-    stage = STAGES[name]
-    single = len(stage.outputs) == 1
+def _rows_and_width(record, args):
+    """N (rows of every output) and K (columns of (N, K) outputs) for a call with ``args``."""
+    size = args[record.params.index(record.size)]
+    n = int(size) if record.size == "n" else len(size)
+    width = None
+    if record.width:
+        w = args[record.params.index(record.width)]
+        width = int(w) if np.ndim(w) == 0 else (np.shape(w)[1] if np.ndim(w) == 2 else len(w))
+    return n, width
+
+
+def check_outputs(name, result, n, width=None):
+    """Raise StageError unless ``result`` is what stage ``name`` must return for N = n.
+
+    Parameters
+    ----------
+    name : str
+        The stage.
+    result : object
+        What the stage's function returned.
+    n : int
+        Expected rows.
+    width : int, optional
+        Expected columns of (N, K) outputs.
+
+    Returns
+    -------
+    ndarray or tuple of ndarray
+        The outputs as arrays.
+    """
+    record = STAGES[name]
+    single = len(record.outputs) == 1
     values = (result,) if single else result
-    if not single and (not isinstance(values, (tuple, list)) or len(values) != len(stage.outputs)):
-        want = ", ".join(o for o, _ in stage.outputs)
+    if not single and (not isinstance(values, (tuple, list)) or len(values) != len(record.outputs)):
+        want = ", ".join(o for o, _ in record.outputs)
         raise StageError(f"stage {name!r} must return a tuple ({want}); it returned {type(result).__name__}"
                          + (f" of length {len(values)}" if isinstance(values, (tuple, list)) else ""))
     checked = []
-    for (out, kind), value in zip(stage.outputs, values):
+    for (out, kind), value in zip(record.outputs, values):
         what = f"stage {name!r} returned {out}"
+        if value is None:
+            raise StageError(f"{what} = None; did you forget a return statement?")
         try:
             arr = np.asarray(value)
         except Exception:  # noqa: BLE001 - any failure to convert is the stage's error
             raise StageError(f"{what} that is not an array") from None
-        shape = (n, 3) if kind in ("vec", "unit", "power") else (n,)
+        shape = (n, width) if kind in MATRIX_KINDS else (n,) if kind in ROW_KINDS else (n, 3)
         if arr.shape != shape:
-            raise StageError(f"{what} of shape {arr.shape}, but shape {shape} is expected "
-                             f"(one {'row of 3' if len(shape) == 2 else 'value'} per photon)")
-        if kind == "bool":
-            if arr.dtype != bool:
-                raise StageError(f"{what} of dtype {arr.dtype}; a boolean array is expected")
-        elif not np.issubdtype(arr.dtype, np.number) or np.iscomplexobj(arr):
-            raise StageError(f"{what} of dtype {arr.dtype}; a real numeric array is expected")
-        elif not np.isfinite(arr).all():
-            bad = int((~np.isfinite(arr)).sum())
-            raise StageError(f"{what} with {bad} NaN or infinite values; every value must be finite "
-                             "(look for a division by zero)")
-        elif kind == "power" and (arr < 0).any():
-            raise StageError(f"{what} with negative values (min {arr.min():.3g}); power cannot be negative")
-        elif kind == "fraction" and ((arr < -1e-9) | (arr > 1 + 1e-9)).any():
-            raise StageError(f"{what} outside [0, 1] (from {arr.min():.3g} to {arr.max():.3g})")
-        elif kind == "event" and not np.isin(arr, (0, 1, 2)).all():
-            raise StageError(f"{what} with values other than 0 (absorb), 1 (reflect), 2 (transmit)")
-        elif kind == "unit" and n:
-            length = np.linalg.norm(arr, axis=1)
-            if np.abs(length - 1).max() > 1e-6:
-                raise StageError(f"{what} that are not unit vectors (lengths from {length.min():.3g} "
-                                 f"to {length.max():.3g}); normalise the directions")
+            per = {2: "one row of 3", 1: "one value"}[len(shape)] if kind not in MATRIX_KINDS else f"{width} values"
+            raise StageError(f"{what} of shape {arr.shape}, but shape {shape} is expected ({per} per "
+                             f"{'photon' if record.pass_ == 'tracing' else 'point'})")
+        _check_values(what, kind, arr, n)
         checked.append(arr)
     return checked[0] if single else tuple(checked)
 
 
-class _Checked:
+def _check_values(what, kind, arr, n):
+    if kind == "bool":
+        if arr.dtype != bool:
+            raise StageError(f"{what} of dtype {arr.dtype}; a boolean array is expected")
+        return
+    if kind == "index":
+        if not np.issubdtype(arr.dtype, np.integer):
+            raise StageError(f"{what} of dtype {arr.dtype}; an integer array is expected")
+        if arr.size and arr.min() < -1:
+            raise StageError(f"{what} with values below -1; pad missing photons with -1")
+        return
+    if not np.issubdtype(arr.dtype, np.number) or np.iscomplexobj(arr):
+        raise StageError(f"{what} of dtype {arr.dtype}; a real numeric array is expected")
+    if kind == "weight":
+        if np.isnan(arr).any() or (arr < 0).any():
+            raise StageError(f"{what} with NaN or negative values; weights are >= 0 (clip n · n_i to "
+                             "[-1, 1] before the square root)")
+    elif kind == "dist2":
+        if np.isnan(arr).any() or (arr < 0).any():
+            raise StageError(f"{what} with NaN or negative values; squared distances are >= 0 "
+                             "(pad missing photons with inf)")
+    elif not np.isfinite(arr).all():
+        bad = int((~np.isfinite(arr)).sum())
+        raise StageError(f"{what} with {bad} NaN or infinite values; every value must be finite "
+                         "(look for a division by zero)")
+    elif kind == "power" and (arr < 0).any():
+        raise StageError(f"{what} with negative values (min {arr.min():.3g}); it cannot be negative")
+    elif kind == "fraction" and ((arr < 0) | (arr > 1)).any():
+        raise StageError(f"{what} outside [0, 1] (from {arr.min():.3g} to {arr.max():.3g}); it is a fraction")
+    elif kind == "event" and not np.isin(arr, (0, 1, 2)).all():
+        raise StageError(f"{what} with values other than 0 (absorb), 1 (reflect), 2 (transmit)")
+    elif kind == "unit" and n:
+        length = np.linalg.norm(arr, axis=1)
+        if np.abs(length - 1).max() > 1e-6:
+            raise StageError(f"{what} that are not unit vectors (lengths from {length.min():.3g} "
+                             f"to {length.max():.3g}); normalise the directions")
+
+
+class Checked:
     """A replacement stage wrapped so that every call checks its outputs."""
 
     def __init__(self, name, fn):
@@ -138,10 +169,8 @@ class _Checked:
         self.__name__ = getattr(fn, "__name__", name)
 
     def __call__(self, *args):
-        stage = STAGES[self.name]
-        size = args[stage.params.index(stage.size)]
-        n = int(size) if stage.size == "n" else len(size)
-        # Copies, so a replacement that writes into its inputs cannot change the tracer's
+        n, width = _rows_and_width(STAGES[self.name], args)
+        # Copies, so a replacement that writes into its inputs cannot change the caller's
         # own arrays (the photons already stored among them).
         args = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
         try:
@@ -153,17 +182,28 @@ class _Checked:
                              "NotImplementedError); fill in its body") from None
         except Exception as exc:  # noqa: BLE001 - the student's error is reported, not re-raised
             raise StageError(f"stage {self.name!r} raised {type(exc).__name__}: {exc}") from exc
-        return _check_outputs(self.name, result, n)
+        return check_outputs(self.name, result, n, width)
+
+
+def _rebound(fn, names):
+    """``fn`` with some of the global names it calls resolved to other functions: the reference
+    of a stage that calls another stage, given that stage's replacement (no global changes)."""
+    bound = types.FunctionType(fn.__code__, {**fn.__globals__, **names}, fn.__name__, fn.__defaults__,
+                               fn.__closure__)
+    bound.__kwdefaults__, bound.__doc__ = fn.__kwdefaults__, fn.__doc__
+    return bound
 
 
 class Pipeline:
-    """The stages of photon tracing, the reference implementation of each by default.
+    """The stages of both passes, the reference implementation of each by default.
 
     Parameters
     ----------
     **stages : callable
-        Replacements by stage name, for example ``Pipeline(roulette=my_roulette)``. See
-        :data:`STAGES` for the names and signatures.
+        Replacements by stage name (or the name of its function), for example
+        ``Pipeline(roulette=my_roulette)`` or ``Pipeline(final_gather=my_gather)``. See
+        :data:`~photonlab.stages.registry.STAGES` (or ``photonlab stages``) for the names and
+        signatures. References are imported when they are first used.
 
     Examples
     --------
@@ -177,20 +217,36 @@ class Pipeline:
     """
 
     def __init__(self, **stages):
-        unknown = sorted(set(stages) - set(STAGES))
-        if unknown:
-            raise StageError(f"unknown stage {unknown[0]!r}; the stages are: {', '.join(STAGES)}")
         self._replaced = {}
-        for name in STAGES:
-            fn = stages.get(name)
+        for key, fn in stages.items():
             if fn is None:
-                setattr(self, name, STAGES[name].reference)
                 continue
+            record = stage_named(key)
+            name = record.name
+            if not record.swappable:
+                raise StageError(f"stage {name!r} is graded by lesson {record.lesson} but no pass calls it, so it "
+                                 f"cannot be swapped in; check it with 'photonlab check {record.lesson}'")
             if not callable(fn):
                 raise StageError(f"stage {name!r}: expected a function, got {type(fn).__name__}")
-            _check_signature(name, fn)
+            check_signature(name, fn)
             self._replaced[name] = fn
-            setattr(self, name, _Checked(name, fn))
+            setattr(self, name, Checked(name, fn))
+
+    def __getattr__(self, name):
+        # The references, on first use: the tracer never imports the renderer's stages.
+        record = STAGES.get(name)
+        if record is None or name.startswith("_"):
+            raise AttributeError(name)
+        fn = record.load()
+        swapped = {STAGES[c].function: getattr(self, c) for c in record.calls if c in self._replaced}
+        if swapped:
+            fn = _rebound(fn, swapped)
+        setattr(self, name, fn)
+        return fn
+
+    def for_pass(self, pass_):
+        """dict of str to callable: the stages of one pass (``"tracing"`` or ``"rendering"``)."""
+        return {name: getattr(self, name) for name, r in STAGES.items() if r.pass_ == pass_}
 
     @property
     def replaced(self):
@@ -216,12 +272,11 @@ class Pipeline:
         stages = {}
         for use in uses:
             if "=" in use:
-                name, path = use.split("=", 1)
-                if name not in STAGES:
-                    from .scenes.loader import did_you_mean
-
-                    raise StageError(f"--use {use}: unknown stage {name!r}{did_you_mean(name, STAGES)}; the "
-                                     f"stages are: {', '.join(STAGES)}")
+                key, path = use.split("=", 1)
+                try:
+                    name = stage_named(key).name
+                except StageError as exc:
+                    raise StageError(f"--use {use}: {exc}") from None
                 stages[name] = _function_from_file(path, name)
             else:
                 module = load_module(use)
@@ -253,7 +308,9 @@ def load_module(path):
 def _stages_in(module):
     found = {}
     for name, stage in STAGES.items():
-        for candidate in (name, stage.reference.__name__):
+        if not stage.swappable:
+            continue
+        for candidate in (name, stage.function):
             fn = getattr(module, candidate, None)
             if callable(fn):
                 found[name] = fn
@@ -271,4 +328,4 @@ def _function_from_file(path, name):
     if len(public) == 1:
         return public[0]
     raise StageError(f"--use {name}={path}: the file has no function called {name!r} or "
-                     f"{STAGES[name].reference.__name__!r}, and not exactly one public function to use instead")
+                     f"{STAGES[name].function!r}, and not exactly one public function to use instead")

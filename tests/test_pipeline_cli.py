@@ -12,7 +12,7 @@ def test_reference_pipeline_has_every_stage():
     p = Pipeline()
     assert p.replaced == ()
     for name, stage in STAGES.items():
-        assert getattr(p, name) is stage.reference
+        assert getattr(p, name) is stage.load()
 
 
 def test_replacement_with_wrong_signature_is_refused():

@@ -99,7 +99,7 @@ def test_direct_light_of_a_point_light_over_a_plane_is_exact(rng):
 
 
 def test_ambient_occlusion_at_the_foot_of_a_wall_is_one_half(rng):
-    from photonlab.render.ao import ambient_occlusion
+    from photonlab.render.ao import scene_ambient_occlusion as ambient_occlusion
 
     scene = parse_scene({
         "name": "wall",
@@ -175,22 +175,24 @@ def test_black_scene_warns_instead_of_hanging():
 def test_path_tracing_tasks_are_bounded_and_cover_every_sample(w, h, spp):
     """Path tracing runs in tasks of at most PATH_RAYS_PER_TASK eye paths (bounded memory at
     any size and spp), and together they give every pixel exactly spp samples."""
-    from photonlab.render.renderer import PATH_RAYS_PER_TASK, RenderSettings, _path_tasks
+    from photonlab.render.integrators.path import PATH_RAYS_PER_TASK, PathTracing
+    from photonlab.render.renderer import RenderSettings
 
     s = RenderSettings(width=w, height=h, spp=spp, method="path").validated()
-    tasks = _path_tasks(s, np.random.SeedSequence(0))
+    tasks = PathTracing(None, s, None).tasks(np.random.SeedSequence(0))
     per_row = np.zeros(h, dtype=int)
-    for start, stop, _, samples in tasks:
-        assert (stop - start) * w * samples <= max(PATH_RAYS_PER_TASK, w)
-        per_row[start:stop] += samples
+    for t in tasks:
+        assert (t.stop - t.start) * w * t.samples <= max(PATH_RAYS_PER_TASK, w)
+        per_row[t.start:t.stop] += t.samples
     assert (per_row == spp).all()
 
 
 def test_path_render_progress_counts_samples(monkeypatch):
     """The path tracer's progress bar advances by samples, to width x height x spp."""
+    import photonlab.render.integrators.path as path
     import photonlab.render.renderer as renderer
 
-    monkeypatch.setattr(renderer, "PATH_RAYS_PER_TASK", 256)
+    monkeypatch.setattr(path, "PATH_RAYS_PER_TASK", 256)
     seen = []
 
     class Bar:

@@ -69,7 +69,7 @@ def _fig(name, module, slides, lesson, description, extra=()):
     return Figure(name, module, file, slides, lesson, description, tuple(extra))
 
 
-_TERMS = ("direct", "specular", "caustics", "indirect")
+from ..render.integrators import TERMS as _TERMS  # noqa: E402
 
 #: Every figure of the lecture, in the lecture's order.
 FIGURES = (

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import OptionError
+from ..stages.registry import STAGES, lesson_stages
 
 HERE = Path(__file__).resolve().parent
 
@@ -24,16 +25,29 @@ class Lesson:
     folder : str
         ``NN_name``, the folder under ``lessons/``.
     title : str
-    functions : tuple of str
-        The functions its ``exercise.py`` defines, in the order they are taught.
     suite_module : str
         The module that defines its :class:`~photonlab.grading.framework.Suite` as ``SUITE``.
+    bundles : tuple of str
+        For a lesson that grades earlier lessons' stages together, those stages' names;
+        otherwise empty, and the lesson grades the stages the registry gives it.
     """
 
     folder: str
     title: str
-    functions: tuple
     suite_module: str
+    bundles: tuple = ()
+
+    @property
+    def stages(self):
+        """tuple of StageRecord: the registry's records of the stages it grades, in order."""
+        if self.bundles:
+            return tuple(STAGES[name] for name in self.bundles)
+        return lesson_stages(self.folder)
+
+    @property
+    def functions(self):
+        """tuple of str: the functions its ``exercise.py`` defines, in the order they are taught."""
+        return tuple(r.function for r in self.stages)
 
     @property
     def number(self):
@@ -56,30 +70,20 @@ class Lesson:
 
 
 LESSONS = (
-    Lesson("00_setup", "Setting up: arrays of photons", ("normalize", "cube_points"),
-           "photonlab.grading.suites.setup"),
-    Lesson("01_emission", "Photon emission", ("point_emission", "square_emission"),
-           "photonlab.grading.suites.emission"),
-    Lesson("02_scattering", "Photon scattering", ("reflect", "refract", "fresnel"),
-           "photonlab.grading.suites.scattering"),
-    Lesson("03_roulette", "Russian roulette", ("russian_roulette",),
-           "photonlab.grading.suites.roulette"),
-    Lesson("04_brdf", "Sampling a BRDF", ("sample_brdf",),
-           "photonlab.grading.suites.brdf"),
-    Lesson("05_storage", "Photon storage and the kd-tree", ("store_photon", "locate_photons"),
-           "photonlab.grading.suites.storage"),
-    Lesson("06_radiance_estimate", "The radiance estimate", ("radiance_estimate",),
-           "photonlab.grading.suites.estimate"),
-    Lesson("07_four_terms", "Rendering the four terms", ("direct_irradiance", "final_gather"),
-           "photonlab.grading.suites.four_terms"),
-    Lesson("08_irradiance_caching", "Irradiance caching", ("ward_weight", "interpolate_irradiance"),
-           "photonlab.grading.suites.irradiance_caching"),
-    Lesson("09_ambient_occlusion", "Ambient occlusion", ("ambient_occlusion",),
-           "photonlab.grading.suites.ambient_occlusion"),
-    Lesson("10_two_passes", "The two passes together",
-           ("point_emission", "square_emission", "reflect", "refract", "fresnel", "russian_roulette",
-            "sample_brdf", "store_photon"),
-           "photonlab.grading.suites.two_passes"),
+    Lesson("00_setup", "Setting up: arrays of photons", "photonlab.grading.suites.setup"),
+    Lesson("01_emission", "Photon emission", "photonlab.grading.suites.emission"),
+    Lesson("02_scattering", "Photon scattering", "photonlab.grading.suites.scattering"),
+    Lesson("03_roulette", "Russian roulette", "photonlab.grading.suites.roulette"),
+    Lesson("04_brdf", "Sampling a BRDF", "photonlab.grading.suites.brdf"),
+    Lesson("05_storage", "Photon storage and the kd-tree", "photonlab.grading.suites.storage"),
+    Lesson("06_radiance_estimate", "The radiance estimate", "photonlab.grading.suites.estimate"),
+    Lesson("07_four_terms", "Rendering the four terms", "photonlab.grading.suites.four_terms"),
+    Lesson("08_irradiance_caching", "Irradiance caching", "photonlab.grading.suites.irradiance_caching"),
+    Lesson("09_ambient_occlusion", "Ambient occlusion", "photonlab.grading.suites.ambient_occlusion"),
+    # The tracing pass's stages of lessons 01-05, graded together in the whole pass.
+    Lesson("10_two_passes", "The two passes together", "photonlab.grading.suites.two_passes",
+           bundles=("point_emission", "square_emission", "reflect", "refract", "fresnel", "roulette", "brdf",
+                    "storage")),
 )
 
 #: The lessons of the course that have no graded exercise yet.

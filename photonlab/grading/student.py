@@ -1,15 +1,13 @@
 """Loading a student's exercise file and checking every value its functions return.
 
-Functions that are pipeline stages are wrapped exactly as the pipeline wraps a replacement
-(:class:`photonlab.pipeline._Checked`), so the student gets the same messages from
-``photonlab check`` as from ``photonlab trace --use``. The lessons' other functions
-(:data:`FUNCTIONS`) get the same checks from :func:`check_outputs`.
+Every exercise function is a stage of the registry (:mod:`photonlab.stages.registry`) and is
+wrapped exactly as the pipeline wraps a replacement (:class:`photonlab.pipeline.Checked`), so
+the student gets the same messages from ``photonlab check`` as from ``--use``.
 """
 
 from __future__ import annotations
 
 import importlib.util
-import inspect
 import itertools
 import sys
 import traceback
@@ -19,152 +17,17 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import StageError
-from ..pipeline import STAGES, _check_outputs, _check_signature, _Checked
+from ..pipeline import Checked, check_signature
+from ..stages.registry import STAGES
 
 
 class StudentError(Exception):
     """The student's file or function cannot be graded; the message says why."""
 
 
-#: Exercise function name -> pipeline stage name, for the functions that are stages.
-STAGE_OF = {stage.reference.__name__: name for name, stage in STAGES.items()}
-
-
-@dataclass(frozen=True)
-class FunctionSpec:
-    """The signature and outputs of an exercise function that is not a pipeline stage.
-
-    ``outputs`` lists ``(name, kind)`` as in :class:`photonlab.pipeline.Stage`, plus the
-    kinds ``"dist2"`` (m, k) squared distances (finite and non-negative, or ``inf`` as
-    padding), ``"index"`` (m, k) integers, padded with -1, ``"weight"`` (m, k) non-negative
-    weights (``inf`` allowed, NaN not), ``"fraction"`` (m,) finite values in [0, 1] and
-    ``"bool"`` (m,) booleans. ``size`` names the parameter whose length (or value, for
-    ``"n"``) is the number of rows; ``width`` the parameter that is the number of columns of
-    (m, k) outputs (or whose length is).
-    """
-
-    params: tuple
-    outputs: tuple
-    size: str
-    width: str = ""
-
-
-FUNCTIONS = {
-    "normalize": FunctionSpec(("v",), (("unit_vectors", "vec"),), "v"),  # unit-ness is graded
-    "cube_points": FunctionSpec(("n", "rng"), (("points", "vec"),), "n"),
-    "locate_photons": FunctionSpec(("tree", "points", "k", "max_radius"),
-                                   (("dist2", "dist2"), ("index", "index")), "points", "k"),
-    "radiance_estimate": FunctionSpec(
-        ("photon_map", "position", "normal", "diffuse", "k", "max_radius", "filter", "cone_k"),
-        (("radiance", "power"),), "position"),
-    # The rendering lessons (07-09): estimators given the scene's rays as callables.
-    "direct_irradiance": FunctionSpec(
-        ("point", "normal", "corner", "edge_u", "edge_v", "radiance", "visible", "n_samples", "rng"),
-        (("irradiance", "power"),), "point"),
-    "final_gather": FunctionSpec(("point", "normal", "incoming", "n_rays", "rng"),
-                                 (("irradiance", "power"),), "point"),
-    "ward_weight": FunctionSpec(("point", "normal", "rec_position", "rec_normal", "rec_radius"),
-                                (("weight", "weight"),), "point", "rec_position"),
-    "interpolate_irradiance": FunctionSpec(
-        ("point", "normal", "rec_position", "rec_normal", "rec_irradiance", "rec_radius", "a"),
-        (("irradiance", "power"), ("covered", "bool")), "point"),
-    "ambient_occlusion": FunctionSpec(("point", "normal", "hit_distance", "n_rays", "max_distance", "rng"),
-                                      (("visibility", "fraction"),), "point"),
-}
-
-#: Output kinds of (m, k) shape and of (m,) shape; the others are (m, 3).
-_MATRIX_KINDS = ("dist2", "index", "weight")
-_ROW_KINDS = ("bool", "fraction")
-
-
-def _signature_problem(name, fn, params):
-    """A message if ``fn`` cannot be called with ``params`` positionally, else None."""
-    try:
-        sig = inspect.signature(fn)
-    except (TypeError, ValueError):
-        return None
-    ps = list(sig.parameters.values())
-    if any(p.kind == p.VAR_POSITIONAL for p in ps):
-        return None
-    positional = [p for p in ps if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
-    required = [p for p in positional if p.default is p.empty]
-    if len(required) > len(params) or len(positional) < len(params):
-        got = ", ".join(p.name for p in positional) or "no parameters"
-        return (f"{name} takes ({got}) but is called as {name}({', '.join(params)}); "
-                "keep the signature of the exercise stub")
-    return None
-
-
-def check_outputs(name, spec, result, n, width=None):
-    """Check what a non-stage exercise function returned; raise StageError if wrong.
-
-    Parameters
-    ----------
-    name : str
-    spec : FunctionSpec
-    result : object
-        What the function returned.
-    n : int
-        Expected number of rows.
-    width : int, optional
-        Expected number of columns of (m, k) outputs.
-
-    Returns
-    -------
-    ndarray or tuple of ndarray
-    """
-    single = len(spec.outputs) == 1
-    values = (result,) if single else result
-    if not single and (not isinstance(values, (tuple, list)) or len(values) != len(spec.outputs)):
-        want = ", ".join(o for o, _ in spec.outputs)
-        raise StageError(f"{name} must return a tuple ({want}); it returned {type(result).__name__}"
-                         + (f" of length {len(values)}" if isinstance(values, (tuple, list)) else ""))
-    checked = []
-    for (out, kind), value in zip(spec.outputs, values):
-        what = f"{name} returned {out}"
-        if value is None:
-            raise StageError(f"{what} = None; did you forget a return statement?")
-        try:
-            arr = np.asarray(value)
-        except Exception:  # noqa: BLE001 - any failure to convert is the student's error
-            raise StageError(f"{what} that is not an array") from None
-        shape = (n, width) if kind in _MATRIX_KINDS else (n,) if kind in _ROW_KINDS else (n, 3)
-        if arr.shape != shape:
-            raise StageError(f"{what} of shape {arr.shape}, but shape {shape} is expected")
-        if kind == "bool":
-            if arr.dtype != bool:
-                raise StageError(f"{what} of dtype {arr.dtype}; a boolean array is expected")
-        elif kind == "index":
-            if not np.issubdtype(arr.dtype, np.integer):
-                raise StageError(f"{what} of dtype {arr.dtype}; an integer array is expected")
-            if arr.size and arr.min() < -1:
-                raise StageError(f"{what} with values below -1; pad missing photons with -1")
-        elif not np.issubdtype(arr.dtype, np.number) or np.iscomplexobj(arr):
-            raise StageError(f"{what} of dtype {arr.dtype}; a real numeric array is expected")
-        elif kind == "weight":
-            if np.isnan(arr).any() or (arr < 0).any():
-                raise StageError(f"{what} with NaN or negative values; weights are >= 0 (clip n · n_i to "
-                                 "[-1, 1] before the square root)")
-        elif kind == "dist2":
-            if np.isnan(arr).any() or (arr < 0).any():
-                raise StageError(f"{what} with NaN or negative values; squared distances are >= 0 "
-                                 "(pad missing photons with inf)")
-        elif not np.isfinite(arr).all():
-            bad = int((~np.isfinite(arr)).sum())
-            raise StageError(f"{what} with {bad} NaN or infinite values; every value must be finite "
-                             "(look for a division by zero)")
-        elif kind == "power" and (arr < 0).any():
-            raise StageError(f"{what} with negative values (min {arr.min():.3g}); it cannot be negative")
-        elif kind == "fraction" and ((arr < 0) | (arr > 1)).any():
-            raise StageError(f"{what} outside [0, 1] (from {arr.min():.3g} to {arr.max():.3g}); it is a fraction "
-                             "of the rays")
-        elif kind == "unit" and n:
-            length = np.linalg.norm(arr, axis=1)
-            if np.abs(length - 1).max() > 1e-6:
-                raise StageError(f"{what} that are not unit vectors (lengths from {length.min():.3g} "
-                                 f"to {length.max():.3g}); normalise them")
-        checked.append(arr)
-    return checked[0] if single else tuple(checked)
+#: Exercise function name -> stage name: every function of every lesson is a stage of the
+#: registry, checked by the pipeline's own checks.
+STAGE_OF = {record.function: name for name, record in STAGES.items()}
 
 
 _counter = itertools.count()
@@ -259,37 +122,14 @@ class _Wrapped:
 
     def __init__(self, name, fn, path):
         self.name, self.fn, self.path = name, fn, path
-        self.stage = STAGE_OF.get(name)
-        if self.stage:
-            self.spec = None
-            self.checked = _Checked(self.stage, fn)
-        else:
-            self.spec = FUNCTIONS[name]
-            self.checked = None
+        self.stage = STAGE_OF[name]
+        self.checked = Checked(self.stage, fn)
 
     def __call__(self, *args):
         args = tuple(_copy(a) for a in args)
         WATCH.enter()
         try:
-            if self.checked is not None:
-                return self.checked(*args)
-            spec = self.spec
-            size = args[spec.params.index(spec.size)]
-            n = int(size) if spec.size == "n" else len(size)
-            width = None
-            if spec.width:
-                w = args[spec.params.index(spec.width)]
-                width = int(w) if np.ndim(w) == 0 else len(w)
-            try:
-                result = self.fn(*args)
-            except NotImplementedError:
-                raise StageError(f"{self.name} is not implemented yet (it raises NotImplementedError); "
-                                 "fill in its body") from None
-            except StageError:
-                raise
-            except Exception as exc:  # noqa: BLE001 - reported to the student
-                raise StageError(f"{self.name} raised {type(exc).__name__}: {exc}") from exc
-            return check_outputs(self.name, spec, result, n, width)
+            return self.checked(*args)
         except StageError as exc:
             located = "" if "not implemented yet" in str(exc) else where(exc, self.path)
             raise StageError(f"{exc}{located}") from None
@@ -326,13 +166,10 @@ class Student:
                 setattr(self, name, missing)
                 continue
             problem = None
-            if name in STAGE_OF:
-                try:
-                    _check_signature(STAGE_OF[name], fn)
-                except StageError as exc:
-                    problem = str(exc)
-            else:
-                problem = _signature_problem(name, fn, FUNCTIONS[name].params)
+            try:
+                check_signature(STAGE_OF[name], fn)
+            except StageError as exc:
+                problem = str(exc)
             if problem:
                 self.problems[name] = problem
                 setattr(self, name, _BadSignature(problem))

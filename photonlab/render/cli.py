@@ -61,7 +61,7 @@ def _positive_float(text):
     return value
 
 
-TERMS = ("direct", "specular", "caustics", "indirect")
+from .integrators import TERMS  # noqa: E402
 
 
 def _terms(text):
@@ -130,6 +130,10 @@ def register(sub):
                    help="linear radiance, float32 (H, W, 3): OpenEXR (.exr) or NumPy (.npy)")
     p.add_argument("--exposure", type=_positive_float, help="radiance multiplier for the PNG (default: automatic)")
     p.add_argument("--save-terms", action="store_true", help="also write each term as OUT_<term>.png")
+    p.add_argument("--use", action="append", default=[], metavar="STAGE=FILE.py",
+                   help="replace a stage of either pass by the function in FILE.py (repeatable), e.g. "
+                        "final_gather=my_gather.py; FILE.py alone replaces every stage the file defines "
+                        "('photonlab stages' lists them)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_scene_options(p)
     p.set_defaults(func=_cmd_render)
@@ -190,6 +194,10 @@ def _cmd_render(args):
                               "(pip install OpenEXR); or give a .npy file") from None
     _warn_unused(args)
     warn_unused(args, args.scene)
+    from ..pipeline import Pipeline
+
+    # The replacements are loaded and their signatures checked before any work starts.
+    pipeline = Pipeline.from_uses(args.use)
 
     from .renderer import render, settings_for
     from .tonemap import auto_exposure, to_srgb
@@ -215,7 +223,9 @@ def _cmd_render(args):
         for name in settings.terms:
             check_output(out.with_name(f"{out.stem}_{name}.png"), "--save-terms", IMAGE_FORMATS)
     t0 = time.perf_counter()
-    result = render(scene, settings, progress=not args.quiet)
+    if pipeline.replaced:
+        print(f"using your {', '.join(pipeline.replaced)}")
+    result = render(scene, settings, pipeline=pipeline, progress=not args.quiet)
     exposure = args.exposure or auto_exposure(result.image)
     written = [save_png(out, to_srgb(result.image, exposure))]
     if args.hdr:

@@ -25,7 +25,7 @@ def _visible(scene, point, normal, to_light, distance):
     return ~geom.occluded(origin, to_light, distance * (1 - 1e-6))
 
 
-def irradiance_direct(scene, point, normal, rng, light_samples=4):
+def irradiance_direct(scene, point, normal, rng, light_samples=4, pipeline=None):
     """Irradiance from the lights at each point, shadow rays included.
 
     Parameters
@@ -36,6 +36,8 @@ def irradiance_direct(scene, point, normal, rng, light_samples=4):
     rng : numpy.random.Generator
     light_samples : int
         Shadow rays per point for each square light.
+    pipeline : photonlab.pipeline.Pipeline, optional
+        Whose ``direct_irradiance`` stage samples the square lights (the reference by default).
 
     Returns
     -------
@@ -46,23 +48,22 @@ def irradiance_direct(scene, point, normal, rng, light_samples=4):
     e = np.zeros((m, 3))
     if m == 0:
         return e
+    from ..pipeline import Pipeline
+
+    stage = (pipeline or Pipeline()).direct_irradiance
+    geom = scene.geometry
+    # Shadow rays leave on the normal's side: one offset off the surface serves them all.
+    origin = geom.offset_origin(point, normal, normal)
+
+    def visible(o, w, dist):
+        # Stop just short of the light so its own surface does not shadow it.
+        return ~geom.occluded(np.ascontiguousarray(o, dtype=float), np.ascontiguousarray(w, dtype=float),
+                              np.asarray(dist, dtype=float) * (1 - 1e-6))
+
     for light in scene.lights:
         if isinstance(light, SquareLight):
-            st = stratified_square(m, light_samples, rng).reshape(-1, 2)
-            p = np.repeat(point, light_samples, axis=0)
-            nrm = np.repeat(normal, light_samples, axis=0)
-            y = light.corner + st[:, :1] * light.edge_u + st[:, 1:] * light.edge_v
-            d = y - p
-            dist = np.linalg.norm(d, axis=1)
-            w = d / dist[:, None]
-            cos_x = np.einsum("ij,ij->i", w, nrm)
-            cos_y = -(w @ light.normal)
-            ok = (cos_x > 0) & (cos_y > 0)
-            g = np.zeros(len(p))
-            if ok.any():
-                vis = _visible(scene, p[ok], nrm[ok], w[ok], dist[ok])
-                g[ok] = vis * cos_x[ok] * cos_y[ok] / dist[ok] ** 2
-            e += (light.area / light_samples) * g.reshape(m, light_samples).sum(axis=1)[:, None] * light.radiance
+            e += stage(origin, normal, light.corner, light.edge_u, light.edge_v, light.radiance, visible,
+                       light_samples, rng)
         elif isinstance(light, (PointLight, SpotLight)):
             d = light.position - point
             dist = np.linalg.norm(d, axis=1)

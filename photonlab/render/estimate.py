@@ -142,11 +142,12 @@ def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k,
     facing = np.einsum("mkj,mj->mk", photon_map.direction[safe], normal) < 0
     use = found & facing
     if getattr(photon_map, "normal", None) is not None:
+        # A scene's photons know the surface they landed on: only those on the point's own
+        # surface count, with its normal and on its tangent plane.
         use &= np.einsum("mkj,mj->mk", photon_map.normal[safe], normal) > 0.9
-    if surface is not None and getattr(photon_map, "surface", None) is not None:
-        # A scene's photons: the same object, on the tangent plane.
-        use &= photon_map.surface[safe] == surface[:, None]
         use &= on_surface(photon_map.position[safe] - position[:, None, :], normal)
+    if surface is not None and getattr(photon_map, "surface", None) is not None:
+        use &= photon_map.surface[safe] == surface[:, None]
     w = filter_weights(np.where(found, dist2, 0.0), r2, filter, cone_k) * use
     flux = np.einsum("mk,mkj->mj", w, photon_map.power[safe])
     with np.errstate(invalid="ignore", divide="ignore"):

@@ -17,9 +17,7 @@ or a caustic at x, both computed elsewhere).
 import numpy as np
 
 from ..photonmap import PhotonMap
-from ..stages.sampling import cosine_hemisphere, to_world
 from ..stages.scattering import fresnel, reflect, refract
-from ..stages.sampling import stratified_square
 from .estimate import irradiance_estimate, on_surface
 from .surfaces import AIR, facing_normal, glass_crossing
 
@@ -115,8 +113,12 @@ class PrecomputedIrradiance:
 
 
 def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specular=4, chunk=1 << 17,
-                      environment=None, gradients=False):
+                      environment=None, gradients=False, final_gather=None):
     """Indirect irradiance at each point by final gathering, with the harmonic mean distance.
+
+    The estimate is the stage :func:`photonlab.stages.gather.final_gather` (lesson 07), given
+    the radiance the gather rays bring back from the scene; this function adds what the
+    irradiance cache needs from the same rays.
 
     Parameters
     ----------
@@ -132,7 +134,11 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
         ``environment(direction (k, 3)) -> radiance (k, 3)`` for rays that leave the scene.
     gradients : bool
         Also return Ward and Heckbert's irradiance gradients (:mod:`.gradients`), from the
-        ``⌊√n_rays⌋²`` stratified rays.
+        ``⌊√n_rays⌋²`` stratified rays. They need the reference's order of rays (each
+        point's rays together, in stratum order), so a replaced ``final_gather`` gets zero
+        gradients.
+    final_gather : callable, optional
+        The ``final_gather`` stage to call (a pipeline's); the reference by default.
 
     Returns
     -------
@@ -145,28 +151,43 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
     grad_r, grad_t : ndarray of shape (m, 3, 3)
         With ``gradients``: ``[point, axis, channel]`` rotational and translational gradients.
     """
+    from ..stages.gather import final_gather as reference
+
+    stage = final_gather or reference
+    ordered = stage is reference
     m = len(point)
     e = np.zeros((m, 3))
     strata = int(np.floor(np.sqrt(n_rays)))
-    if gradients:
-        from .gradients import irradiance_gradients
-
-        grad_r, grad_t = np.zeros((m, 3, 3)), np.zeros((m, 3, 3))
+    grad_r, grad_t = np.zeros((m, 3, 3)), np.zeros((m, 3, 3))
     inv_d = np.zeros(m)
     n_hit = np.zeros(m)
     per = max(1, chunk // max(n_rays, 1))
     for s in range(0, m, per):
         p, n = point[s:s + per], normal[s:s + per]
         k = len(p)
-        st = stratified_square(k, n_rays, rng).reshape(-1, 2)
-        nr = np.repeat(n, n_rays, axis=0)
-        d = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), nr)
-        o = scene.geometry.offset_origin(np.repeat(p, n_rays, axis=0), nr, d)
-        radiance, first_t, first_n = _gather_radiance(scene, o, d, precomputed, rng, max_specular, environment)
-        e[s:s + k] = np.pi * radiance.reshape(k, n_rays, 3).mean(axis=1)
-        inv_d[s:s + k] = (1.0 / first_t).reshape(k, n_rays).sum(axis=1)
-        n_hit[s:s + k] = np.isfinite(first_t).reshape(k, n_rays).sum(axis=1)
-        if gradients:
+        # Gather rays leave on the normal's side: one offset off the surface serves them all.
+        origin = scene.geometry.offset_origin(p, n, n)
+        rays = []
+
+        def incoming(o, d):
+            o = np.ascontiguousarray(o, dtype=float)
+            d = np.ascontiguousarray(d, dtype=float)
+            radiance, first_t, first_n = _gather_radiance(scene, o, d, precomputed, rng, max_specular,
+                                                          environment)
+            rays.append((o, d, radiance, first_t, first_n))
+            return radiance
+
+        e[s:s + k] = stage(origin, n, incoming, n_rays, rng)
+        if not rays:
+            continue
+        o, d, radiance, first_t, first_n = (np.concatenate(x) for x in zip(*rays))
+        owner = np.repeat(np.arange(k), n_rays) if ordered else _owner(origin, o)
+        mine = owner >= 0
+        inv_d[s:s + k] = np.bincount(owner[mine], weights=1.0 / first_t[mine], minlength=k)
+        n_hit[s:s + k] = np.bincount(owner[mine], weights=np.isfinite(first_t[mine]), minlength=k)
+        if gradients and ordered:
+            from .gradients import irradiance_gradients
+
             grad_r[s:s + k], grad_t[s:s + k] = irradiance_gradients(
                 radiance.reshape(k, n_rays, 3), first_t.reshape(k, n_rays), n, strata,
                 d.reshape(k, n_rays, 3), first_n.reshape(k, n_rays, 3))
@@ -175,6 +196,17 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
     if gradients:
         return e, harmonic, grad_r, grad_t
     return e, harmonic
+
+
+def _owner(points, origins):
+    """For each ray origin, the index of the point it equals (-1 if none): which point a
+    replaced ``final_gather`` cast each of its rays from."""
+    both = np.concatenate([points, origins])
+    _, inverse = np.unique(both, axis=0, return_inverse=True)
+    inverse = inverse.ravel()
+    lookup = np.full(inverse.max() + 1, -1)
+    lookup[inverse[:len(points)]] = np.arange(len(points))
+    return lookup[inverse[len(points):]]
 
 
 def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, environment):

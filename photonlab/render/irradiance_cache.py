@@ -117,8 +117,13 @@ class IrradianceCache:
         for _ in range(passes):
             self.radius = np.minimum(self.radius, (self.radius[idx] + dist).min(axis=1))
 
-    def interpolate(self, point, normal, neighbours=24, surface=None):
+    def interpolate(self, point, normal, neighbours=24, surface=None, interpolate_irradiance=None):
         """Interpolated irradiance and whether any record is valid at each point.
+
+        Each point's candidates are its ``neighbours`` nearest records (a record is valid
+        only within a·R_i ≤ a·r_max of it); the stage
+        :func:`photonlab.stages.irradiance_cache.interpolate_irradiance` (lesson 08) weighs
+        them. With gradients, each candidate's irradiance is first extrapolated to the point.
 
         Parameters
         ----------
@@ -126,47 +131,43 @@ class IrradianceCache:
         surface : ndarray of shape (m,) int, optional
             The object each point lies on: records of other objects never serve it (they
             may see light from the far side of a wall).
+        interpolate_irradiance : callable, optional
+            The stage to call (a pipeline's); the reference by default.
 
         Returns
         -------
         irradiance : ndarray of shape (m, 3)
         covered : ndarray of shape (m,) bool
         """
+        from ..stages.irradiance_cache import interpolate_irradiance as reference
+
+        stage = interpolate_irradiance or reference
         m = len(point)
         if len(self) == 0 or m == 0:
             return np.zeros((m, 3)), np.zeros(m, dtype=bool)
         k = min(neighbours, len(self))
-        # A record is valid only within a·R_i of it, so no record beyond a·r_max matters.
-        dist, idx = self._tree.query(point, k=k, distance_upper_bound=self.a * self.r_max)
-        dist, idx = dist.reshape(m, k), idx.reshape(m, k)
-        found = idx < len(self)
-        safe = np.where(found, idx, 0)
-        n_i = self.normal[safe]
-        cos = np.clip(np.einsum("mkj,mj->mk", n_i, normal), -1.0, 1.0)
-        with np.errstate(divide="ignore"):
-            w = 1.0 / (dist / self.radius[safe] + np.sqrt(1.0 - cos))
-        w = np.where(np.isfinite(w), w, 1e12)
-        in_front = np.einsum("mkj,mkj->mk", point[:, None, :] - self.position[safe], 0.5 * (n_i + normal[:, None, :]))
-        valid = found & (w > 1.0 / self.a) & (in_front > -1e-3 * self.r_min) & (cos > 0)
+        _, idx = self._tree.query(point, k=k, distance_upper_bound=self.a * self.r_max)
+        idx = idx.reshape(m, k)
+        serves = idx < len(self)
+        safe = np.where(serves, idx, 0)
         if surface is not None:
             rec = self.surface[safe]
-            valid &= (rec == surface[:, None]) | (rec < 0)
-        w = np.where(valid, w, 0.0)
-        total = w.sum(axis=1)
-        covered = total > 0
+            serves &= (rec == surface[:, None]) | (rec < 0)
+        # A candidate that cannot serve the point (none found, or on another object) is
+        # handed over facing away from it, which the stage's own rule n · n_i > 0 leaves out.
+        n_i = np.where(serves[..., None], self.normal[safe], -normal[:, None, :])
         e_i = self.irradiance[safe]
         if self.gradients:
-            axis = np.cross(n_i, normal[:, None, :])
+            axis = np.cross(self.normal[safe], normal[:, None, :])
             e_i = (e_i + np.einsum("mkd,mkdc->mkc", axis, self.grad_r[safe])
                    + np.einsum("mkd,mkdc->mkc", point[:, None, :] - self.position[safe], self.grad_t[safe]))
             # A first-order step never makes light negative.
             e_i = np.maximum(e_i, 0.0)
-        e = np.einsum("mk,mkj->mj", w, e_i)
-        e[covered] /= total[covered, None]
-        return e, covered
+        return stage(point, normal, self.position[safe], n_i, e_i, self.radius[safe], self.a)
 
 
-def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_round=64, surface=None):
+def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_round=64, surface=None,
+                      interpolate_irradiance=None):
     """Fill ``cache`` until it covers every point, then return the interpolated irradiance.
 
     Parameters
@@ -184,6 +185,8 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
     min_round : int
     surface : ndarray of shape (m,) int, optional
         The object each point lies on; records serve only points of their own object.
+    interpolate_irradiance : callable, optional
+        The interpolation stage to call (a pipeline's); the reference by default.
 
     Returns
     -------
@@ -193,10 +196,8 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
     e = np.zeros((m, 3))
     todo = np.arange(m)
     while len(todo):
-        if surface is None:
-            e_t, covered = cache.interpolate(point[todo], normal[todo])
-        else:
-            e_t, covered = cache.interpolate(point[todo], normal[todo], surface=surface[todo])
+        e_t, covered = cache.interpolate(point[todo], normal[todo], surface=None if surface is None else surface[todo],
+                                         interpolate_irradiance=interpolate_irradiance)
         e[todo[covered]] = e_t[covered]
         todo = todo[~covered]
         if not len(todo) and cache.neighbour_clamp:
@@ -204,10 +205,8 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
             # early round may have used a record that no longer reaches it: interpolate every
             # point once more with the final records, and fill what is now uncovered.
             final = np.arange(m)
-            if surface is None:
-                e_t, covered = cache.interpolate(point, normal)
-            else:
-                e_t, covered = cache.interpolate(point, normal, surface=surface)
+            e_t, covered = cache.interpolate(point, normal, surface=surface,
+                                             interpolate_irradiance=interpolate_irradiance)
             e[covered] = e_t[covered]
             todo = final[~covered]
         if not len(todo):

@@ -57,6 +57,9 @@ class StageRecord:
     calls : tuple of str
         Other stages the reference calls by name; a pipeline that replaces one of them
         gives the reference the replacement.
+    swappable : bool
+        Whether a pass calls it, so that ``--use`` can replace it (lesson 00's warm-up and
+        lesson 05's kd-tree search are graded only).
     """
 
     name: str
@@ -70,6 +73,7 @@ class StageRecord:
     hint: str
     width: str = ""
     calls: tuple = ()
+    swappable: bool = True
 
     @property
     def function(self):
@@ -88,7 +92,7 @@ class StageRecord:
     def as_dict(self):
         """The record as plain data (``photonlab stages --json``)."""
         return {"name": self.name, "pass": self.pass_, "lesson": self.lesson, "reference": self.reference,
-                "function": self.function, "params": list(self.params),
+                "function": self.function, "params": list(self.params), "swappable": self.swappable,
                 "outputs": [{"name": o, "kind": k} for o, k in self.outputs], "slides": list(self.slides)}
 
 
@@ -139,11 +143,11 @@ def _records():
                     (("global_map", "bool"), ("caustic_map", "bool")), "diffuse", "05_storage",
                     ("Surface interactions", "Photon tracing"),
                     "store_photon: store at diffuse surfaces; caustic photons are L S+ D"),
-        StageRecord("locate_photons", t, "photonlab.photonmap.locate:locate_photons",
+        StageRecord("locate_photons", r, "photonlab.photonmap.locate:locate_photons",
                     ("tree", "points", "k", "max_radius"), (("dist2", "dist2"), ("index", "index")), "points",
                     "05_storage", ("Photon tracing",),
                     "locate_photons: the k nearest photons, with a max-heap, pruning by the k-th distance",
-                    width="k"),
+                    width="k", swappable=False),
         # --- the rendering pass (lessons 06-09)
         StageRecord("radiance_estimate", r, "photonlab.render.estimate:radiance_estimate",
                     ("photon_map", "position", "normal", "diffuse", "k", "max_radius", "filter", "cone_k"),
@@ -173,10 +177,10 @@ def _records():
         # --- lesson 00's warm-up, called by no pass
         StageRecord("normalize", "setup", "photonlab.stages.setup:normalize", ("v",),
                     (("unit_vectors", "vec"),), "v", "00_setup", ("What is a photon?",),
-                    "normalize: divide each row by its length"),
+                    "normalize: divide each row by its length", swappable=False),
         StageRecord("cube_points", "setup", "photonlab.stages.setup:cube_points", ("n", "rng"),
                     (("points", "vec"),), "n", "00_setup", ("What is a photon?",),
-                    "cube_points: n points uniform in [-1, 1]^3 from rng"),
+                    "cube_points: n points uniform in [-1, 1]^3 from rng", swappable=False),
     )
 
 

@@ -1,0 +1,75 @@
+"""Eye rays to the first diffuse surface: what the photon-mapping integrators share.
+
+Eye rays leave the camera (more of them on object edges), follow mirrors and glass to
+diffuse surfaces (:mod:`photonlab.render.specular`), and bring back the emission of the
+lights they see; the outlines of lights get more samples for their emission.
+"""
+
+import numpy as np
+
+from ..camera import adaptive_camera_rays, camera_rays
+from ..specular import trace_to_diffuse
+
+
+def see_diffuse(scene, s, acc, rng):
+    """The diffuse hits of a task's eye rays, and the emission they saw on the way.
+
+    Parameters
+    ----------
+    scene : Scene
+    s : RenderSettings
+    acc : photonlab.render.integrators.base.Accumulator
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    hits : photonlab.render.specular.DiffuseHits
+    emission : tuple of (pixel, radiance, specular depth, seen-the-sky) arrays
+    """
+    task = acc.task
+    origin, direction, pixel, weight = acc.timed("camera", adaptive_camera_rays, scene, s.width, s.height, s.spp,
+                                                 s.edge_spp, rng, (task.start, task.stop))
+    throughput = np.repeat(weight[:, None], 3, axis=1)
+    hits, emission = acc.timed("specular", trace_to_diffuse, scene, origin, direction, throughput, pixel, rng,
+                               s.max_specular)
+    emission = acc.timed("specular", supersample_light_edges, scene, s, rng, pixel, emission)
+    return hits, emission
+
+
+def supersample_light_edges(scene, s, rng, pixel, emission, samples=256):
+    """Re-sample the emission of pixels that see a light in only some of their samples.
+
+    A light source is hundreds of times brighter than what it lights, so the few pixels on
+    its outline (and on its reflections) carry a large share of the image's radiance; with a
+    handful of samples per pixel their coverage, and the image's mean, would be noisy.
+    These pixels get ``samples`` eye rays more, for the emission only. The sky is as bright
+    as what it lights, so its outline is left to the ordinary edge sampling.
+    """
+    em_pix, em_rad, em_depth, em_sky = emission
+    lamp = ~em_sky
+    if not lamp.any():
+        return emission
+    from scipy.ndimage import binary_dilation, binary_erosion
+
+    # A light pixel is one whose every sample sees the light: weights summing to one.
+    counts = np.bincount(em_pix[lamp], minlength=s.width * s.height)
+    samples_in = np.bincount(pixel, minlength=s.width * s.height)
+    covered = counts >= np.maximum(samples_in, 1)
+    counts = counts.reshape(s.height, s.width)
+    covered = covered.reshape(s.height, s.width)
+    # The outline: pixels next to a light pixel that are not deep inside one (a sliver of
+    # the light may fall between all of a pixel's samples).
+    ring = np.ones((3, 3), dtype=bool)
+    near = binary_dilation(counts > 0, ring)
+    inside = binary_erosion(covered, ring, border_value=1)
+    band = np.zeros(s.width * s.height, dtype=bool)
+    band[np.unique(pixel)] = True
+    edge = np.flatnonzero((near & ~inside).ravel() & band)
+    if len(edge) == 0:
+        return emission
+    o, d, pix = camera_rays(scene.camera, s.width, s.height, samples, rng, pixels=edge)
+    _, (p2, r2, d2, s2) = trace_to_diffuse(scene, o, d, np.full((len(o), 3), 1.0 / samples), pix, rng,
+                                           s.max_specular)
+    keep = ~np.isin(em_pix, edge)
+    return (np.concatenate([em_pix[keep], p2]), np.concatenate([em_rad[keep], r2]),
+            np.concatenate([em_depth[keep], d2]), np.concatenate([em_sky[keep], s2]))

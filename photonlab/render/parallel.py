@@ -1,0 +1,94 @@
+"""Tasks of an image on worker processes, one per core.
+
+The workers are forked from the process that built the integrator and receive it as their
+argument: a forked child inherits the parent's memory, so the photon maps and their trees
+are never pickled and no module holds them. Only the small tasks and the finished rows travel
+through queues. Where ``fork`` is missing (or with one worker) the tasks run in-process.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import traceback
+
+from ..errors import OptionError, StageError
+
+
+def default_workers():
+    """The cores this process may use (a container or taskset may allow fewer than the machine has)."""
+    if not hasattr(os, "fork"):
+        return 1
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:
+        cores = os.cpu_count() or 1
+    return max(1, cores)
+
+
+def _serve(integrator, tasks, results):
+    while True:
+        i = tasks.get()
+        if i is None:
+            return
+        try:
+            results.put((i, integrator.render_task(integrator.task_list[i]), None))
+        except BaseException as exc:  # noqa: BLE001 - sent to the parent, which raises it
+            results.put((i, None, (exc, traceback.format_exc())))
+
+
+def run_tasks(integrator, tasks, workers, done=None):
+    """Render every task; call ``done(result)`` as each finishes. Returns the results.
+
+    Parameters
+    ----------
+    integrator : photonlab.render.integrators.base.Integrator
+    tasks : list of Task
+    workers : int
+    done : callable, optional
+    """
+    if workers <= 1 or len(tasks) <= 1 or not hasattr(os, "fork"):
+        out = []
+        for task in tasks:
+            out.append(integrator.render_task(task))
+            if done:
+                done(out[-1])
+        return out
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork")
+    integrator.task_list = tasks
+    todo, finished = ctx.SimpleQueue(), ctx.Queue()
+    procs = [ctx.Process(target=_serve, args=(integrator, todo, finished), daemon=True)
+             for _ in range(min(workers, len(tasks)))]
+    for p in procs:
+        p.start()
+    out = []
+    try:
+        for i in range(len(tasks)):
+            todo.put(i)
+        for _ in procs:
+            todo.put(None)
+        while len(out) < len(tasks):
+            try:
+                _, result, error = finished.get(timeout=0.5)
+            except queue.Empty:
+                if not any(p.is_alive() for p in procs):
+                    raise RuntimeError("every render worker died before the image was done (out of memory?)") \
+                        from None
+                continue
+            if error is not None:
+                exc, text = error
+                if isinstance(exc, (StageError, OptionError)):
+                    raise exc
+                raise RuntimeError(f"a render worker failed:\n{text}") from exc
+            out.append(result)
+            if done:
+                done(result)
+    finally:
+        for p in procs:
+            if p.is_alive():
+                p.terminate()
+            p.join()
+        del integrator.task_list
+    return out
