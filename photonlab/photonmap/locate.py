@@ -20,8 +20,7 @@ def locate_photons(tree, points, k, max_radius=np.inf):
     subtree ``>=`` it. Search as Jensen's ``locate_photons`` does: visit the child on the
     point's side first, the other child only if the squared distance to the split plane is
     below the current search radius², and keep the k best photons found (the search radius
-    shrinks to the k-th best as soon as k are found). Do not call ``tree.query``: that is
-    the reference.
+    shrinks to the k-th best as soon as k are found).
 
     Parameters
     ----------
@@ -39,5 +38,10 @@ def locate_photons(tree, points, k, max_radius=np.inf):
         k photons lie within ``max_radius``.
     index : ndarray of shape (m, k) int
         Indices into ``tree.position`` of those photons, padded with ``-1``.
+
+    Notes
+    -----
+    Do not call ``tree.query``: that is the reference (the same search, vectorised over
+    the points).
     """
     return tree.query(points, k, max_radius)

@@ -158,18 +158,44 @@ def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k,
 def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np.inf, filter="none", cone_k=1.0):
     """Reflected radiance ``L_r = Σ_p f_r Φ_p / (π r²)`` at diffuse surfaces, ``f_r = ρ / π``.
 
+    ``photon_map.nearest(position, k, max_radius)`` gives the k nearest photons of each
+    point as ``(dist2, index)`` arrays of shape (m, k), padded with ``inf`` / ``-1``;
+    ``photon_map.direction`` and ``photon_map.power`` are the photons' directions of travel
+    and RGB powers. ``r`` is the distance of the k-th photon, or ``max_radius`` when fewer
+    than k lie inside it. Photons that arrived from behind the surface (``direction · n >
+    0``) are left out of the sum. Filters weight each photon by its distance ``d_p``:
+
+    - ``"none"``: ``w_p = 1``;
+    - ``"cone"``: ``w_p = max(0, 1 − d_p / (k_f r)) / (1 − 2 / (3 k_f))``, ``k_f = cone_k``;
+    - ``"gaussian"``: ``w_p = (1 − (1 − exp(−β d_p² / (2 r²))) / (1 − exp(−β))) / c`` with
+      ``β = 1.953`` (Jensen, after Pavicic), divided by its mean over the disk,
+      ``c = 1 − (1 − (2/β)(1 − exp(−β/2))) / (1 − exp(−β))``, so that a uniform photon
+      density gives the true irradiance.
+
     Parameters
     ----------
     photon_map : photonlab.photonmap.PhotonMap
     position, normal : ndarray of shape (m, 3)
+        The points and their unit surface normals, on the side the estimate is for.
     diffuse : ndarray of shape (m, 3)
         Diffuse albedo ρ at each point.
-    k, max_radius, filter, cone_k
-        As for :func:`irradiance_estimate` (which also takes the points' objects).
+    k : int
+        Photons per estimate.
+    max_radius : float
+        Only photons at distance ``<= max_radius`` count.
+    filter : {"none", "cone", "gaussian"}
+    cone_k : float
+        The cone filter's constant ``k_f ≥ 1``.
 
     Returns
     -------
     ndarray of shape (m, 3)
+
+    Notes
+    -----
+    This is :func:`irradiance_estimate` times ``ρ / π``. A scene's map also knows its
+    photons' normals (``photon_map.normal``); photons stored on a surface whose normal
+    differs from ``n`` (``n_p · n ≤ 0.9``) are then left out too.
     """
     e, _ = irradiance_estimate(photon_map, position, normal, k, max_radius, filter, cone_k)
     return diffuse / np.pi * e

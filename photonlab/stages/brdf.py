@@ -24,6 +24,12 @@ from .scattering import reflect
 def sample_brdf(direction, normal, diffuse, specular, weights, exponent, rng):
     """Reflect photons off a diffuse + specular surface, choosing the component by weight.
 
+    ``r = random()·(w1 + w2)``; ``r < w1`` reflects diffusely (cosine-weighted about the
+    normal), otherwise specularly (the mirror direction, or a Phong lobe
+    ``(n + 1)/(2π)·cos^n α`` about it for a finite exponent). The photon's power is
+    multiplied by the chosen component's share of the reflectance over the probability of
+    choosing it, ``(A_i / (A_d + A_s)) / (w_i / (w1 + w2))``.
+
     Parameters
     ----------
     direction : ndarray of shape (N, 3)

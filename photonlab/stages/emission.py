@@ -50,6 +50,8 @@ def point_emission(position, flux, n, rng):
     Returns
     -------
     origin, direction, power : ndarray of shape (n, 3)
+        Every origin is ``position``; the directions are unit vectors uniform over the
+        sphere; every photon carries ``Φ / n``.
     """
     origin = np.broadcast_to(np.asarray(position, dtype=float), (n, 3)).copy()
     return origin, rejection_sphere(n, rng), photon_power(flux, n)

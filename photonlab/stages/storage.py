@@ -19,6 +19,11 @@ import numpy as np
 def store_photon(diffuse, specular_bounces, diffuse_bounces):
     """Decide which photons are stored, and in which map.
 
+    A photon is stored where it hits a diffuse surface (some channel of ``diffuse`` above
+    zero): always in the global map (paths ``L {S|D}* D``), and also in the caustics map
+    when its path is ``L S+ D``, one or more specular bounces and no diffuse one before this
+    surface. Purely specular surfaces store nothing.
+
     Parameters
     ----------
     diffuse : ndarray of shape (N, 3)
