@@ -55,4 +55,4 @@ def cube_points(n, rng):
     -------
     ndarray of shape (n, 3)
     """
-    raise NotImplementedError("cube_points: scale and shift rng.random((n, 3))")
+    raise NotImplementedError("cube_points: n points uniform in [-1, 1]^3 from rng")

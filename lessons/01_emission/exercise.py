@@ -28,7 +28,7 @@ def point_emission(position, flux, n, rng):
         Every origin is ``position``; the directions are unit vectors uniform over the
         sphere; every photon carries ``Φ / n``.
     """
-    raise NotImplementedError("point_emission: rejection-sample directions in the unit sphere")
+    raise NotImplementedError("point_emission: directions uniform on the sphere by rejection, power flux / n")
 
 
 def square_emission(corner, edge_u, edge_v, flux, n, rng):
@@ -52,4 +52,4 @@ def square_emission(corner, edge_u, edge_v, flux, n, rng):
     -------
     origin, direction, power : ndarray of shape (n, 3)
     """
-    raise NotImplementedError("square_emission: a uniform point on the square, a cosine-weighted direction")
+    raise NotImplementedError("square_emission: uniform points on the light, cosine-weighted directions")

@@ -21,7 +21,7 @@ def reflect(direction, normal):
     -------
     ndarray of shape (N, 3)
     """
-    raise NotImplementedError("reflect: the slide's formula, one dot product per row")
+    raise NotImplementedError("reflect: d - 2 (d . n) n")
 
 
 def refract(direction, normal, eta):
@@ -48,7 +48,7 @@ def refract(direction, normal, eta):
     refracted : ndarray of shape (N, 3)
     total_internal : ndarray of shape (N,) bool
     """
-    raise NotImplementedError("refract: Snell's law, and the mirror direction where sin²θ_t > 1")
+    raise NotImplementedError("refract: Snell's law, and where total internal reflection happens")
 
 
 def fresnel(cos_i, eta):
@@ -69,4 +69,4 @@ def fresnel(cos_i, eta):
     -------
     ndarray of shape (N,)
     """
-    raise NotImplementedError("fresnel: the average of r_s² and r_p²")
+    raise NotImplementedError("fresnel: the unpolarised Fresnel reflectance")

@@ -31,4 +31,4 @@ def russian_roulette(reflectance, transmittance, xi):
         What the survivor's power is multiplied by: ``R / P_R`` or ``T / P_T``, zero for
         absorbed photons.
     """
-    raise NotImplementedError("russian_roulette: one comparison of xi with P_R and P_R + P_T per photon")
+    raise NotImplementedError("russian_roulette: absorb, reflect or transmit from one uniform number")

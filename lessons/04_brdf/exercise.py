@@ -40,4 +40,4 @@ def sample_brdf(direction, normal, diffuse, specular, weights, exponent, rng):
     is_specular : ndarray of shape (N,) bool
         The specular component was taken.
     """
-    raise NotImplementedError("sample_brdf: choose a component by weight, then sample its lobe")
+    raise NotImplementedError("sample_brdf: pick diffuse or specular by r * (w1 + w2)")

@@ -7,6 +7,11 @@ import numpy as np
 def store_photon(diffuse, specular_bounces, diffuse_bounces):
     """Decide which photons are stored, and in which map.
 
+    A photon is stored where it hits a diffuse surface (some channel of ``diffuse`` above
+    zero): always in the global map (paths ``L {S|D}* D``), and also in the caustics map
+    when its path is ``L S+ D``, one or more specular bounces and no diffuse one before this
+    surface. Purely specular surfaces store nothing.
+
     Parameters
     ----------
     diffuse : ndarray of shape (N, 3)
@@ -23,7 +28,7 @@ def store_photon(diffuse, specular_bounces, diffuse_bounces):
     caustic_map : ndarray of shape (N,) bool
         Store it in the caustics map.
     """
-    raise NotImplementedError("store_photon: the global map's and the caustics map's rules")
+    raise NotImplementedError("store_photon: store at diffuse surfaces; caustic photons are L S+ D")
 
 
 def locate_photons(tree, points, k, max_radius=np.inf):
@@ -41,8 +46,7 @@ def locate_photons(tree, points, k, max_radius=np.inf):
     subtree ``>=`` it. Search as Jensen's ``locate_photons`` does: visit the child on the
     point's side first, the other child only if the squared distance to the split plane is
     below the current search radius², and keep the k best photons found (the search radius
-    shrinks to the k-th best as soon as k are found). Do not call ``tree.query``: that is
-    the reference.
+    shrinks to the k-th best as soon as k are found).
 
     Parameters
     ----------
@@ -60,5 +64,10 @@ def locate_photons(tree, points, k, max_radius=np.inf):
         k photons lie within ``max_radius``.
     index : ndarray of shape (m, k) int
         Indices into ``tree.position`` of those photons, padded with ``-1``.
+
+    Notes
+    -----
+    Do not call ``tree.query``: that is the reference (the same search, vectorised over
+    the points).
     """
-    raise NotImplementedError("locate_photons: Jensen's search, a k-best heap per point")
+    raise NotImplementedError("locate_photons: the k nearest photons, with a max-heap, pruning by the k-th distance")

@@ -25,15 +25,25 @@ def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np
     ----------
     photon_map : photonlab.photonmap.PhotonMap
     position, normal : ndarray of shape (m, 3)
+        The points and their unit surface normals, on the side the estimate is for.
     diffuse : ndarray of shape (m, 3)
         Diffuse albedo ρ at each point.
     k : int
+        Photons per estimate.
     max_radius : float
+        Only photons at distance ``<= max_radius`` count.
     filter : {"none", "cone", "gaussian"}
     cone_k : float
+        The cone filter's constant ``k_f ≥ 1``.
 
     Returns
     -------
     ndarray of shape (m, 3)
+
+    Notes
+    -----
+    This is :func:`irradiance_estimate` times ``ρ / π``. A scene's map also knows its
+    photons' normals (``photon_map.normal``); photons stored on a surface whose normal
+    differs from ``n`` (``n_p · n ≤ 0.9``) are then left out too.
     """
     raise NotImplementedError("radiance_estimate: sum the k nearest photons' power over the disk")

@@ -28,7 +28,7 @@ def direct_irradiance(point, normal, corner, edge_u, edge_v, radiance, visible, 
     visible : callable
         ``visible(origin (K, 3), direction (K, 3) unit, distance (K,)) -> (K,) bool``: True
         where nothing lies between ``origin`` and ``origin + distance · direction`` (the
-        shadow ray; the grader takes care of offsets from the surface).
+        shadow ray; the caller takes care of offsets from the surface).
     n_samples : int
         Shadow rays per point.
     rng : numpy.random.Generator

@@ -5,7 +5,7 @@ import numpy as np
 
 
 def ward_weight(point, normal, rec_position, rec_normal, rec_radius):
-    """Ward's weight of every record at every point.
+    """Ward's weight of each point's candidate records.
 
         w_i(x, n) = 1 / ( |x − x_i| / R_i + √(1 − n · n_i) )
 
@@ -16,10 +16,10 @@ def ward_weight(point, normal, rec_position, rec_normal, rec_radius):
     ----------
     point, normal : ndarray of shape (m, 3)
         Query points and their unit normals.
-    rec_position, rec_normal : ndarray of shape (k, 3)
-        The records' positions x_i and unit normals n_i.
-    rec_radius : ndarray of shape (k,)
-        The records' harmonic mean distances R_i.
+    rec_position, rec_normal : ndarray of shape (m, k, 3)
+        The positions x_i and unit normals n_i of each point's k candidate records.
+    rec_radius : ndarray of shape (m, k)
+        Their harmonic mean distances R_i.
 
     Returns
     -------
@@ -29,7 +29,7 @@ def ward_weight(point, normal, rec_position, rec_normal, rec_radius):
 
 
 def interpolate_irradiance(point, normal, rec_position, rec_normal, rec_irradiance, rec_radius, a):
-    """Irradiance interpolated from the records, and where the cache covers the points.
+    """Irradiance interpolated from each point's candidate records, and where they cover it.
 
     A record is **valid** at x when
 
@@ -45,10 +45,12 @@ def interpolate_irradiance(point, normal, rec_position, rec_normal, rec_irradian
     Parameters
     ----------
     point, normal : ndarray of shape (m, 3)
-    rec_position, rec_normal : ndarray of shape (k, 3)
-    rec_irradiance : ndarray of shape (k, 3)
-        The records' irradiance E_i.
-    rec_radius : ndarray of shape (k,)
+    rec_position, rec_normal : ndarray of shape (m, k, 3)
+        Each point's k candidate records: positions x_i and unit normals n_i.
+    rec_irradiance : ndarray of shape (m, k, 3)
+        Their irradiance E_i (the renderer passes each record's irradiance extrapolated to x
+        by its gradients).
+    rec_radius : ndarray of shape (m, k)
     a : float
         The allowed error, 0 < a < 1.
 

@@ -18,7 +18,7 @@ def ambient_occlusion(point, normal, hit_distance, n_rays, max_distance, rng):
     point, normal : ndarray of shape (m, 3)
     hit_distance : callable
         ``hit_distance(origin (K, 3), direction (K, 3) unit) -> (K,)``: the distance to the
-        first surface along each ray, ``inf`` if it hits nothing (the grader takes care of
+        first surface along each ray, ``inf`` if it hits nothing (the caller takes care of
         offsets from the surface).
     n_rays : int
         Rays per point.
