@@ -1,31 +1,16 @@
 """Untouched lesson exercises made from the reference, for tests that must not depend on
 what a student has written in the working tree's ``lessons/``.
 
-:func:`write_stub_lessons` writes, for every graded lesson, ``DEST/NN_name/exercise.py``
-whose functions have the reference's signature and docstring and raise
-``NotImplementedError``, exactly what an untouched lesson is to the grader.
+:func:`write_stub_lessons` writes, for every graded lesson, ``DEST/NN_name/exercise.py`` as
+``python -m photonlab.grading.exercises`` generates it (the reference's signatures and
+docstrings, bodies that raise ``NotImplementedError``): exactly what an untouched lesson is
+to the grader.
 """
 
-import importlib.util
-import inspect
 from pathlib import Path
 
 from photonlab.grading.catalog import LESSONS
-
-
-def stub_source(lesson):
-    """The text of an untouched ``exercise.py`` for ``lesson``."""
-    spec = importlib.util.spec_from_file_location(f"ref_{lesson.folder}", lesson.solution)
-    ref = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(ref)
-    parts = [f'"""Lesson {lesson.folder}, untouched (made by tests/lesson_stubs.py)."""', "",
-             "import numpy as np  # noqa: F401", "from numpy import inf, pi  # noqa: F401", ""]
-    for name in lesson.functions:
-        fn = getattr(ref, name)
-        doc = (inspect.getdoc(fn) or "").replace('"""', "'''")
-        parts += ["", f"def {name}{inspect.signature(fn)}:", f'    """{doc}\n    """',
-                  f'    raise NotImplementedError("{name}: not implemented yet")', ""]
-    return "\n".join(parts)
+from photonlab.grading.exercises import stub_source  # noqa: F401 - imported from here by tests
 
 
 def write_stub_lessons(dest):
