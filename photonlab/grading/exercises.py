@@ -29,9 +29,7 @@ import difflib
 import importlib
 import inspect
 import math
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from ..errors import OptionError
@@ -342,19 +340,11 @@ def differences(targets, max_lines=40):
 
 
 def write_atomically(path, text):
-    """Replace ``path`` by ``text`` in one step (a temporary file beside it, renamed)."""
-    path = Path(path)
-    mode = path.stat().st_mode & 0o777 if path.exists() else 0o644
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-        os.chmod(tmp, mode)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """Replace ``path`` by ``text`` in one step (:func:`photonlab.io.atomic_write`)."""
+    from ..io import atomic_write
+
+    with atomic_write(path) as tmp:
+        tmp.write_text(text, encoding="utf-8", newline="\n")
 
 
 def main(argv=None):
