@@ -193,9 +193,10 @@ def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np
 
     Notes
     -----
-    This is :func:`irradiance_estimate` times ``ρ / π``. A scene's map also knows its
-    photons' normals (``photon_map.normal``); photons stored on a surface whose normal
-    differs from ``n`` (``n_p · n ≤ 0.9``) are then left out too.
+    A scene's photon map also knows its photons' normals (``photon_map.normal``); photons
+    stored on a surface whose normal differs from ``n`` (``n_p · n ≤ 0.9``) are then left
+    out too. The irradiance alone, without ``ρ / π``, is
+    :func:`photonlab.render.estimate.irradiance_estimate`.
     """
     e, _ = irradiance_estimate(photon_map, position, normal, k, max_radius, filter, cone_k)
     return diffuse / np.pi * e
