@@ -168,7 +168,7 @@ def _default_source(value):
         return "np.nan"
     text = f'"{value}"' if isinstance(value, str) and _string_literal(value) == f'"{value}"' else repr(value)
     try:
-        same = eval(text, {"np": None})  # noqa: S307 - the reference's own default values
+        same = eval(text, {"__builtins__": {}})  # noqa: S307 - a repr of the reference's own default
     except Exception:  # noqa: BLE001
         same = object()
     if not (same == value or same is value):
