@@ -21,7 +21,7 @@
 #
 # direct light, specular reflection, caustics, indirect light. This walkthrough draws the
 # first and the last with *your* estimators (the reference's until yours are filled in),
-# then the four terms of the Box from the reference renderer.
+# then the four terms of the Box from the renderer, with your estimators plugged in.
 
 # %%
 import matplotlib.pyplot as plt
@@ -86,21 +86,27 @@ ax.set_title("final gathering")
 ax.legend(fontsize=8)
 
 # %% [markdown]
-# ## The four terms of the Box
+# ## The four terms of the Box, with your estimators
 #
-# The reference renderer computes each term where Jensen does: shadow rays, the mirror and
-# glass recursion, the caustics map, final gathering from the global map. They add up.
+# The renderer computes each term where Jensen does: shadow rays, the mirror and glass
+# recursion, the caustics map, final gathering from the global map. They add up. It calls
+# the stages of a `Pipeline`; this one holds your `direct_irradiance` (every square light's
+# shadow rays) and your `final_gather` (every irradiance-cache record's gather rays), as
+# `photonlab render box --use direct_irradiance=exercise.py` would.
 
 # %%
+from photonlab.pipeline import Pipeline  # noqa: E402
 from photonlab.render.renderer import render, settings_for  # noqa: E402
 from photonlab.render.tonemap import auto_exposure, to_srgb  # noqa: E402
 
-result = render("box", settings_for("draft", width=48, height=48, n_global=20_000, n_caustic=5_000))
+yours = Pipeline(direct_irradiance=fns.direct_irradiance, final_gather=fns.final_gather)
+result = render("box", settings_for("draft", width=48, height=48, n_global=20_000, n_caustic=5_000),
+                pipeline=yours)
 strip = np.concatenate([result.terms[t] for t in ("direct", "specular", "caustics", "indirect")] + [result.image],
                        axis=1)
 ax = axes[2]
 ax.imshow(to_srgb(strip, auto_exposure(result.image)))
-ax.set_title("direct | specular | caustics | indirect | sum")
+ax.set_title("direct | specular | caustics | indirect | sum\n(your direct_irradiance and final_gather)")
 ax.axis("off")
 fig.tight_layout()
 out = figure_path("four_terms.png", HERE)

@@ -42,7 +42,7 @@ fns = exercise_or_reference("08_irradiance_caching", HERE)
 # in corners).
 
 # %%
-fig, axes = plt.subplots(1, 3, figsize=(14, 4.3))
+fig, axes = plt.subplots(1, 4, figsize=(18, 4.3))
 for ax, a in zip(axes, (0.4, 0.2, 0.1)):
     e, truth, n = _fill(fns.interpolate_irradiance, a, 0)
     rng = np.random.default_rng(0)
@@ -51,7 +51,27 @@ for ax, a in zip(axes, (0.4, 0.2, 0.1)):
     sc = ax.scatter(point[:, 0], point[:, 1], c=err, s=6, cmap="coolwarm", vmin=-0.3, vmax=0.3)
     ax.set_title(f"a = {a}: {n} records, 99% of errors < {100 * np.quantile(np.abs(err), 0.99):.0f}%")
     ax.set_aspect("equal")
-fig.colorbar(sc, ax=axes, label="relative error of the interpolated irradiance")
+fig.colorbar(sc, ax=axes[:3], label="relative error of the interpolated irradiance")
+
+# %% [markdown]
+# ## The Box's indirect light through your cache
+#
+# The renderer's irradiance cache finds each point's nearest records with a kd-tree and
+# hands them to the pipeline's `interpolate_irradiance` stage; this pipeline holds yours and
+# your `ward_weight` (as `photonlab render box --use exercise.py` would). Where your
+# interpolation leaves a point uncovered, the renderer makes a record there.
+
+# %%
+from photonlab.pipeline import Pipeline  # noqa: E402
+from photonlab.render.renderer import render, settings_for  # noqa: E402
+from photonlab.render.tonemap import auto_exposure, to_srgb  # noqa: E402
+
+yours = Pipeline(ward_weight=fns.ward_weight, interpolate_irradiance=fns.interpolate_irradiance)
+result = render("box", settings_for("draft", width=48, height=48, n_global=20_000, n_caustic=5_000,
+                                    terms=("indirect",)), pipeline=yours)
+axes[3].imshow(to_srgb(result.image, auto_exposure(result.image)))
+axes[3].set_title(f"the Box's indirect light, your cache ({len(result.cache_points)} records)")
+axes[3].axis("off")
 out = figure_path("irradiance_caching.png", HERE)
 fig.savefig(out, dpi=72)
 print("saved", out)

@@ -59,16 +59,20 @@ ax.legend(fontsize=8)
 ax.set_title("ambient occlusion in front of a wall")
 
 # %% [markdown]
-# ## The Box, shaded by ambient occlusion
+# ## The Box, shaded by ambient occlusion with your function
 #
-# The reference renderer's `method="ao"`: creases and contacts darken.
+# The renderer's `method="ao"` calls the pipeline's `ambient_occlusion` stage at every point
+# the eye sees; this pipeline holds yours (as `photonlab render box --method ao --use
+# ambient_occlusion=exercise.py` would). Creases and contacts darken.
 
 # %%
+from photonlab.pipeline import Pipeline  # noqa: E402
 from photonlab.render.renderer import render, settings_for  # noqa: E402
 
-result = render("box", settings_for("draft", width=64, height=64, method="ao", ao_rays=16))
+result = render("box", settings_for("draft", width=64, height=64, method="ao", ao_rays=16),
+                pipeline=Pipeline(ambient_occlusion=fns.ambient_occlusion))
 axes[1].imshow(np.clip(result.image[..., 0], 0, 1), cmap="gray", vmin=0, vmax=1)
-axes[1].set_title("the Box, AO (reference renderer)")
+axes[1].set_title("the Box, AO with your ambient_occlusion")
 axes[1].axis("off")
 fig.tight_layout()
 out = figure_path("ambient_occlusion.png", HERE)

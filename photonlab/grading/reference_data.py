@@ -74,6 +74,9 @@ def is_current():
         for name in scenes.EXPERIMENTS:
             scenes.load_reference(name, scenes.experiment_scene(name))
         load_render_reference()
+        from . import render_checks
+
+        render_checks.load()
     except RuntimeError:
         return False
     return True
@@ -85,7 +88,8 @@ def main(argv=None):
     parser.add_argument("--check", action="store_true", help="only report whether the stored data is current")
     parser.add_argument("--scale", type=float, default=1.0, help="photon counts times this (default 1)")
     parser.add_argument("--out", default=str(scenes.DATA), help=f"output file (default {scenes.DATA})")
-    parser.add_argument("--render", action="store_true", help="only regenerate lesson 10's reference renderings")
+    parser.add_argument("--render", action="store_true",
+                        help="only regenerate the reference renderings (lesson 10's, and the render checks of 07-09)")
     parser.add_argument("--only", help="comma-separated experiments to regenerate, keeping the others' stored data "
                                        "(and the renderings) as they are")
     args = parser.parse_args(argv)
@@ -118,6 +122,10 @@ def main(argv=None):
         print(f"wrote {args.out}")
     np.savez_compressed(RENDER_DATA, **generate_render_reference())
     print(f"wrote {RENDER_DATA}")
+    from . import render_checks
+
+    np.savez_compressed(render_checks.DATA, **render_checks.generate())
+    print(f"wrote {render_checks.DATA}")
     return 0
 
 

@@ -194,6 +194,25 @@ def _(out, seed, ctx):
     return f"AO = {out['ao'].mean():.4f} (p = {p:.2g})"
 
 
+
+# ----------------------------------------------------------------- in the real renderer
+
+@SUITE.test("the Box rendered by ambient occlusion with your ambient_occlusion, as the reference's", points=2, uses=("ambient_occlusion",), stats=1, timeout=40)
+def render_ao(student, seed):
+    from .. import render_checks
+
+    check = render_checks.CHECKS["ao"]
+    return {"numbers": render_checks.render_check(check, {"ambient_occlusion": student.ambient_occlusion}, seed)}
+
+
+@render_ao.judge
+def _(out, seed, ctx):
+    from .. import render_checks
+
+    return render_checks.judge(render_checks.CHECKS["ao"], out["numbers"], ctx,
+                               "look at the ray directions (cosine-weighted about the normal) and the max_distance test")
+
+
 # ------------------------------------------------------------- the whole domain (hidden)
 
 RAY_COUNTS = (1, 3, 7, 10, 25)

@@ -41,6 +41,14 @@ def _records(seed, k=60, spread=1.0):
     return pos, nrm, radius, irr
 
 
+def _candidates(seed, m, pos, nrm, radius, irr, per_point=24):
+    """Each point's own candidate records, as the renderer hands them over (its nearest ones
+    from a kd-tree): ``per_point`` of the records, a different choice for every point."""
+    rng = np.random.default_rng(seed + 7)
+    pick = np.argsort(rng.random((m, len(pos))), axis=1)[:, :per_point]
+    return pos[pick], nrm[pick], radius[pick], irr[pick]
+
+
 def _queries(seed, m=400, spread=1.0):
     rng = np.random.default_rng(seed + 1)
     point = np.column_stack([rng.uniform(0, spread, (m, 2)), np.zeros(m)])
@@ -50,9 +58,18 @@ def _queries(seed, m=400, spread=1.0):
 
 
 def _weights(point, normal, pos, nrm, radius, sqrt=True, over_r=True):
-    d = np.linalg.norm(point[:, None] - pos[None], axis=2)
-    one = 1 - np.clip(normal @ nrm.T, -1, 1)
-    return 1 / ((d / radius[None] if over_r else d) + (np.sqrt(one) if sqrt else one))
+    d = np.linalg.norm(point[:, None] - pos, axis=2)
+    one = 1 - np.clip(_cos(normal, nrm), -1, 1)
+    return 1 / ((d / radius if over_r else d) + (np.sqrt(one) if sqrt else one))
+
+
+def _cos(normal, nrm):
+    return np.einsum("mj,mkj->mk", normal, nrm)
+
+
+def _front(point, normal, pos, nrm):
+    """(x − x_i) · (n + n_i) / 2 of every point and candidate: negative where the record is in front."""
+    return np.einsum("mkj,mkj->mk", point[:, None] - pos, 0.5 * (nrm + normal[:, None]))
 
 
 A = 0.3
@@ -60,17 +77,17 @@ A = 0.3
 
 def _clean(seed):
     """Queries and records with no weight near 1/a and no record near the in-front plane."""
-    pos, nrm, radius, irr = _records(seed)
     point, normal = _queries(seed)
+    pos, nrm, radius, irr = _candidates(seed, len(point), *_records(seed))
     w = _weights(point, normal, pos, nrm, radius)
-    front = np.einsum("mkj,mkj->mk", point[:, None] - pos[None], 0.5 * (nrm[None] + normal[:, None]))
-    ok = (np.abs(w * A - 1) > 1e-6).all(axis=1) & (np.abs(front) > 1e-3 * radius[None]).all(axis=1)
-    return point[ok], normal[ok], pos, nrm, radius, irr
+    front = _front(point, normal, pos, nrm)
+    ok = (np.abs(w * A - 1) > 1e-6).all(axis=1) & (np.abs(front) > 1e-3 * radius).all(axis=1)
+    return point[ok], normal[ok], pos[ok], nrm[ok], radius[ok], irr[ok]
 
 
 # --------------------------------------------------------------------------- weights
 
-@SUITE.test("Ward's weight w_i = 1 / (|x − x_i| / R_i + √(1 − n · n_i)) for every point and record",
+@SUITE.test("Ward's weight w_i = 1 / (|x − x_i| / R_i + √(1 − n · n_i)) for every point and its candidates",
             points=3, uses=("ward_weight",))
 def weight(student, seed):
     point, normal, pos, nrm, radius, _ = _clean(seed)
@@ -91,15 +108,14 @@ def _(out, seed, ctx):
               "R_i the harmonic mean distance of the record's gather rays"),
              (_weights(point, normal, pos, nrm, 1 / radius),
               "the distance is multiplied by R_i instead of divided by it: |x − x_i| / R_i"),
-             (1 / want, "you returned 1/w, the error term ε_i: the weight is its inverse"),
-             (_weights(point, normal, pos, nrm, radius).T if w.shape[::-1] == want.shape else None, "")]
+             (1 / want, "you returned 1/w, the error term ε_i: the weight is its inverse")]
     for candidate, message in known:
         if candidate is not None and message and candidate.shape == w.shape and np.allclose(w, candidate, rtol=1e-6):
             raise Fail(message)
     i, j = np.unravel_index(np.argmax(np.abs(w - want) / want), want.shape)
-    raise Fail(f"the weight of record {j} at point {i} is {w[i, j]:.6g} where {want[i, j]:.6g} is expected: "
-               f"|x − x_i| = {np.linalg.norm(point[i] - pos[j]):.4g}, R_i = {radius[j]:.4g}, "
-               f"n · n_i = {normal[i] @ nrm[j]:.6f}")
+    raise Fail(f"the weight of candidate {j} at point {i} is {w[i, j]:.6g} where {want[i, j]:.6g} is expected: "
+               f"|x − x_i| = {np.linalg.norm(point[i] - pos[i, j]):.4g}, R_i = {radius[i, j]:.4g}, "
+               f"n · n_i = {normal[i] @ nrm[i, j]:.6f}")
 
 
 # --------------------------------------------------------------------- interpolation
@@ -107,15 +123,15 @@ def _(out, seed, ctx):
 def _interp_why(e, covered, point, normal, pos, nrm, radius, irr, a):
     """Name the mistake from what the interpolation returned, or None."""
     w = _weights(point, normal, pos, nrm, radius)
-    front = np.einsum("mkj,mkj->mk", point[:, None] - pos[None], 0.5 * (nrm[None] + normal[:, None]))
-    cos = normal @ nrm.T
+    front = _front(point, normal, pos, nrm)
+    cos = _cos(normal, nrm)
     good = (w > 1 / a) & (front >= 0) & (cos > 0)
     want_cov = good.any(axis=1)
 
     def mean(mask):
         ww = np.where(mask, w, 0)
         t = ww.sum(axis=1)
-        out = ww @ irr
+        out = np.einsum("mk,mkj->mj", ww, irr)
         c = t > 0
         out[c] /= t[c, None]
         return out, c
@@ -135,7 +151,7 @@ def _interp_why(e, covered, point, normal, pos, nrm, radius, irr, a):
         if np.array_equal(covered, cc) and np.allclose(e[cc], ce[cc], rtol=1e-6):
             return message
     ww = np.where(good, w, 0)
-    if np.array_equal(covered, want_cov) and np.allclose(e, ww @ irr, rtol=1e-6):
+    if np.array_equal(covered, want_cov) and np.allclose(e, np.einsum("mk,mkj->mj", ww, irr), rtol=1e-6):
         return ("the weighted sum is not normalised: the interpolated irradiance is Σ w_i E_i / Σ w_i over the "
                 "valid records")
     return None
@@ -174,7 +190,7 @@ def _(out, seed, ctx):
             uses=("interpolate_irradiance",))
 def constant(student, seed):
     point, normal, pos, nrm, radius, _ = _clean(seed)
-    irr = np.tile([0.3, 0.6, 0.9], (len(pos), 1))
+    irr = np.broadcast_to([0.3, 0.6, 0.9], pos.shape).copy()
     e, covered = student.interpolate_irradiance(point, normal, pos, nrm, irr, radius, A)
     return {"E": e, "covered": covered}
 
@@ -205,22 +221,16 @@ def _field(point):
 
 
 def _fill(interpolate_fn, a, seed, m=2500):
-    """Fill a cache over the floor with the renderer's loop and ``interpolate_fn``."""
+    """Fill the renderer's own cache over the floor, the renderer's loop calling ``interpolate_fn``."""
     from ...render.irradiance_cache import IrradianceCache, cached_irradiance
-
-    class Cache(IrradianceCache):
-        def interpolate(self, point, normal, neighbours=0):
-            if len(self) == 0:
-                return np.zeros((len(point), 3)), np.zeros(len(point), dtype=bool)
-            return interpolate_fn(point, normal, self.position, self.normal, self.irradiance, self.radius, self.a)
 
     rng = np.random.default_rng(seed)
     point = np.column_stack([rng.uniform(0, SIDE, (m, 2)), np.zeros(m)])
     normal = np.tile([0.0, 0.0, 1.0], (m, 1))
-    cache = Cache(a, 0.05, 1.0)
+    cache = IrradianceCache(a, 0.05, 1.0)
     # The records' R: the distance at which the field changes by its own size, about h.
     e = cached_irradiance(cache, point, normal, lambda p, n: (_field(p), np.full(len(p), H_LIGHT)), rng,
-                          min_round=16)
+                          min_round=16, interpolate_irradiance=interpolate_fn)
     return e, _field(point), len(cache)
 
 
@@ -263,6 +273,25 @@ def _(out, seed, ctx):
     return f"{', '.join(map(str, counts))} records for a = {', '.join(map(str, CACHE_A))}; 99% of errors below {', '.join(worst)}"
 
 
+
+# ----------------------------------------------------------------- in the real renderer
+
+@SUITE.test("the Box's indirect light through an irradiance cache with your weights and interpolation, as the reference's", points=2, uses=("ward_weight", "interpolate_irradiance"), stats=1, timeout=40)
+def render_cache(student, seed):
+    from .. import render_checks
+
+    check = render_checks.CHECKS["cache"]
+    return {"numbers": render_checks.render_check(check, {"ward_weight": student.ward_weight, "interpolate_irradiance": student.interpolate_irradiance}, seed)}
+
+
+@render_cache.judge
+def _(out, seed, ctx):
+    from .. import render_checks
+
+    return render_checks.judge(render_checks.CHECKS["cache"], out["numbers"], ctx,
+                               "look at the weights and the rules that make a record valid at a point")
+
+
 # ------------------------------------------------------------- the whole domain (hidden)
 
 def _domain(seed, m=300, k=80):
@@ -288,7 +317,10 @@ def _domain(seed, m=300, k=80):
     normal = domain.unit(nrm[near] + rng.normal(0, 0.05, (m, 3)))
     same = rng.random(m) < 0.5
     normal[same] = nrm[near[same]]
-    return s, point, normal, pos, nrm, radius, irr
+    # Each point's candidates: its own record first, then others (as the kd-tree gives them).
+    pick = np.argsort(rng.random((m, k)), axis=1)[:, :24]
+    pick[:, 0] = near
+    return s, point, normal, pos[pick], nrm[pick], radius[pick], irr[pick]
 
 
 @SUITE.test("Ward's weight at scales 1e-3 to 1e3, normals along every axis, equal tilted normals", points=1,
@@ -308,7 +340,7 @@ def _(out, seed, ctx):
     nan = np.isnan(w)
     if nan.any():
         i, j = np.argwhere(nan)[0]
-        dot = normal[i] @ nrm[j]
+        dot = normal[i] @ nrm[i, j]
         if abs(dot - 1) < 1e-12:
             raise Fail(f"NaN where the point's normal equals the record's (n · n_i = {float(dot)!r}): rounding can make "
                        "1 − n · n_i a tiny negative number, and its square root NaN; clip n · n_i to [−1, 1] first")
@@ -322,10 +354,10 @@ def _(out, seed, ctx):
         return f"right at scale {s:.2g}, equal normals included"
     sq = _weights(point, normal, pos, nrm, radius, over_r=False)
     with np.errstate(divide="ignore", invalid="ignore"):
-        alt = 1 / (np.linalg.norm(point[:, None] - pos[None], axis=2) ** 2 / radius[None] ** 2
-                   + np.sqrt(np.maximum(0, 1 - np.clip(normal @ nrm.T, -1, 1))))
-        alt2 = 1 / (np.linalg.norm(point[:, None] - pos[None], axis=2) ** 2 / radius[None]
-                    + np.sqrt(np.maximum(0, 1 - np.clip(normal @ nrm.T, -1, 1))))
+        dist = np.linalg.norm(point[:, None] - pos, axis=2)
+        turn = np.sqrt(np.maximum(0, 1 - np.clip(_cos(normal, nrm), -1, 1)))
+        alt = 1 / (dist**2 / radius**2 + turn)
+        alt2 = 1 / (dist**2 / radius + turn)
     no_sqrt = _weights(point, normal, pos, nrm, radius, sqrt=False)
     for cand, message in ((no_sqrt, "the normal term lacks its square root: w = 1 / (|x − x_i| / R_i + √(1 − n · n_i))"),
                           (sq, "the distance is not divided by the record's radius R_i (right only for R_i ≈ 1)"),
@@ -336,9 +368,9 @@ def _(out, seed, ctx):
             if np.allclose(eps, 1 / cand, rtol=1e-4, atol=1e-6):
                 raise Fail(f"at scale {s:.2g}: {message}")
     i, j = np.argwhere(~close)[0]
-    raise Fail(f"at scale {s:.2g} the weight of record {j} at point {i} is {w[i, j]:.6g} where {want[i, j]:.6g} is "
-               f"expected (|x − x_i| = {np.linalg.norm(point[i] - pos[j]):.4g}, R_i = {radius[j]:.4g}, "
-               f"n · n_i = {normal[i] @ nrm[j]:.6f})")
+    raise Fail(f"at scale {s:.2g} the weight of candidate {j} at point {i} is {w[i, j]:.6g} where {want[i, j]:.6g} "
+               f"is expected (|x − x_i| = {np.linalg.norm(point[i] - pos[i, j]):.4g}, R_i = {radius[i, j]:.4g}, "
+               f"n · n_i = {normal[i] @ nrm[i, j]:.6f})")
 
 
 @SUITE.test("interpolation at scales 1e-3 to 1e3, normals along every axis, equal tilted normals", points=1,
@@ -356,16 +388,17 @@ def _(out, seed, ctx):
     e, c = out["E"], out["covered"]
     # Leave out the points where a record sits on the validity thresholds: a rounding there may go either way.
     w = _reference().ward_weight(point, normal, pos, nrm, radius)
-    front = np.einsum("mkj,mkj->mk", point[:, None] - pos[None], 0.5 * (nrm[None] + normal[:, None]))
-    clear = ((np.abs(w * A - 1) > 1e-6) & ((np.abs(front) > 1e-6 * radius[None]) | (front == 0))).all(axis=1)
+    front = _front(point, normal, pos, nrm)
+    clear = ((np.abs(w * A - 1) > 1e-6) & ((np.abs(front) > 1e-6 * radius) | (front == 0))).all(axis=1)
     c_ok = c[clear] == want_c[clear]
     if c_ok.all() and np.allclose(e[clear], want_e[clear], rtol=1e-5, atol=1e-12):
         return f"right at scale {s:.2g} ({int(want_c.sum())} of {len(point)} points covered)"
-    why = _interp_why(e[clear], c[clear], point[clear], normal[clear], pos, nrm, radius, irr, A)
+    why = _interp_why(e[clear], c[clear], point[clear], normal[clear], pos[clear], nrm[clear], radius[clear],
+                      irr[clear], A)
     if why:
         raise Fail(f"at scale {s:.2g}: {why}")
     i = np.flatnonzero(clear)[int(np.argmin(c_ok))] if not c_ok.all() else \
         np.flatnonzero(clear)[int(np.argmax(np.abs(e[clear] - want_e[clear]).max(axis=1)))]
     raise Fail(f"at scale {s:.2g}, at point {i} you return E = {e[i].round(6).tolist()}, covered = {bool(c[i])}, where "
                f"E = {want_e[i].round(6).tolist()}, covered = {bool(want_c[i])} is expected (records within R_i: "
-               f"{int((np.linalg.norm(pos - point[i], axis=1) < radius).sum())})")
+               f"{int((np.linalg.norm(pos[i] - point[i], axis=1) < radius[i]).sum())})")
