@@ -1,4 +1,11 @@
-"""Jensen's balanced kd-tree, stored as a heap, with vectorized k-NN queries.
+"""Jensen's balanced kd-tree, stored as a heap, with vectorized k-NN queries: the fast path.
+
+To learn the algorithm, read :mod:`.jensen_kdtree` first: the same tree and
+Jensen's ``locate_photons``, written plainly in one short file.  This module
+builds the identical heap and answers the identical queries (the tests check
+both), but reorganised for NumPy speed: a build of a few array calls per tree
+level, and a search over batches of (query, node) pairs with a seed pass and
+cell-distance pruning.
 
 Why a kd-tree?
 --------------
@@ -42,9 +49,10 @@ Jensen's ``locate_photons`` is recursive and handles one query point.
 points together, as arrays of (query, node) pairs; see its docstring.
 """
 
-import numbers
-
 import numpy as np
+
+from .jensen_kdtree import left_subtree_size
+from .validate import _as_points, _check_k, _check_radius, _squared_distance
 
 __all__ = ["BalancedKDTree", "left_subtree_size"]
 
@@ -58,156 +66,6 @@ _BATCH = 1 << 19
 # this many have piled up.  Merging also tightens the pruning radius, so a
 # smaller value prunes more but sorts more often.
 _MERGE_AT = 1 << 21
-
-
-# ----------------------------------------------------------------------------
-# Input validation (shared with photon_map.py)
-# ----------------------------------------------------------------------------
-
-def _as_points(name, array):
-    """Return ``array`` as a finite float64 array of shape (n, 3).
-
-    Parameters
-    ----------
-    name : str
-        Name used in error messages, e.g. ``"points"``.
-    array : array_like, shape (n, 3)
-        Input coordinates.
-
-    Returns
-    -------
-    ndarray of float64, shape (n, 3)
-
-    Raises
-    ------
-    ValueError
-        If the shape is not (n, 3) or any value is NaN or infinite.
-    """
-    try:
-        out = np.asarray(array, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(
-            f"{name} must be a numeric array of shape (n, 3); "
-            f"could not convert it to float64 ({exc})."
-        ) from None
-    if out.ndim != 2 or out.shape[1] != 3:
-        hint = ""
-        if out.shape == (3,):
-            hint = f" For a single point use {name}[None, :] or {name}.reshape(1, 3)."
-        raise ValueError(
-            f"{name} must have shape (n, 3) with one row (x, y, z) per point, "
-            f"but got shape {out.shape}.{hint}"
-        )
-    if not np.all(np.isfinite(out)):
-        bad = np.flatnonzero(~np.all(np.isfinite(out), axis=1))
-        raise ValueError(
-            f"{name} must contain only finite numbers, but {bad.size} row(s) "
-            f"contain NaN or inf (first bad row: {bad[0]}). Remove or fix "
-            f"those rows before building/querying the photon map."
-        )
-    return out
-
-
-def _check_k(k):
-    """Return ``k`` as a Python int, or raise ValueError if it is not >= 1."""
-    if isinstance(k, (bool, np.bool_)) or not isinstance(k, numbers.Integral):
-        raise ValueError(
-            f"k (number of neighbours) must be a positive integer, "
-            f"but got {k!r} of type {type(k).__name__}."
-        )
-    if k < 1:
-        raise ValueError(
-            f"k (number of neighbours) must be at least 1, but got {k}."
-        )
-    return int(k)
-
-
-def _check_radius(max_radius):
-    """Return ``max_radius`` as a float, or raise ValueError if invalid."""
-    try:
-        r = float(max_radius)
-    except (TypeError, ValueError):
-        raise ValueError(
-            f"max_radius must be a real number (use numpy.inf for no limit), "
-            f"but got {max_radius!r}."
-        ) from None
-    if np.isnan(r):
-        raise ValueError(
-            "max_radius is NaN; pass a non-negative number, or numpy.inf "
-            "for no limit."
-        )
-    if r < 0:
-        raise ValueError(
-            f"max_radius must be >= 0 (it is a distance), but got {r}. "
-            f"Pass numpy.inf for no limit."
-        )
-    return r
-
-
-def _squared_distance(a, b):
-    """Squared Euclidean distance along the last axis.
-
-    Written out term by term so that *every* code path in this package
-    (kd-tree, cKDTree wrapper, tests) produces bit-identical numbers for the
-    same pair of points; that makes ties and radius cut-offs behave the same
-    everywhere.
-
-    Parameters
-    ----------
-    a, b : ndarray, shape (..., 3)
-        Broadcast against each other.
-
-    Returns
-    -------
-    ndarray, shape (...)
-    """
-    d = a - b
-    x, y, z = d[..., 0], d[..., 1], d[..., 2]
-    return x * x + y * y + z * z
-
-
-# ----------------------------------------------------------------------------
-# The left-balanced median
-# ----------------------------------------------------------------------------
-
-def left_subtree_size(m):
-    """Number of nodes in the left subtree of a complete binary tree.
-
-    A complete binary tree with ``m`` nodes has full levels ``0 .. h-1`` and
-    a partially filled last level ``h`` (``h = floor(log2 m)``), filled from
-    the left.  The left subtree gets the full levels of its half plus as much
-    of the last level as fits in the left half.  Putting the photon of this
-    rank (along the split axis) at the node is Jensen's "left-balanced
-    median": it is what keeps the heap array free of holes.
-
-    Parameters
-    ----------
-    m : int or array_like of int, shape (s,)
-        Subtree sizes, each >= 1.
-
-    Returns
-    -------
-    int or ndarray of int64, shape (s,)
-        Size of the left subtree; the right subtree has ``m - 1 - left``.
-
-    Examples
-    --------
-    >>> left_subtree_size([1, 2, 3, 4, 5, 6, 7, 8])
-    array([0, 1, 1, 2, 3, 3, 3, 4])
-    """
-    scalar = np.ndim(m) == 0
-    m = np.atleast_1d(np.asarray(m, dtype=np.int64))
-    if np.any(m < 1):
-        raise ValueError("subtree sizes must be >= 1")
-    # Float log2 can be off by one near powers of two; fix it with exact
-    # integer comparisons so that 2**h <= m < 2**(h+1) always holds.
-    h = np.floor(np.log2(m)).astype(np.int64)
-    h -= (np.int64(1) << h) > m
-    h += (np.int64(1) << (h + 1)) <= m
-    half = np.where(h > 0, np.int64(1) << np.maximum(h - 1, 0), 0)
-    last_level = m - ((np.int64(1) << h) - 1)       # nodes on level h
-    left = np.where(h > 0, half - 1 + np.minimum(last_level, half), 0)
-    return int(left[0]) if scalar else left
 
 
 # ----------------------------------------------------------------------------

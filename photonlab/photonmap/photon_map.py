@@ -11,7 +11,8 @@ questions with one of two interchangeable backends:
 
 ``"kdtree"``
     :class:`~photonlab.photonmap.kdtree.BalancedKDTree`, Jensen's balanced
-    kd-tree written out in NumPy.  Read it to learn how the search works.
+    kd-tree searched in batches in NumPy.  To learn how the search works, read
+    :mod:`~photonlab.photonmap.jensen_kdtree`, the same tree written plainly.
 ``"ckdtree"``
     :class:`scipy.spatial.cKDTree`, compiled C++.  Use it when you want
     speed.  Both return the same answers, so you can switch freely.
@@ -22,8 +23,8 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .kdtree import (BalancedKDTree, _as_points, _check_k, _check_radius,
-                     _squared_distance)
+from .kdtree import BalancedKDTree
+from .validate import _as_points, _check_k, _check_radius, _squared_distance
 
 __all__ = ["PhotonMap", "BACKENDS", "benchmark_knn"]
 
