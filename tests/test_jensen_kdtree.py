@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from photonlab.photonmap import BalancedKDTree, PhotonMap, balance, left_subtree_size, locate_photons
+from photonlab.photonmap import (BalancedKDTree, PhotonMap, balance, left_subtree_size,
+                                 locate_photons)
 
 
 def cloud(scale, rng):

@@ -555,14 +555,15 @@ def test_bvh_small_batches_of_rays_from_surfaces(n):
 def test_bvh_splitting_of_work_items_and_slab_paths(monkeypatch):
     # Tiny work items force many halvings; both slab code paths must agree with brute force.
     from photonlab.geometry import bvh as bvh_module
+    from photonlab.geometry.bvh import traverse as traverse_module
 
     v0, v1, v2 = closed_bumpy_box(1000, seed=3)
     o, d = bounce_rays(v0, v1, v2, 2000, seed=5)
     t_max = np.where(np.arange(2000) % 3 == 0, 0.3, np.inf)
     ref = BVH(v0, v1, v2, small=0).intersect(o, d, t_max)
     for pairs, small in ((5, 0), (5, 10 ** 9), (300, 0), (1 << 40, 10 ** 9)):
-        monkeypatch.setattr(bvh_module, "_WORK_PAIRS", pairs)
-        monkeypatch.setattr(bvh_module, "_SLAB_SMALL", small)
+        monkeypatch.setattr(traverse_module, "_WORK_PAIRS", pairs)
+        monkeypatch.setattr(traverse_module, "_SLAB_SMALL", small)
         _, t, idx = check_bvh(v0, v1, v2, o, d, t_max)
         np.testing.assert_array_equal(t, ref[0])
     monkeypatch.setattr(bvh_module, "_RAY_BATCH", 333)  # several ray batches

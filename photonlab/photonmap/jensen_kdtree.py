@@ -216,7 +216,8 @@ def _replace_root(heap_d2, heap_idx, rows, d2, index):
         take_right = _before(heap_d2[rows, child], heap_idx[rows, child],
                              heap_d2[rows, right], heap_idx[rows, right])
         child = np.where(take_right, right, child)
-        sinking &= (2 * at + 1 < k) & _before(d2, index, heap_d2[rows, child], heap_idx[rows, child])
+        has_child = 2 * at + 1 < k
+        sinking &= has_child & _before(d2, index, heap_d2[rows, child], heap_idx[rows, child])
         if not sinking.any():
             break
         up, s = rows[sinking], sinking
