@@ -211,6 +211,8 @@ def _replace_root(heap_d2, heap_idx, rows, d2, index):
     at = np.zeros(rows.size, dtype=np.intp)          # the new photon's slot, per row
     sinking = np.ones(rows.size, dtype=bool)
     while True:
+        # The larger of the two children (indices past the heap's end are clamped to a real
+        # entry, and has_child keeps those rows from sinking).
         child = np.minimum(2 * at + 1, k - 1)
         right = np.minimum(child + 1, k - 1)
         take_right = _before(heap_d2[rows, child], heap_idx[rows, child],
@@ -220,7 +222,8 @@ def _replace_root(heap_d2, heap_idx, rows, d2, index):
         sinking &= has_child & _before(d2, index, heap_d2[rows, child], heap_idx[rows, child])
         if not sinking.any():
             break
-        up, s = rows[sinking], sinking
-        heap_d2[up, at[s]], heap_idx[up, at[s]] = heap_d2[up, child[s]], heap_idx[up, child[s]]
+        s, up = sinking, rows[sinking]
+        heap_d2[up, at[s]] = heap_d2[up, child[s]]          # the larger child moves up
+        heap_idx[up, at[s]] = heap_idx[up, child[s]]
         at[s] = child[s]
     heap_d2[rows, at], heap_idx[rows, at] = d2, index
