@@ -143,7 +143,7 @@ def _records():
                     (("global_map", "bool"), ("caustic_map", "bool")), "diffuse", "05_storage",
                     ("Surface interactions", "Photon tracing"),
                     "store_photon: store at diffuse surfaces; caustic photons are L S+ D"),
-        StageRecord("locate_photons", r, "photonlab.photonmap.locate:locate_photons",
+        StageRecord("locate_photons", r, "photonlab.photonmap.jensen_kdtree:locate_photons",
                     ("tree", "points", "k", "max_radius"), (("dist2", "dist2"), ("index", "index")), "points",
                     "05_storage", ("Photon tracing",),
                     "locate_photons: the k nearest photons, with a max-heap, pruning by the k-th distance",
