@@ -1,56 +1,23 @@
-"""Statistical comparisons for judges, each returning a p-value, and the diagnoses that
-turn a rejection into feedback.
+"""The grader's side of the statistics: p-values for judges, and the diagnoses that turn a
+rejection into feedback.
 
-The tests are the project's own (:mod:`photonlab.stats`: Pearson's chi-square with pooled
-low-count bins) plus a few more for the grader: a two-sample (homogeneity) chi-square against
-stored reference counts, a chi-square for Bernoulli trials of varying probability, and
-z-tests of means. Bins are pooled to at least :data:`MIN_EXPECTED` expected counts, more
-than the usual 5, because the lesson levels are far in the tail (~1e-4) where the
-chi-square approximation needs larger counts to hold.
+The tests themselves are the project's own, in :mod:`photonlab.stats` (Pearson's chi-square
+with pooled low-count bins, the chi-square test of directions against a density, the
+two-sample, Bernoulli and mean tests), the same code the project's tests use. Here they
+are held to the grader's pooling: bins are pooled to at least :data:`MIN_EXPECTED` expected
+counts, more than the usual 5, because the lesson levels are far in the tail (~1e-4) where
+the chi-square approximation needs larger counts to hold.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..stats import chi_square, expected_sphere_bins, sphere_bins
+from .. import stats
+# CosCDF and the mean, z and Bernoulli tests are re-exported: the suites take every statistic from here.
+from ..stats import CosCDF, bernoulli_pvalue, chi_square, local_frame, mean_pvalue, z_pvalue  # noqa: F401
 
 MIN_EXPECTED = 20.0
-
-
-def _local(directions, axis):
-    """Directions in a frame whose z is ``axis``."""
-    from ..stages.sampling import orthonormal_basis
-
-    a = np.asarray(axis, dtype=float)
-    a = a / np.linalg.norm(a)
-    t, b = orthonormal_basis(a[None])
-    d = np.asarray(directions, dtype=float)
-    return np.stack([d @ t[0], d @ b[0], d @ a], axis=1)
-
-
-class CosCDF:
-    """A density of directions given by the CDF of cos θ (uniform in φ).
-
-    For densities with a singularity at a pole (θ drawn uniformly, say), whose bins a
-    midpoint rule cannot integrate, the expected counts come from the CDF exactly.
-
-    Parameters
-    ----------
-    cdf : callable
-        ``cdf(z) = P(cos θ ≤ z)`` for z in [-1, 1], vectorised.
-    """
-
-    def __init__(self, cdf):
-        self.cdf = cdf
-
-
-def _expected(pdf, n, n_theta, n_phi, resolution, cos_range):
-    if isinstance(pdf, CosCDF):
-        edges = np.linspace(cos_range[0], cos_range[1], n_theta + 1)
-        band = np.diff(np.asarray(pdf.cdf(edges), dtype=float))
-        return n * np.repeat(band[:, None] / n_phi, n_phi, axis=1)
-    return expected_sphere_bins(pdf, n, n_theta, n_phi, resolution, cos_range)
 
 
 def direction_pvalue(directions, pdf, axis=(0.0, 0.0, 1.0), n_theta=16, n_phi=32, cos_range=(-1.0, 1.0),
@@ -72,17 +39,10 @@ def direction_pvalue(directions, pdf, axis=(0.0, 0.0, 1.0), n_theta=16, n_phi=32
     Returns
     -------
     float
+        The p-value of :func:`photonlab.stats.chi2_directions` at :data:`MIN_EXPECTED`.
     """
-    local = _local(directions, axis)
-    n = len(local)
-    observed = sphere_bins(local, n_theta, n_phi, cos_range=cos_range)
-    expected = _expected(pdf, n, n_theta, n_phi, resolution, cos_range)
-    outside_o = n - observed.sum()
-    outside_e = max(n - expected.sum(), 0.0)
-    if tuple(cos_range) != (-1.0, 1.0) or outside_o:
-        observed = np.append(observed.ravel(), outside_o)
-        expected = np.append(expected.ravel(), outside_e)
-    return chi_square(observed, expected, MIN_EXPECTED).p_value
+    return stats.chi2_directions(directions, pdf, axis, n_theta, n_phi, cos_range, resolution,
+                                 MIN_EXPECTED).p_value
 
 
 def closest(directions, candidates, axis=(0.0, 0.0, 1.0), threshold=1e-6, **bins):
@@ -114,11 +74,11 @@ def describe_cos_theta(directions, pdf, axis=(0.0, 0.0, 1.0), what="the axis", n
         For example ``"31% of them have cos θ > 0.75 (angle under 41° to the normal), 19%
         are expected"``.
     """
-    local = _local(directions, axis)
+    local = local_frame(directions, axis)
     edges = np.linspace(-1, 1, 2 * n_bands + 1)
     obs, _ = np.histogram(np.clip(local[:, 2], -1, 1), bins=edges)
     obs = obs / max(len(local), 1)
-    exp = _expected(pdf, 1, 2 * n_bands, 8, 8, (-1.0, 1.0)).sum(axis=1)
+    exp = stats.expected_direction_bins(pdf, 1, 2 * n_bands, 8, 8, (-1.0, 1.0)).sum(axis=1)
     i = int(np.argmax(np.abs(obs - exp)))
     lo, hi = edges[i], edges[i + 1]
     angles = np.degrees(np.arccos([hi, lo]))
@@ -126,54 +86,13 @@ def describe_cos_theta(directions, pdf, axis=(0.0, 0.0, 1.0), what="the axis", n
             f"{angles[1]:.0f}° from {what}) where {100 * exp[i]:.1f}% are expected")
 
 
-def pool(expected, min_expected=MIN_EXPECTED):
-    """Group bins so that every group expects at least ``min_expected``, as
-    :func:`photonlab.stats.chi_square` pools: small bins in ascending order of expectation
-    until a group is large enough; a remainder joins the last group formed (or, if none
-    was, the smallest large bin).
-
-    Parameters
-    ----------
-    expected : ndarray of shape (K,)
-    min_expected : float
-
-    Returns
-    -------
-    ndarray of shape (K,) int
-        The group of each bin, numbered from 0.
-    """
-    exp = np.asarray(expected, dtype=float).ravel()
-    order = np.argsort(exp, kind="stable")
-    n_small = int((exp < min_expected).sum())
-    groups = np.empty(len(exp), dtype=int)
-    g, acc, members, last = 0, 0.0, [], None
-    for i in order[:n_small]:
-        members.append(i)
-        acc += exp[i]
-        if acc >= min_expected:
-            groups[members] = g
-            last, g, acc, members = g, g + 1, 0.0, []
-    large = order[n_small:]
-    for i in large:
-        groups[i] = g
-        g += 1
-    if members:
-        if last is not None:
-            groups[members] = last
-        elif len(large):
-            groups[members] = groups[large[0]]
-        else:
-            groups[members] = g
-    _, dense = np.unique(groups, return_inverse=True)
-    return dense
-
-
 def homogeneity_pvalue(counts, reference, min_expected=MIN_EXPECTED):
-    """Two-sample chi-square: are ``counts`` drawn from the distribution of ``reference``?
+    """Two-sample chi-square p-value: are ``counts`` drawn from the distribution of
+    ``reference``? (:func:`photonlab.stats.homogeneity_chi2` at the grader's pooling.)
 
     The reference counts come from the reference implementation with many more samples;
-    this test accounts for their own noise (the 2 × K contingency table of the two
-    samples), so a stored reference does not make correct students fail more often.
+    the test accounts for their own noise, so a stored reference does not make correct
+    students fail more often.
 
     Parameters
     ----------
@@ -183,92 +102,13 @@ def homogeneity_pvalue(counts, reference, min_expected=MIN_EXPECTED):
     -------
     float
     """
-    from scipy.stats import chi2
-
-    a = np.asarray(counts, dtype=float).ravel()
-    b = np.asarray(reference, dtype=float).ravel()
-    na, nb = a.sum(), b.sum()
-    if na == 0:
-        return 0.0
-    total = a + b
-    exp_a = total * na / (na + nb)
-    groups = pool(np.minimum(exp_a, total * nb / (na + nb)), min_expected)
-    a = np.bincount(groups, weights=a)
-    b = np.bincount(groups, weights=b)
-    keep = (a + b) > 0
-    a, b = a[keep], b[keep]
-    if len(a) < 2:
-        return 1.0
-    total = a + b
-    ea, eb = total * na / (na + nb), total * nb / (na + nb)
-    stat = float((((a - ea) ** 2) / ea).sum() + (((b - eb) ** 2) / eb).sum())
-    return float(chi2.sf(stat, len(a) - 1))
+    return stats.homogeneity_chi2(counts, reference, min_expected).p_value
 
 
 def multinomial_pvalue(counts, probabilities, min_expected=MIN_EXPECTED):
     """Chi-square p-value of counts against known probabilities (summing to one)."""
     counts = np.asarray(counts, dtype=float)
     return chi_square(counts, counts.sum() * np.asarray(probabilities, dtype=float), min_expected).p_value
-
-
-def bernoulli_pvalue(outcome, probability, n_bins=10):
-    """Do Bernoulli outcomes happen with their probabilities? Chi-square over bins of p.
-
-    Trials are grouped into ``n_bins`` bins of their probability; in each, the number of
-    successes is compared with ``Σ p`` in units of ``√(Σ p (1 − p))``. The sum of squares is
-    chi-square with one degree of freedom per bin.
-
-    Parameters
-    ----------
-    outcome : ndarray of shape (N,) bool
-    probability : ndarray of shape (N,)
-
-    Returns
-    -------
-    float
-    """
-    from scipy.stats import chi2
-
-    p = np.asarray(probability, dtype=float)
-    x = np.asarray(outcome, dtype=float)
-    edges = np.quantile(p, np.linspace(0, 1, n_bins + 1))
-    which = np.clip(np.searchsorted(edges, p, side="right") - 1, 0, n_bins - 1)
-    succ = np.bincount(which, weights=x, minlength=n_bins)
-    mean = np.bincount(which, weights=p, minlength=n_bins)
-    var = np.bincount(which, weights=p * (1 - p), minlength=n_bins)
-    # A bin where the outcome is certain can only be right or wrong.
-    certain = var <= 0
-    if (np.abs(succ[certain] - mean[certain]) > 0.5).any():
-        return 0.0
-    z2 = ((succ - mean)[~certain] ** 2 / var[~certain]).sum()
-    return float(chi2.sf(z2, int((~certain).sum()))) if (~certain).any() else 1.0
-
-
-def z_pvalue(estimate, expected, standard_error):
-    """Two-sided p-value of ``(estimate − expected) / standard_error`` under N(0, 1)."""
-    from scipy.stats import norm
-
-    se = float(standard_error)
-    diff = float(estimate) - float(expected)
-    if not np.isfinite(diff):
-        return 0.0
-    if se <= 0:
-        return 1.0 if diff == 0 else 0.0
-    return float(2 * norm.sf(abs(diff) / se))
-
-
-def mean_pvalue(samples, expected):
-    """Two-sided p-value that ``samples`` have mean ``expected`` (z-test, sample variance).
-
-    Parameters
-    ----------
-    samples : ndarray of shape (N,)
-    expected : float
-    """
-    x = np.asarray(samples, dtype=float)
-    if len(x) < 2 or not np.isfinite(x).all():
-        return 0.0
-    return z_pvalue(x.mean(), expected, x.std(ddof=1) / np.sqrt(len(x)))
 
 
 def percent(x):
@@ -324,7 +164,7 @@ def azimuth_hint(directions, cos_cdf, axis=(0.0, 0.0, 1.0), what="the normal", t
     -------
     str or None
     """
-    local = _local(directions, axis)
+    local = local_frame(directions, axis)
     n = len(local)
     if n < 50 * bins:
         return None

@@ -13,11 +13,14 @@ and a reflected photon takes one of them, chosen by a single uniform number::
 The photon then carries the reflected power of the component it took, divided by the
 probability of taking it: ``(A_i / (A_d + A_s)) / (w_i / (w1 + w2))``. Russian roulette has
 already scaled its power for the whole reflectance ``A_d + A_s``.
+
+:func:`sample_brdf_pdf` is the density of the directions :func:`sample_brdf` returns: the
+mixture of the two components' warp pdfs, each weighted by the probability of taking it.
 """
 
 import numpy as np
 
-from .sampling import cosine_hemisphere, phong_lobe, to_world
+from .sampling import cosine_hemisphere, cosine_hemisphere_pdf, phong_lobe, phong_lobe_pdf, to_world
 from .scattering import reflect
 
 
@@ -74,3 +77,36 @@ def sample_brdf(direction, normal, diffuse, specular, weights, exponent, rng):
     below = np.einsum("ij,ij->i", out, normal) <= 0
     power_scale[below] = 0.0
     return out, np.nan_to_num(power_scale, nan=0.0, posinf=0.0), is_specular
+
+
+def sample_brdf_pdf(out, direction, normal, weights, exponent):
+    """Density over solid angle of the directions :func:`sample_brdf` returns::
+
+        p(ω_o) = w1 / (w1 + w2) · cos θ / π  +  w2 / (w1 + w2) · (n + 1) / (2π) · cos^n α
+
+    with θ the angle of ``out`` to the normal and α its angle to the mirror direction of
+    ``direction``. A perfect mirror (``exponent = inf``) reflects into a single direction, a
+    Dirac delta with no density: there only the diffuse part is returned.
+
+    Parameters
+    ----------
+    out : ndarray of shape (N, 3)
+        Reflected unit directions.
+    direction : ndarray of shape (N, 3)
+        Incoming directions of travel.
+    normal : ndarray of shape (N, 3)
+        Unit normals on the side the photons arrive from.
+    weights : ndarray of shape (N, 2)
+        ``(w1, w2)``.
+    exponent : ndarray of shape (N,)
+
+    Returns
+    -------
+    ndarray of shape (N,)
+    """
+    w1, w2 = weights[:, 0], weights[:, 1]
+    diffuse = cosine_hemisphere_pdf(np.einsum("ij,ij->i", out, normal))
+    glossy = np.isfinite(exponent)
+    cos_a = np.einsum("ij,ij->i", out, reflect(direction, normal))
+    lobe = np.where(glossy, phong_lobe_pdf(cos_a, np.where(glossy, exponent, 0.0)), 0.0)
+    return (w1 * diffuse + w2 * lobe) / (w1 + w2)

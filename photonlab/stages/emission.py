@@ -10,12 +10,21 @@ photon map: the tracer rescales every photon by ``N_batch / N_emitted`` once it 
 many photons it emitted in all.
 
 Every function returns ``(origin, direction, power)``: ``(n, 3)`` arrays of positions,
-unit directions of travel and RGB flux.
+unit directions of travel and RGB flux. Beside each light stands ``<light>_emission_pdf``,
+the density over solid angle of the directions it emits (the warps' pdfs of
+:mod:`.sampling`, about the light's axis), for the chi-square tests and for estimators that
+divide by it. The sun's direction is fixed (a Dirac delta), so it has none.
 """
 
 import numpy as np
 
-from .sampling import cosine_hemisphere, rejection_sphere, to_world, uniform_cone
+from .sampling import (cosine_hemisphere, cosine_hemisphere_pdf, rejection_sphere, rejection_sphere_pdf, to_world,
+                       uniform_cone, uniform_cone_pdf)
+
+
+def _unit(v):
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v)
 
 
 def photon_power(flux, n):
@@ -55,6 +64,21 @@ def point_emission(position, flux, n, rng):
     return origin, rejection_sphere(n, rng), photon_power(flux, n)
 
 
+def point_emission_pdf(direction):
+    """Density over solid angle of :func:`point_emission`'s directions: ``1 / (4π)``.
+
+    Parameters
+    ----------
+    direction : ndarray of shape (N, 3)
+        Unit directions.
+
+    Returns
+    -------
+    ndarray of shape (N,)
+    """
+    return rejection_sphere_pdf(np.asarray(direction, dtype=float)[:, 2])
+
+
 def square_emission(corner, edge_u, edge_v, flux, n, rng):
     """Emit ``n`` photons from a one-sided diffuse square (parallelogram) light.
 
@@ -85,6 +109,23 @@ def square_emission(corner, edge_u, edge_v, flux, n, rng):
     return origin, direction, photon_power(flux, n)
 
 
+def square_emission_pdf(direction, edge_u, edge_v):
+    """Density over solid angle of :func:`square_emission`'s directions: ``cos θ / π``,
+    with θ the angle to the normal ``edge_u × edge_v`` (zero behind the light).
+
+    Parameters
+    ----------
+    direction : ndarray of shape (N, 3)
+        Unit directions.
+    edge_u, edge_v : ndarray of shape (3,)
+
+    Returns
+    -------
+    ndarray of shape (N,)
+    """
+    return cosine_hemisphere_pdf(np.asarray(direction, dtype=float) @ _unit(np.cross(edge_u, edge_v)))
+
+
 def spot_emission(position, axis, cutoff_deg, flux, n, rng):
     """Emit ``n`` photons from a spot light: uniform directions in a cone about ``axis``.
 
@@ -108,6 +149,24 @@ def spot_emission(position, axis, cutoff_deg, flux, n, rng):
     return origin, to_world(local, axis), photon_power(flux, n)
 
 
+def spot_emission_pdf(direction, axis, cutoff_deg):
+    """Density over solid angle of :func:`spot_emission`'s directions:
+    ``1 / (2π (1 − cos θ_c))`` inside the cone of half-angle ``θ_c`` about ``axis``.
+
+    Parameters
+    ----------
+    direction : ndarray of shape (N, 3)
+        Unit directions.
+    axis : ndarray of shape (3,)
+    cutoff_deg : float
+
+    Returns
+    -------
+    ndarray of shape (N,)
+    """
+    return uniform_cone_pdf(np.asarray(direction, dtype=float) @ _unit(axis), np.cos(np.radians(cutoff_deg)))
+
+
 def _upstream_disk(direction, center, radius, rng):
     """Points uniform on the disk of ``radius`` across each ``direction`` (N, 3), placed just
     upstream of the sphere of that radius around ``center``: where parallel light enters."""
@@ -125,7 +184,9 @@ def sun_emission(direction, irradiance, center, radius, n, rng):
 
     Photons start uniformly on a disk of ``radius`` perpendicular to ``direction``, placed
     upstream of ``center``, so they cover a sphere of that radius around the scene. The
-    light's flux is what crosses the disk, ``Φ = E · π r²``.
+    light's flux is what crosses the disk, ``Φ = E · π r²``. Every photon travels along
+    ``direction`` (a Dirac delta: no density over solid angle, so no ``sun_emission_pdf``);
+    the origins have density ``1 / (π r²)`` over the disk.
 
     Parameters
     ----------
@@ -177,3 +238,20 @@ def sky_emission(radiance, up, center, radius, n, rng):
     origin = _upstream_disk(d, center, radius, rng)
     flux = np.asarray(radiance, dtype=float) * np.pi * radius**2 * 2.0 * np.pi
     return origin, d, photon_power(flux, n)
+
+
+def sky_emission_pdf(direction, up):
+    """Density over solid angle of :func:`sky_emission`'s directions: ``1 / (2π)`` over the
+    downward hemisphere (against ``up``), zero above.
+
+    Parameters
+    ----------
+    direction : ndarray of shape (N, 3)
+        Unit directions.
+    up : ndarray of shape (3,)
+
+    Returns
+    -------
+    ndarray of shape (N,)
+    """
+    return uniform_cone_pdf(-(np.asarray(direction, dtype=float) @ _unit(up)), 0.0)

@@ -1,7 +1,9 @@
 """Sampling warps shared by the stages: local frames, hemispheres, cones and lobes.
 
-Each warp maps uniform numbers to directions with a known density, which the tests check
-with chi-square tests against that density.
+Each warp maps uniform numbers to directions with a known density, and that density stands
+right beside it as ``<warp>_pdf`` (pbrt's Sample/PDF pairs): a density over solid angle,
+``p(ω) dω``, about the warp's +z axis. The tests and the grader check every warp against
+its pdf with one chi-square test, :func:`photonlab.stats.chi2_direction_test`.
 """
 
 import numpy as np
@@ -79,6 +81,23 @@ def cosine_hemisphere(u, v):
     return d
 
 
+def cosine_hemisphere_pdf(cos_theta):
+    """Density of :func:`cosine_hemisphere` over solid angle: ``p(ω) = cos θ / π``.
+
+    Zero below the horizon (``cos θ ≤ 0``).
+
+    Parameters
+    ----------
+    cos_theta : ndarray of shape (N,)
+        Cosine of each direction's angle to +z (the normal).
+
+    Returns
+    -------
+    ndarray of shape (N,)
+    """
+    return np.maximum(cos_theta, 0.0) / np.pi
+
+
 def uniform_cone(u, v, cos_max):
     """Directions uniform in the cone ``cos θ ≥ cos_max`` about +z.
 
@@ -99,6 +118,24 @@ def uniform_cone(u, v, cos_max):
     return np.stack([np.cos(phi) * sin_t, np.sin(phi) * sin_t, cos_t], axis=1)
 
 
+def uniform_cone_pdf(cos_theta, cos_max):
+    """Density of :func:`uniform_cone` over solid angle: ``p(ω) = 1 / (2π (1 − cos θ_max))``
+    inside the cone ``cos θ ≥ cos θ_max``, zero outside.
+
+    Parameters
+    ----------
+    cos_theta : ndarray of shape (N,)
+        Cosine of each direction's angle to the cone's axis (+z).
+    cos_max : float or ndarray of shape (N,)
+
+    Returns
+    -------
+    ndarray of shape (N,)
+    """
+    cos_theta = np.asarray(cos_theta, dtype=float)
+    return np.where(cos_theta >= cos_max, 1.0 / (2.0 * np.pi * (1.0 - cos_max)), 0.0)
+
+
 def phong_lobe(u, v, exponent):
     """Directions about +z with density ``(n + 1) / (2π) · cos^n α``.
 
@@ -117,6 +154,24 @@ def phong_lobe(u, v, exponent):
     sin_a = np.sqrt(np.maximum(0.0, 1.0 - cos_a * cos_a))
     phi = 2.0 * np.pi * v
     return np.stack([np.cos(phi) * sin_a, np.sin(phi) * sin_a, cos_a], axis=1)
+
+
+def phong_lobe_pdf(cos_alpha, exponent):
+    """Density of :func:`phong_lobe` over solid angle: ``p(ω) = (n + 1) / (2π) · cos^n α``.
+
+    ``α`` is the angle to the lobe's axis (the mirror direction); zero for ``cos α ≤ 0``.
+
+    Parameters
+    ----------
+    cos_alpha : ndarray of shape (N,)
+    exponent : float or ndarray of shape (N,)
+        The Phong exponent n.
+
+    Returns
+    -------
+    ndarray of shape (N,)
+    """
+    return (exponent + 1.0) / (2.0 * np.pi) * np.maximum(cos_alpha, 0.0) ** exponent
 
 
 def rejection_sphere(n, rng):
@@ -150,11 +205,34 @@ def rejection_sphere(n, rng):
     return out / np.linalg.norm(out, axis=1, keepdims=True)
 
 
+def rejection_sphere_pdf(cos_theta):
+    """Density of :func:`rejection_sphere` over solid angle: uniform, ``p(ω) = 1 / (4π)``.
+
+    Parameters
+    ----------
+    cos_theta : ndarray of shape (N,)
+        Cosine of each direction's angle to any axis (the density does not depend on it).
+
+    Returns
+    -------
+    ndarray of shape (N,)
+    """
+    return np.full(np.shape(cos_theta), 1.0 / (4.0 * np.pi))
+
+
 def stratified_square(n_points, samples, rng):
     """``samples`` jittered points per shading point on the unit square.
 
     The first ``s²`` samples (``s = ⌊√samples⌋``) fill an s × s grid of strata, one jittered
     point each; the rest are uniform.
+
+    Parameters
+    ----------
+    n_points : int
+        Shading points, each with its own set of samples.
+    samples : int
+        Samples per shading point.
+    rng : numpy.random.Generator
 
     Returns
     -------
@@ -166,3 +244,24 @@ def stratified_square(n_points, samples, rng):
     cell = np.stack([k % s, k // s], axis=1).astype(float)
     u = rng.random((n_points, samples, 2))
     return np.where(strat[None, :, None], (cell[None] + u) / s, u)
+
+
+def stratified_square_pdf(points):
+    """Density of a sample of :func:`stratified_square` taken at random among a point's
+    samples: uniform on the unit square, ``p(u, v) = 1``.
+
+    One stratified sample alone is uniform on its own stratum only (density ``s²`` there);
+    the set of them still expects ``samples · area`` points in any region, which is what an
+    estimator ``(1/M) Σ f(x_k) / p(x_k)`` needs.
+
+    Parameters
+    ----------
+    points : ndarray of shape (..., 2)
+
+    Returns
+    -------
+    ndarray of shape (...)
+    """
+    points = np.asarray(points, dtype=float)
+    inside = ((points >= 0.0) & (points <= 1.0)).all(axis=-1)
+    return inside.astype(float)
