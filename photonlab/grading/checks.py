@@ -19,6 +19,16 @@ from ..stats import CosCDF, bernoulli_pvalue, chi_square, local_frame, mean_pval
 
 MIN_EXPECTED = 20.0
 
+#: cos θ/π about the axis: P(cos θ ≤ z) = z² for z ≥ 0 -- exact bins, no quadrature.
+COSINE = CosCDF(lambda z: np.clip(z, 0, 1) ** 2)
+
+
+def cosine_pdf(local):
+    """``cos θ / π`` of local directions (N, 3) about their +z: the diffuse density."""
+    from ..stages.sampling import cosine_hemisphere_pdf
+
+    return cosine_hemisphere_pdf(local[:, 2])
+
 
 def direction_pvalue(directions, pdf, axis=(0.0, 0.0, 1.0), n_theta=16, n_phi=32, cos_range=(-1.0, 1.0),
                      resolution=8):
@@ -84,6 +94,45 @@ def describe_cos_theta(directions, pdf, axis=(0.0, 0.0, 1.0), what="the axis", n
     angles = np.degrees(np.arccos([hi, lo]))
     return (f"{100 * obs[i]:.1f}% of them have {lo:.3g} < cos θ < {hi:.3g} (angles {angles[0]:.0f}° to "
             f"{angles[1]:.0f}° from {what}) where {100 * exp[i]:.1f}% are expected")
+
+
+def require_cosine(ctx, directions, normal, mistakes, what, noun="directions", other=None):
+    """The judge of directions that must be cosine-weighted about ``normal``.
+
+    Fails (through ``ctx.require``) with the first diagnosis that fits: a known mistake's
+    density (``closest``), a wrong azimuth (:func:`azimuth_hint`), ``other()``, and else
+    where cos θ is off (:func:`describe_cos_theta`).
+
+    Parameters
+    ----------
+    ctx : the judge's context
+    directions : ndarray of shape (N, 3)
+    normal : array_like of shape (3,)
+    mistakes : list of (str, callable or CosCDF)
+        For :func:`closest`.
+    what : str
+        The comparison's name for ``ctx.require``.
+    noun : str
+        What the directions are, in the feedback ("the reflected directions ...").
+    other : callable, optional
+        ``other() -> str or None``, a diagnosis of the lesson's own.
+
+    Returns
+    -------
+    str
+        The passing message.
+    """
+    p = direction_pvalue(directions, COSINE, axis=normal)
+
+    def why():
+        hint = closest(directions, mistakes, axis=normal) or azimuth_hint(directions, COSINE, normal)
+        if not hint and other is not None:
+            hint = other()
+        return hint or (f"the {noun} are not cosine-weighted about the normal (chi-square p = {p:.2g}): "
+                        f"{describe_cos_theta(directions, cosine_pdf, normal, 'the normal')}")
+
+    ctx.require(p, why, what)
+    return f"cosine-weighted (chi-square p = {p:.2g})"
 
 
 def homogeneity_pvalue(counts, reference, min_expected=MIN_EXPECTED):

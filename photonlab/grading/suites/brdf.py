@@ -4,8 +4,8 @@ power of the chosen component, the mirror and the glossy lobe, and reflections i
 import numpy as np
 
 from .. import scenes
-from ..checks import (CosCDF, azimuth_hint, bernoulli_pvalue, multinomial_pvalue, closest, describe_cos_theta, describe_voxels, direction_pvalue,
-                      homogeneity_pvalue, mean_pvalue, z_pvalue)
+from ..checks import (COSINE, CosCDF, azimuth_hint, bernoulli_pvalue, closest, describe_cos_theta, describe_voxels,
+                      direction_pvalue, homogeneity_pvalue, mean_pvalue, multinomial_pvalue, require_cosine, z_pvalue)
 from ..framework import Fail, Suite
 
 SUITE = Suite("04_brdf")
@@ -42,14 +42,6 @@ def _diffuse_inputs(seed):
     return (d, normal) + _surface(N, [0.6, 0.5, 0.4], [0, 0, 0], [1.0, 0.0], np.inf)
 
 
-def _cos(w):
-    return np.maximum(w[:, 2], 0) / np.pi
-
-
-#: cos θ/π about the axis: P(cos θ ≤ z) = z² for z ≥ 0 -- exact bins, no quadrature.
-COSINE = CosCDF(lambda z: np.clip(z, 0, 1) ** 2)
-
-
 DIFFUSE_MISTAKES = [
     ("directions are uniform in the hemisphere, not cosine-weighted: a diffuse reflection follows cos θ/π, the "
      "slide's d = (cos(v)·√u, sin(v)·√u, √(1 − u))", lambda w: np.where(w[:, 2] > 0, 1 / (2 * np.pi), 0.0)),
@@ -70,20 +62,14 @@ def diffuse_directions(student, seed):
 @diffuse_directions.judge
 def _(out, seed, ctx):
     d = out["direction"]
-    p = direction_pvalue(d, COSINE, axis=NORMAL)
 
-    def why():
-        hint = closest(d, DIFFUSE_MISTAKES, axis=NORMAL) or azimuth_hint(d, COSINE, NORMAL)
-        if hint:
-            return hint
+    def other():
         incoming, _ = _against(NORMAL, seed, N)
         if (np.abs(_dot(d, incoming)) > 0.999).mean() > 0.5 or (np.abs(_dot(d, d[:1])) > 0.999).mean() > 0.5:
             return "most reflected directions are the same direction: a diffuse surface scatters over the hemisphere"
-        return (f"the reflected directions are not cosine-weighted about the normal (chi-square p = {p:.2g}): "
-                f"{describe_cos_theta(d, _cos, NORMAL, 'the normal')}")
+        return None
 
-    ctx.require(p, why, "diffuse directions")
-    return f"cosine-weighted (chi-square p = {p:.2g})"
+    return require_cosine(ctx, d, NORMAL, DIFFUSE_MISTAKES, "diffuse directions", "reflected directions", other)
 
 
 @SUITE.test("diffuse surface: the photon keeps its power (roulette has scaled it)", points=1,

@@ -3,7 +3,8 @@
 import numpy as np
 
 from .. import scenes
-from ..checks import CosCDF, azimuth_hint, closest, describe_cos_theta, describe_voxels, direction_pvalue, homogeneity_pvalue, multinomial_pvalue
+from ..checks import (COSINE, CosCDF, azimuth_hint, closest, describe_cos_theta, describe_voxels, direction_pvalue,
+                      homogeneity_pvalue, multinomial_pvalue, require_cosine)
 from ..framework import Fail, Suite
 
 SUITE = Suite("01_emission")
@@ -129,14 +130,6 @@ def _(out, seed, ctx):
     return f"uniform on the square (chi-square p = {p:.2g})"
 
 
-def _cos(w):
-    return np.maximum(w[:, 2], 0) / np.pi
-
-
-#: cos θ/π about the axis: P(cos θ ≤ z) = z² for z ≥ 0 -- exact bins, no quadrature.
-COSINE = CosCDF(lambda z: np.clip(z, 0, 1) ** 2)
-
-
 SQUARE_MISTAKES = [
     ("directions are uniform in the hemisphere, not cosine-weighted: use the slide's diffuse direction "
      "d = (cos(v)·√u, sin(v)·√u, √(1 − u))", lambda w: np.where(w[:, 2] > 0, 1 / (2 * np.pi), 0.0)),
@@ -162,21 +155,15 @@ def square_directions(student, seed):
 @square_directions.judge
 def _(out, seed, ctx):
     d = out["direction"]
-    p = direction_pvalue(d, COSINE, axis=NORMAL)
 
-    def why():
-        hint = closest(d, SQUARE_MISTAKES, axis=NORMAL) or azimuth_hint(d, COSINE, NORMAL)
-        if hint:
-            return hint
+    def other():
         for axis, name in ((np.array([0.0, 0.0, 1.0]), "+z"), (np.array([0.0, -1.0, 0.0]), "-y")):
             if direction_pvalue(d, COSINE, axis=axis) > 1e-6:
                 return (f"the directions are cosine-weighted about {name}, not about the light's normal "
                         "edge_u × edge_v: rotate them into the frame of the normal")
-        return (f"the directions are not cosine-weighted about the normal (chi-square p = {p:.2g}): "
-                f"{describe_cos_theta(d, _cos, NORMAL, 'the normal')}")
+        return None
 
-    ctx.require(p, why, "square directions")
-    return f"cosine-weighted (chi-square p = {p:.2g})"
+    return require_cosine(ctx, d, NORMAL, SQUARE_MISTAKES, "square directions", other=other)
 
 
 @SUITE.test("square light: each photon carries Φ/N", points=1, uses=("square_emission",))
