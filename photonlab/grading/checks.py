@@ -32,25 +32,9 @@ def cosine_pdf(local):
 
 def direction_pvalue(directions, pdf, axis=(0.0, 0.0, 1.0), n_theta=16, n_phi=32, cos_range=(-1.0, 1.0),
                      resolution=8):
-    """Chi-square p-value of unit directions against a density over solid angle.
-
-    Directions are binned in (cos θ, φ) about ``axis`` over ``cos_range``; directions
-    outside it form one more bin whose expectation is what the density leaves outside.
-
-    Parameters
-    ----------
-    directions : ndarray of shape (N, 3)
-    pdf : callable or CosCDF
-        ``pdf(local directions (K, 3)) -> (K,)``, in the frame whose z is ``axis``.
-    axis : array_like of shape (3,)
-    n_theta, n_phi, resolution : int
-    cos_range : (float, float)
-
-    Returns
-    -------
-    float
-        The p-value of :func:`photonlab.stats.chi2_directions` at :data:`MIN_EXPECTED`.
-    """
+    """Chi-square p-value of unit directions (N, 3) against a density over solid angle,
+    about ``axis``: :func:`photonlab.stats.chi2_directions` (same arguments) with bins
+    pooled to :data:`MIN_EXPECTED`."""
     return stats.chi2_directions(directions, pdf, axis, n_theta, n_phi, cos_range, resolution,
                                  MIN_EXPECTED).p_value
 

@@ -59,6 +59,7 @@ def point_emission(position, flux, n, rng):
     Returns
     -------
     origin, direction, power : ndarray of shape (n, 3)
+        Every origin at ``position``, directions uniform over the sphere.
     """
     origin = np.broadcast_to(np.asarray(position, dtype=float), (n, 3)).copy()
     return origin, rejection_sphere(n, rng), photon_power(flux, n)
@@ -70,7 +71,7 @@ def point_emission_pdf(direction):
     Parameters
     ----------
     direction : ndarray of shape (N, 3)
-        Unit directions.
+        Unit directions (the density is the same for all of them).
 
     Returns
     -------
@@ -99,6 +100,7 @@ def square_emission(corner, edge_u, edge_v, flux, n, rng):
     Returns
     -------
     origin, direction, power : ndarray of shape (n, 3)
+        Origins uniform on the square, directions cosine-weighted about its normal.
     """
     st = rng.random((n, 2))
     origin = corner + st[:, :1] * edge_u + st[:, 1:] * edge_v
@@ -141,9 +143,10 @@ def spot_emission(position, axis, cutoff_deg, flux, n, rng):
     Returns
     -------
     origin, direction, power : ndarray of shape (n, 3)
+        Every origin at ``position``, every direction within ``cutoff_deg`` of ``axis``.
     """
-    origin = np.broadcast_to(np.asarray(position, dtype=float), (n, 3)).copy()
     uv = rng.random((n, 2))
+    origin = np.broadcast_to(np.asarray(position, dtype=float), (n, 3)).copy()
     local = uniform_cone(uv[:, 0], uv[:, 1], np.cos(np.radians(cutoff_deg)))
     axis = np.broadcast_to(np.asarray(axis, dtype=float) / np.linalg.norm(axis), (n, 3))
     return origin, to_world(local, axis), photon_power(flux, n)
@@ -202,6 +205,7 @@ def sun_emission(direction, irradiance, center, radius, n, rng):
     Returns
     -------
     origin, direction, power : ndarray of shape (n, 3)
+        Origins uniform on the disk, every direction ``direction``.
     """
     d = np.broadcast_to(np.asarray(direction, dtype=float), (n, 3)).copy()
     origin = _upstream_disk(d, center, radius, rng)
@@ -225,12 +229,14 @@ def sky_emission(radiance, up, center, radius, n, rng):
         The zenith (unit).
     center : ndarray of shape (3,)
     radius : float
+        The sphere the photons cover, as for :func:`sun_emission`.
     n : int
     rng : numpy.random.Generator
 
     Returns
     -------
     origin, direction, power : ndarray of shape (n, 3)
+        Directions uniform over the lower hemisphere, origins on the disk across each.
     """
     uv = rng.random((n, 2))
     down = np.broadcast_to(-np.asarray(up, dtype=float), (n, 3))
