@@ -100,7 +100,6 @@ def square_emission(corner, edge_u, edge_v, flux, n, rng):
     Returns
     -------
     origin, direction, power : ndarray of shape (n, 3)
-        Origins uniform on the square, directions cosine-weighted about its normal.
     """
     st = rng.random((n, 2))
     origin = corner + st[:, :1] * edge_u + st[:, 1:] * edge_v

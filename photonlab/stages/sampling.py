@@ -226,14 +226,6 @@ def stratified_square(n_points, samples, rng):
     The first ``s²`` samples (``s = ⌊√samples⌋``) fill an s × s grid of strata, one jittered
     point each; the rest are uniform.
 
-    Parameters
-    ----------
-    n_points : int
-        Shading points, each with its own set of samples.
-    samples : int
-        Samples per shading point.
-    rng : numpy.random.Generator
-
     Returns
     -------
     ndarray of shape (n_points, samples, 2)
