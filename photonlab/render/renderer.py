@@ -176,6 +176,14 @@ def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, **
     if scene.camera is None:
         raise OptionError(f"scene {scene.name!r} has no camera; add a 'camera' to render it")
     method = integrator_class(settings.method)
+    from ..stages.registry import STAGES
+
+    unused = [n for n in pipeline.replaced
+              if n not in method.stages and not (method.uses_photons and STAGES[n].pass_ == "tracing")]
+    if unused:
+        warnings.warn(f"--method {settings.method} does not call {', '.join(unused)}: your "
+                      f"{'replacement is' if len(unused) == 1 else 'replacements are'} not used", UserWarning,
+                      stacklevel=2)
     workers = settings.workers or default_workers()
     if not settings.bands:
         settings = replace(settings, bands=1 if workers == 1 else 2 * workers)

@@ -14,6 +14,8 @@ from .base import Accumulator, Integrator
 class AmbientOcclusion(Integrator):
     """Ambient occlusion of what the eye sees first (no mirrors or glass followed)."""
 
+    stages = ("ambient_occlusion",)
+
     def render_task(self, task):
         scene, s = self.scene, self.settings
         rng = np.random.default_rng(task.seed)

@@ -74,6 +74,8 @@ class Integrator:
         For the work shared by every task.
     """
 
+    #: The rendering stages it calls (the tracing pass's come with ``uses_photons``).
+    stages = ()
     #: Whether the photon tracing pass runs first.
     uses_photons = False
     #: Whether that pass also fills a caustics map.

@@ -13,6 +13,8 @@ from .photon import SurfacePhotonMaps
 class GlobalMap(Integrator):
     """Radiance estimate of the global map, seen directly or through mirrors and glass."""
 
+    stages = ("radiance_estimate",)
+
     uses_photons = True
 
     def __init__(self, scene, settings, pipeline, maps=None, rng=None):

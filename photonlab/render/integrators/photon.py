@@ -80,6 +80,8 @@ class SurfacePhotonMaps:
 class PhotonMapping(Integrator):
     """The four terms (``method="photon"``); ``settings.terms`` picks which to render."""
 
+    stages = ("radiance_estimate", "direct_irradiance", "final_gather", "ward_weight", "interpolate_irradiance")
+
     uses_photons = True
     caustic_photons = True
 
