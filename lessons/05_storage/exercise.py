@@ -43,24 +43,17 @@ def locate_photons(tree, points, k, max_radius=np.inf):
     - ``tree.node_split[i]``: the split value, the photon's coordinate on that axis.
 
     Photons of the left subtree have coordinate ``<=`` the split value, those of the right
-    subtree ``>=`` it. For one point ``x``, visiting node ``i`` is (Jensen's appendix B)::
-
-        δ = x[axis_i] − split_i
-        visit the child on x's side first;
-        visit the other child only if δ² ≤ d²_max     (no photon beyond the plane is closer)
-        if photon_i is closer than the heap's root: it replaces the root, and sinks;
-        d²_max = the root's distance²
-
-    Keep the k best photons found in a max-heap: the search radius ``d_max`` is
-    ``max_radius`` until k photons are found, then shrinks to the k-th best.
+    subtree ``>=`` it. Search as Jensen's ``locate_photons`` does: visit the child on the
+    point's side first, the other child only if the squared distance to the split plane is
+    below the current search radius², and keep the k best photons found (the search radius
+    shrinks to the k-th best as soon as k are found).
 
     Parameters
     ----------
     tree : photonlab.photonmap.BalancedKDTree
-        Anything with ``position``, ``node_photon``, ``node_axis`` and ``node_split``.
     points : ndarray of shape (m, 3)
     k : int
-        Photons wanted per point, ``k >= 1``; may exceed the number of photons.
+        Photons wanted per point, ``k >= 1``.
     max_radius : float
         Only photons at distance ``<= max_radius`` count.
 
@@ -74,10 +67,8 @@ def locate_photons(tree, points, k, max_radius=np.inf):
 
     Notes
     -----
-    This is the reference. Here each point's heap starts full of k placeholder photons at
-    distance² ``max_radius²`` (Jensen keeps a count instead; the search is the same), and
-    photons at equal distance are ranked by index, so the answer is unique.
-    ``tree.query`` is the same search, vectorised for speed; the grader gives zero to a
-    submission that calls either.
+    Do not call ``tree.query`` or :func:`photonlab.photonmap.jensen_kdtree.locate_photons`:
+    they are the reference (the same search, vectorised over the points, and written as
+    Jensen writes it); the grader gives zero to a submission that calls either.
     """
     raise NotImplementedError("locate_photons: the k nearest photons, with a max-heap, pruning by the k-th distance")

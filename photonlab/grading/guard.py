@@ -58,6 +58,27 @@ def references(names):
     return found
 
 
+def other_references(names):
+    """Other implementations of each graded name in photonlab (the registry's ``also``): the
+    teaching kd-tree's search is lesson 05's reference as much as the fast one.
+
+    Returns
+    -------
+    dict of str to list of object
+    """
+    import importlib
+
+    from ..stages.registry import by_function
+
+    found = {}
+    for name in names:
+        record = by_function(name)
+        for ref in (record.also if record else ()):
+            module, function = ref.split(":")
+            found.setdefault(name, []).append(getattr(importlib.import_module(module), function))
+    return found
+
+
 def reference_module(obj):
     """The module a reference lives in; solutions defined in their own file count as solutions."""
     module = getattr(obj, "__module__", "") or ""
@@ -121,8 +142,8 @@ def static_findings(files, names, module_of):
         The submission's Python files.
     names : iterable of str
         The graded function names.
-    module_of : dict of str to str
-        Each name's reference module (:func:`reference_module`).
+    module_of : dict of str to str or tuple of str
+        Each name's reference module (:func:`reference_module`), or several.
 
     Returns
     -------
@@ -139,9 +160,10 @@ def static_findings(files, names, module_of):
             if not (module == "photonlab" or module.startswith("photonlab.")):
                 continue
             for name in names:
-                ref = module_of.get(name, "")
+                refs = module_of.get(name, "")
+                refs = (refs,) if isinstance(refs, str) else refs
                 hit = (module.startswith("photonlab.grading.solutions")
-                       or ref == module or ref.startswith(module + ".")
+                       or any(ref == module or ref.startswith(module + ".") for ref in refs)
                        or (imported and name in imported and module.startswith("photonlab")))
                 if hit and name not in findings:
                     findings[name] = (f"{Path(path).name} imports {module}, where the reference of {name} "
@@ -300,8 +322,9 @@ def install(uses, student_root=""):
         importlib.import_module(name)
 
     refs = references(set(uses))
+    others = other_references(set(uses))
     names, labels = {}, {}
-    for name, obj in refs.items():
+    for name, obj in [*refs.items(), *((n, o) for n, objs in others.items() for o in objs)]:
         code = getattr(inspect.unwrap(obj), "__code__", None)
         if code is not None:
             names.setdefault(code.co_name, []).append(code)

@@ -51,9 +51,23 @@ EQUIVALENT_FILE = HERE / "data" / "equivalent_mutants.txt"
 #: as the sandbox's time limit would kill it.
 TEST_TIMEOUT = 20.0
 
+#: Lesson 05's ``locate_photons`` is the reference tree's own query. The bundle copies the
+#: tree class, and the submission runs the copy's (mutated) query on the tree it is given.
+_LOCATE_ROOT = '''
+import numpy as np
+from photonlab.stages.storage import store_photon
+from photonlab.photonmap.kdtree import BalancedKDTree
+
+
+def locate_photons(tree, points, k, max_radius=np.inf):
+    mine = object.__new__(BalancedKDTree)
+    mine.__dict__.update(vars(tree))
+    return mine.query(points, k, max_radius)
+'''
+
 #: Functions that only check their arguments (a mutant of theirs is graded by the robustness
 #: tests, not by these), or wrap the reference for the bundle: never mutated.
-NOT_MUTATED = ("_as_points", "_check_k", "_check_radius", "__repr__", "__len__")
+NOT_MUTATED = ("locate_photons@05_storage", "_as_points", "_check_k", "_check_radius", "__repr__", "__len__")
 
 #: numpy functions a student may confuse.
 _SWAPPED_CALLS = {"sin": "cos", "cos": "sin", "minimum": "maximum", "maximum": "minimum", "min": "max",
@@ -183,7 +197,11 @@ def bundle(lesson):
         Its top-level definitions carry ``_photonlab_module``, the module they come from.
     """
     b = _Bundler()
-    b.add(f"photonlab.grading.solutions.{lesson.folder}", list(lesson.functions), source=lesson.solution.read_text())
+    if lesson.folder == "05_storage":
+        b.add("photonlab.grading.solutions._locate", list(lesson.functions), source=_LOCATE_ROOT)
+    else:
+        b.add(f"photonlab.grading.solutions.{lesson.folder}", list(lesson.functions),
+              source=lesson.solution.read_text())
     return b.module()
 
 

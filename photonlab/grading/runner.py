@@ -578,8 +578,10 @@ def run_tests(tests, path, *, seed=0, jobs=None, sandbox=True, time_scale=1.0, m
                 refs = guard.references(set(needed))
                 own = guard.local_imports(Path(staged.folder) / Path(staged.jail_file).relative_to(JAIL_SUBMISSION),
                                           roots=[staged.folder])
-                findings = guard.static_findings(own, needed,
-                                                 {n: guard.reference_module(o) for n, o in refs.items()})
+                others = guard.other_references(set(needed))
+                findings = guard.static_findings(
+                    own, needed, {n: (guard.reference_module(o), *(guard.reference_module(x) for x in others.get(n, ())))
+                                  for n, o in refs.items()})
         else:
             from .student import StudentError, callables, load_module
 

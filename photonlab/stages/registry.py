@@ -60,6 +60,9 @@ class StageRecord:
     swappable : bool
         Whether a pass calls it, so that ``--use`` can replace it (lesson 00's warm-up and
         lesson 05's kd-tree search are graded only).
+    also : tuple of str
+        Other implementations of the same stage in photonlab (``"module:function"``, such as
+        the teaching kd-tree's search): the grader treats them as the reference too.
     """
 
     name: str
@@ -74,6 +77,7 @@ class StageRecord:
     width: str = ""
     calls: tuple = ()
     swappable: bool = True
+    also: tuple = ()
 
     @property
     def function(self):
@@ -143,11 +147,11 @@ def _records():
                     (("global_map", "bool"), ("caustic_map", "bool")), "diffuse", "05_storage",
                     ("Surface interactions", "Photon tracing"),
                     "store_photon: store at diffuse surfaces; caustic photons are L S+ D"),
-        StageRecord("locate_photons", r, "photonlab.photonmap.jensen_kdtree:locate_photons",
+        StageRecord("locate_photons", r, "photonlab.photonmap.locate:locate_photons",
                     ("tree", "points", "k", "max_radius"), (("dist2", "dist2"), ("index", "index")), "points",
                     "05_storage", ("Photon tracing",),
                     "locate_photons: the k nearest photons, with a max-heap, pruning by the k-th distance",
-                    width="k", swappable=False),
+                    width="k", swappable=False, also=("photonlab.photonmap.jensen_kdtree:locate_photons",)),
         # --- the rendering pass (lessons 06-09)
         StageRecord("radiance_estimate", r, "photonlab.render.estimate:radiance_estimate",
                     ("photon_map", "position", "normal", "diffuse", "k", "max_radius", "filter", "cone_k"),

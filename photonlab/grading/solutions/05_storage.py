@@ -1,4 +1,4 @@
 """Reference solution of lesson 05: the reference functions themselves."""
 
-from photonlab.photonmap.jensen_kdtree import locate_photons  # noqa: F401
+from photonlab.photonmap.locate import locate_photons  # noqa: F401
 from photonlab.stages.storage import store_photon  # noqa: F401
