@@ -63,7 +63,8 @@ def check_signature(name, fn):
         got = ", ".join(p.name for p in positional) or "no parameters"
         raise StageError(
             f"stage {name!r}: the replacement {getattr(fn, '__name__', fn)!r} takes ({got}) but the "
-            f"stage is called as {record.function}({', '.join(record.params)}); give it that signature"
+            f"stage is called as {record.function}({', '.join(record.params)}); give it that signature "
+            "(keep the signature of the exercise stub)"
         )
 
 
@@ -150,7 +151,7 @@ def _check_values(what, kind, arr, n):
                          "(look for a division by zero)")
     elif kind == "power" and (arr < 0).any():
         raise StageError(f"{what} with negative values (min {arr.min():.3g}); it cannot be negative")
-    elif kind == "fraction" and ((arr < 0) | (arr > 1)).any():
+    elif kind == "fraction" and ((arr < -1e-9) | (arr > 1 + 1e-9)).any():
         raise StageError(f"{what} outside [0, 1] (from {arr.min():.3g} to {arr.max():.3g}); it is a fraction")
     elif kind == "event" and not np.isin(arr, (0, 1, 2)).all():
         raise StageError(f"{what} with values other than 0 (absorb), 1 (reflect), 2 (transmit)")

@@ -399,7 +399,7 @@ def test_mutants_are_made_and_a_plain_mistake_is_killed(tmp_path):
     found = {m.id: m for m in mutation.mutants(lesson, tree)}
     assert len(found) > 30 and len({m.path for m in found.values()}) > 10
     # Reflect when ξ ≥ P_R: the events' probabilities are swapped, a visible test fails.
-    flipped = found["russian_roulette+25: xi < p_reflect -> xi >= p_reflect"]
+    flipped = found["russian_roulette+31: xi < p_reflect -> xi >= p_reflect"]
     verdict = mutation.grade(lesson, tree, flipped, tmp_path)
     assert verdict.killed and verdict.by
     # An infinite loop is stopped by the time limit and counts as killed.
