@@ -194,9 +194,11 @@ def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np
 
     Notes
     -----
-    A scene's photon map also knows its photons' normals (``photon_map.normal``); photons
-    stored on a surface whose normal differs from ``n`` (``n_p · n ≤ 0.9``) are then left
-    out too. The irradiance alone, without ``ρ / π``, is
+    A scene's photon map also knows its photons' normals (``photon_map.normal``, None
+    otherwise). Then only the photons of the point's own surface count: those stored with
+    the point's normal (``n_p · n > 0.9``, not a wall beside it) and on its tangent plane
+    (``|(x_p − x) · n| ≤ 0.1 |x_p − x|``, not another sheet above it); the others are left
+    out of the sum, though they still count among the k nearest. The irradiance alone, without ``ρ / π``, is
     :func:`photonlab.render.estimate.irradiance_estimate`.
     """
     e, _ = irradiance_estimate(photon_map, position, normal, k, max_radius, filter, cone_k)

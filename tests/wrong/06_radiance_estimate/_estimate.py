@@ -23,6 +23,11 @@ def make(area="pi r2", drop_last=False, facing=True, radiance=True, r_from="rule
         use = found
         if facing:
             use = use & (np.einsum("mkj,mj->mk", photon_map.direction[safe], normal) < 0)
+        if getattr(photon_map, "normal", None) is not None:       # a scene's map: own surface only
+            offset = photon_map.position[safe] - position[:, None, :]
+            height = np.einsum("mkj,mj->mk", offset, normal)
+            use = use & (np.einsum("mkj,mj->mk", photon_map.normal[safe], normal) > 0.9)
+            use = use & (height**2 <= 0.01 * np.einsum("mkj,mkj->mk", offset, offset))
         d2 = np.where(found, dist2, 0.0)
         if filter == "cone":
             w = np.maximum(0, 1 - np.sqrt(d2) / (cone_k * np.sqrt(r2)[:, None]))

@@ -14,6 +14,10 @@ def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np
         d2, idx = dist2[i][ok], index[i][ok]
         r2 = d2.max() if ok.all() or not np.isfinite(max_radius) else max_radius**2
         front = photon_map.direction[idx] @ normal[i] < 0
+        if photon_map.normal is not None:
+            offset = photon_map.position[idx] - position[i]
+            front &= (photon_map.normal[idx] @ normal[i] > 0.9) & (
+                np.abs(offset @ normal[i]) <= 0.1 * np.linalg.norm(offset, axis=1))
         s = np.sqrt(d2 / r2)
         if filter == "cone":
             w = np.clip(1 - s / cone_k, 0, None) / (1 - 2 / (3 * cone_k))
