@@ -79,3 +79,21 @@ def date(scene, name, value):
     except (TypeError, ValueError):
         raise SceneError(f"scene {scene!r}: option {name} must be a date \"YYYY-MM-DD\" such as "
                          f"\"2026-06-21\", got {value!r}") from None
+
+
+def daylight_options(scene, given):
+    """The checked sun-and-sky options of a daylight scene (:mod:`.solar`, :mod:`.sky`).
+
+    The moment (``time``, ``date``), the place (``latitude``, ``longitude``, ``utc_offset``
+    in hours), the air's ``turbidity`` and whether to add the ``sky`` dome, taken from
+    ``given`` (the scene's options with its defaults filled in, :func:`check_options`).
+    """
+    return {
+        "time": time_of_day(scene, "time", given["time"]),
+        "date": date(scene, "date", given["date"]),
+        "latitude": number(scene, "latitude", given["latitude"], -90.0, 90.0),
+        "longitude": number(scene, "longitude", given["longitude"], -180.0, 180.0),
+        "utc_offset": number(scene, "utc_offset", given["utc_offset"], -14.0, 14.0),
+        "turbidity": number(scene, "turbidity", given["turbidity"], 1.7, 10.0),
+        "sky": boolean(scene, "sky", given["sky"]),
+    }
