@@ -272,6 +272,7 @@ def bench_crossover(sizes=(32, 64, 128, 256, 512, 1024), n_rays=100_000, seed=0,
         Approximate total triangle counts (the box alone has 32).
     n_rays : int, optional
     seed : int, optional
+        Seed of the rays; each size draws its own with ``seed + size``.
     repeat : int, optional
         Number of timed runs; the fastest counts.
 
@@ -317,6 +318,7 @@ def bench_batch_sizes(batch_sizes=(1, 10, 100, 1000, 100_000), n_triangles=100_0
     n_triangles : int, optional
         Size of the heightfield (see :func:`heightfield_mesh`).
     seed : int, optional
+        Seed of the heightfield; its rays use ``seed + 1``.
     repeat : int, optional
         Number of timed runs; the fastest counts.
 

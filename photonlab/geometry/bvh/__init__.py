@@ -158,23 +158,13 @@ class BVH:
             self._wide_box, self.node_lo[0], self.node_hi[0], self.scale)
 
     def intersect(self, origin, direction, t_max=None):
-        """Closest hit of each ray.
+        """Closest hit of each ray, found by walking the tree.
 
-        Parameters
-        ----------
-        origin : array_like, shape (N, 3)
-            Ray origins.
-        direction : array_like, shape (N, 3)
-            Ray directions, not necessarily normalised; ``t`` is in units of their length.
-        t_max : None, float or array_like, shape (N,), optional
-            Only hits with ``t < t_max`` count; ``None`` means no limit.
-
-        Returns
-        -------
-        t : ndarray, shape (N,), float64
-            Ray parameter of the closest hit; ``inf`` where the ray hits nothing.
-        index : ndarray, shape (N,), int64
-            Index of the triangle hit; ``-1`` where the ray hits nothing.
+        The query of :meth:`TriangleSet.intersect
+        <photonlab.geometry.triangles.TriangleSet.intersect>`, whose docstring gives the
+        parameters and results, only faster on a large mesh: the same rays ``origin``,
+        ``direction`` of shape (N, 3) and limit ``t_max`` give the same ``t`` of shape (N,)
+        (``inf`` for a miss) and triangle ``index`` of shape (N,) (``-1`` for a miss).
         """
         return self._cast(origin, direction, t_max, any_hit=False)
 
