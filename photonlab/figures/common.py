@@ -1,8 +1,18 @@
 """What the figure modules share: quality presets, timing, matplotlib set-up, projection.
 
-Every figure is a pure function ``make_<name>(out_path, quality) -> dict`` that writes its
-PNG (and perhaps sibling PNGs) and returns ``{"photons": ..., "seconds": ...}``. The helpers
-here keep those functions short and alike.
+Every figure is a pure function ``make_<name>(out_path, quality="final") -> dict``, its
+parameters the same for all (their docstrings do not repeat them):
+
+out_path : str or Path
+    The PNG to write; a figure of several files writes the others beside it
+    (:func:`sibling`).
+quality : {"draft", "final"}
+    The preset of :data:`PRESETS`: the lecture's photon counts and sizes, or fewer and
+    smaller for a quick draft.
+
+It returns what it measured: ``photons`` (how many it traced or drew) and ``seconds`` (its
+wall time), and what else its docstring's Returns lists. The helpers here keep those
+functions short and alike.
 """
 
 from __future__ import annotations

@@ -25,12 +25,6 @@ def make_point_light(out_path, quality="final"):
     in the cube ``[-1, 1]³``, kept inside the unit sphere); and histograms showing that the
     kept directions are uniform over the sphere (flat in ``cos θ`` and in ``φ``).
 
-    Parameters
-    ----------
-    out_path : str or Path
-        The PNG to write.
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
@@ -58,17 +52,8 @@ def make_point_light(out_path, quality="final"):
             ax.plot([0, d[0]], [0, d[1]], [0, d[2]], color=c, lw=0.6, alpha=0.55)
         ax.scatter(*direction.T, c=seg_color, s=6, depthshade=False)
         ax.scatter([0], [0], [0], color=COLORS["light"], s=120, edgecolor="k", zorder=5)
-        ax.set_box_aspect((1, 1, 1))
-        for setter in (ax.set_xlim, ax.set_ylim, ax.set_zlim):
-            setter(-1, 1)
-        ax.set_xticks([-1, 0, 1])
-        ax.set_yticks([-1, 0, 1])
-        ax.set_zticks([-1, 0, 1])
-        ax.set_xlabel("x")
-        ax.set_ylabel("y")
-        ax.set_zlabel("z")
-        fig.get_layout_engine().set(wspace=0.12)
-        ax.set_title("photons leaving the light\n(colour: height z)", fontsize=14)
+        _frame_3d(fig, ax, "photons leaving the light\n(colour: height z)", aspect=(1, 1, 1), xy_lim=(-1, 1),
+                  z_lim=(-1, 1), z_ticks=[-1, 0, 1])
 
         # The slide's loop, drawn: the same draws as rejection_sphere makes (2·random() − 1
         # per coordinate), with the test x² + y² + z² ≤ 1 that keeps a candidate.
@@ -115,11 +100,6 @@ def make_square_light(out_path, quality="final"):
     the square (uniform); and the histogram of their angle to the normal against the cosine
     law ``p(θ) = sin 2θ`` (and, dashed, the uniform hemisphere ``sin θ`` it is not).
 
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
@@ -155,19 +135,9 @@ def make_square_light(out_path, quality="final"):
         for a, b, c in zip(origin, end, colors):
             ax.plot([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=c, lw=0.6, alpha=0.6)
         ax.scatter(*origin.T, s=4, color="k")
-        ax.set_box_aspect((1.4, 1.4, 1))
-        ax.set_xlim(-1.2, 1.2)
-        ax.set_ylim(-1.2, 1.2)
-        ax.set_zlim(0.0, 1.05)
-        ax.set_xticks([-1, 0, 1])
-        ax.set_yticks([-1, 0, 1])
-        ax.set_zticks([0, 0.5, 1])
         ax.view_init(elev=18, azim=-60)
-        ax.set_xlabel("x")
-        ax.set_ylabel("y")
-        ax.set_zlabel("z")
-        fig.get_layout_engine().set(wspace=0.12)
-        ax.set_title("photons leaving the light\n(colour: cos θ, yellow = 1)", fontsize=14)
+        _frame_3d(fig, ax, "photons leaving the light\n(colour: cos θ, yellow = 1)", aspect=(1.4, 1.4, 1),
+                  xy_lim=(-1.2, 1.2), z_lim=(0.0, 1.05), z_ticks=[0, 0.5, 1])
 
         ax = fig.add_subplot(1, 3, 2)
         shown = o_hist[:2000]
@@ -194,6 +164,22 @@ def make_square_light(out_path, quality="final"):
         ax.set_ylim(0, 0.036)
         save_figure(fig, out_path, quality)
     return {"photons": n_rays + n_hist, "seconds": t["seconds"]}
+
+
+def _frame_3d(fig, ax, title, aspect, xy_lim, z_lim, z_ticks):
+    """Box, limits, ticks, axis names and title of the 3D panel of photons leaving the light."""
+    ax.set_box_aspect(aspect)
+    ax.set_xlim(*xy_lim)
+    ax.set_ylim(*xy_lim)
+    ax.set_zlim(*z_lim)
+    ax.set_xticks([-1, 0, 1])
+    ax.set_yticks([-1, 0, 1])
+    ax.set_zticks(z_ticks)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+    fig.get_layout_engine().set(wspace=0.12)
+    ax.set_title(title, fontsize=14)
 
 
 def _height_colors(z):

@@ -63,11 +63,6 @@ def make_surface_interactions(out_path, quality="final"):
     ``R_d``, ``R_s``), transmitted ones refract (``refract``). Bottom: the fraction of each
     fate over many photons against A, R_d, R_s and T.
 
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
@@ -159,11 +154,6 @@ def make_specular_reflection(out_path, quality="final"):
     white photons reflected by a copper-coloured mirror ball (cross-section); the reflected
     photons carry ``R_s Φ_i`` and so take the mirror's colour.
 
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
@@ -250,11 +240,6 @@ def make_russian_roulette(out_path, quality="final"):
     Right: the reflected power over many repetitions of the experiment: roulette scatters
     around the 200 W the simple way gives exactly, ``E{X} = p·0 + (1 − p)·E{X}/(1 − p)``.
 
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
@@ -321,11 +306,6 @@ def make_brdf_sampling(out_path, quality="final"):
     (cosine) or the specular (glossy lobe about the mirror direction) component. Middle: the
     number line of ``r`` and how many photons took each side. Right: the specular fraction
     measured for a sweep of weights against ``w2 / (w1 + w2)``.
-
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
 
     Returns
     -------

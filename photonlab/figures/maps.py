@@ -37,11 +37,6 @@ def make_two_maps(out_path, quality="final"):
     diffuse surface; the caustics map (``L S+ D`` paths) gathers under the glass ball and
     where the mirror ball throws light.
 
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
@@ -89,11 +84,6 @@ def make_two_maps(out_path, quality="final"):
 
 def make_box_global_photons(out_path, quality="final"):
     """The Box's global photons in a 3D view (pyvista, off screen), coloured by power.
-
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
 
     Returns
     -------

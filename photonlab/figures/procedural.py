@@ -108,15 +108,11 @@ def make_fractal_box(out_path, quality="final"):
     """The Box with fractal walls (163 840 triangles), 200 000 global and 50 000 caustic
     photons.
 
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
-        ``photons``, ``seconds``, ``size`` and ``triangles``.
+        ``photons``, ``seconds``, ``size`` (width, height) in pixels and ``triangles`` (the
+        scene's, fewer at draft quality).
     """
     with timer() as t:
         scene = _load("fractal_box", quality)
@@ -137,8 +133,8 @@ def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
 
     Parameters
     ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
+    out_path, quality
+        As every figure function (:mod:`.common`).
     rows : list of dict, optional
         Rows already measured by ``photon_cost_by_triangles`` (``photonlab bench scenes``
         passes its own); measured here otherwise.
@@ -150,7 +146,8 @@ def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
     Returns
     -------
     dict
-        ``photons`` (photons per scene), ``seconds`` and ``rows`` (the benchmark's rows).
+        ``photons`` (photons per scene), ``seconds``, ``rows`` and ``others`` (the benchmark's
+        rows).
     """
     import os
 
@@ -217,15 +214,10 @@ def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
 def make_matterhorn(out_path, quality="final"):
     """The Little Matterhorn: a fractal mountain landscape in afternoon sun and sky light.
 
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
-        ``photons``, ``seconds``, ``size`` and ``triangles``.
+        As :func:`make_fractal_box`.
     """
     with timer() as t:
         scene = _load("matterhorn", quality)
@@ -260,11 +252,6 @@ def _make_mies(out_path, quality, time_of_day):
 def make_mies_3pm(out_path, quality="final"):
     """The Mies house, a modernist glass pavilion, in the sun and sky of 3 pm (June).
 
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
@@ -276,11 +263,6 @@ def make_mies_3pm(out_path, quality="final"):
 
 def make_mies_6pm(out_path, quality="final"):
     """The Mies house at 6 pm: a lower, warmer sun from the west and longer shadows.
-
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
 
     Returns
     -------

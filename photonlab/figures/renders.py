@@ -122,15 +122,10 @@ def make_box(out_path, quality="final"):
     """The Box: the Cornell box shell with a mirror and a glass sphere, 200 000 global and
     50 000 caustic photons, all four terms.
 
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
-        ``photons``, ``seconds`` and ``size``.
+        ``photons``, ``seconds`` and ``size`` (width, height) in pixels.
     """
     return _simple("box", out_path, quality, size=showcase_size(quality), n_global=200_000, n_caustic=BOX_CAUSTIC)
 
@@ -138,14 +133,10 @@ def make_box(out_path, quality="final"):
 def make_cornell_box(out_path, quality="final"):
     """The Cornell box (two diffuse blocks, no specular surface, so no caustics map).
 
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
+        As :func:`make_box`.
     """
     return _simple("cornell", out_path, quality, size=showcase_size(quality), n_global=200_000, n_caustic=0)
 
@@ -155,14 +146,10 @@ def make_ambient_occlusion(out_path, quality="final"):
 
     The image holds visibility in [0, 1], shown as grey levels (white: unoccluded).
 
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
+        As :func:`make_box`, ``photons`` empty: ambient occlusion traces none.
     """
     from ..render.tonemap import save_png
 
@@ -185,11 +172,6 @@ def make_four_terms(out_path, quality="final"):
     term: ``<stem>_direct.png``, ``_specular``, ``_caustics``, ``_indirect``. All five use
     the exposure of the sum, so the terms compare: the caustic is as bright as it is in the
     full image, not stretched to fill the range.
-
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
 
     Returns
     -------
@@ -229,14 +211,10 @@ def make_indirect_illumination(out_path, quality="final"):
     Exposed on its own: the slide is about what the indirect term looks like, the colour
     bleeding from the red and green walls onto the white ones.
 
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
-
     Returns
     -------
     dict
+        As :func:`make_box`.
     """
     return _simple("cornell", out_path, quality, n_global=200_000, n_caustic=0, terms=("indirect",))
 
@@ -248,11 +226,6 @@ def make_box_indirect_irradiance(out_path, quality="final"):
     irradiance-cache record (where a final gather was made), projected with the scene's
     camera. Records cluster where irradiance changes quickly: in corners, along contact
     shadows and around the spheres.
-
-    Parameters
-    ----------
-    out_path : str or Path
-    quality : {"draft", "final"}
 
     Returns
     -------
