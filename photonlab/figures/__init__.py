@@ -43,6 +43,8 @@ class Figure:
         The lesson folder (``lessons/<lesson>``) that teaches what the figure shows.
     description : str
         One line: what the figure shows.
+    extra_files : tuple of str
+        The other files the function writes beside ``file``.
     """
 
     name: str
@@ -63,15 +65,24 @@ class Figure:
         return getattr(import_module(f"{__name__}.{self.module}"), f"make_{self.name}")
 
 
-def _fig(name, module, slides, lesson, description, extra=()):
+def _fig(name, module, slides, lesson, description):
+    """One row of :data:`FIGURES`: the figure writes ``<name>.png``, and also every other
+    file its slides show when ``slides`` maps slide titles to files (a list of titles: every
+    one shows ``<name>.png``)."""
     file = f"{name}.png"
     slides = {title: file for title in slides} if not isinstance(slides, dict) else slides
-    return Figure(name, module, file, slides, lesson, description, tuple(extra))
+    extra = tuple(f for f in dict.fromkeys(slides.values()) if f != file)
+    return Figure(name, module, file, slides, lesson, description, extra)
 
 
-from ..render.integrators import TERMS as _TERMS  # noqa: E402
+#: The slides of the four terms: the whole image, then each term alone in its own file
+#: (:data:`photonlab.render.integrators.TERMS`' order).
+_FOUR_TERMS_SLIDES = {"Rendering": "four_terms.png", "Direct Illumination": "four_terms_direct.png",
+                      "Specular Reflection": "four_terms_specular.png", "Caustics": "four_terms_caustics.png",
+                      "Indirect Illumination (term)": "four_terms_indirect.png"}
 
-#: Every figure of the lecture, in the lecture's order.
+#: Every figure of the lecture, in the lecture's order: name, module, slides, lesson, and
+#: what it shows.
 FIGURES = (
     _fig("ambient_occlusion", "renders", ["Ambient Occlusion"], "09_ambient_occlusion",
          "an ambient occlusion render of the Box"),
@@ -89,12 +100,8 @@ FIGURES = (
          "200 photons of 2 W against the ~100 photons of 2 W that survive R = 0.5"),
     _fig("brdf_sampling", "interactions", ["Sampling a BRDF"], "04_brdf",
          "choosing the diffuse or the specular component by r·(w1 + w2)"),
-    _fig("four_terms", "renders",
-         {"Rendering": "four_terms.png", "Direct Illumination": "four_terms_direct.png",
-          "Specular Reflection": "four_terms_specular.png", "Caustics": "four_terms_caustics.png",
-          "Indirect Illumination (term)": "four_terms_indirect.png"},
-         "07_four_terms", "the four terms of one image of the Box, each alone, at the full image's exposure",
-         extra=[f"four_terms_{t}.png" for t in _TERMS]),
+    _fig("four_terms", "renders", _FOUR_TERMS_SLIDES, "07_four_terms",
+         "the four terms of one image of the Box, each alone, at the full image's exposure"),
     _fig("box", "renders", ["Box"], "10_two_passes",
          "the Box: 200 000 global photons, 400 000 caustic photons (smooth caustics from the mirror ball)"),
     _fig("box_global_photons", "maps", ["Box: Global Photons"], "05_storage",
@@ -103,7 +110,8 @@ FIGURES = (
          "a Box whose walls are fractal surfaces, 200 000 global and 50 000 caustic photons"),
     _fig("fractal_box_cost", "procedural", ["Fractal Box: photon cost"], "10_two_passes",
          "photon-tracing cost against triangle count (log x)"),
-    _fig("cornell_box", "renders", ["Cornell Box"], "10_two_passes", "the Cornell box"),
+    _fig("cornell_box", "renders", ["Cornell Box"], "10_two_passes",
+         "the Cornell box"),
     _fig("indirect_illumination", "renders", ["Indirect Illumination"], "08_irradiance_caching",
          "indirect illumination alone, in the Cornell box"),
     _fig("matterhorn", "procedural", ["Little Matterhorn"], "10_two_passes",
