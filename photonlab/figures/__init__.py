@@ -71,7 +71,7 @@ def _fig(name, module, slides, lesson, description):
     one shows ``<name>.png``)."""
     file = f"{name}.png"
     slides = {title: file for title in slides} if not isinstance(slides, dict) else slides
-    extra = tuple(f for f in dict.fromkeys(slides.values()) if f != file)
+    extra = tuple(f for f in slides.values() if f != file)
     return Figure(name, module, file, slides, lesson, description, extra)
 
 
