@@ -186,6 +186,40 @@ def _(out, seed, ctx):
                f"{want_e[i].round(6).tolist()} is expected")
 
 
+def _tilted_record():
+    """A point with one record, tilted 0.2 rad and a little below it, placed so that the
+    record is behind the point by the mean of the two normals, (x − x_i) · (n + n_i)/2 > 0,
+    but in front of it by the record's normal alone, (x − x_i) · n_i < 0; and its mirror
+    image, in front by the mean normal and behind by the record's."""
+    a = 0.2
+    n_i = np.array([np.sin(a), 0.0, np.cos(a)])
+    point = np.zeros((2, 3))
+    normal = np.tile([0.0, 0.0, 1.0], (2, 1))
+    pos = np.array([[[0.05, 0.0, -0.0075]], [[-0.05, 0.0, 0.0075]]])
+    nrm = np.array([[n_i], [n_i]])
+    return point, normal, pos, nrm, np.full((2, 1), 0.5), np.full((2, 1, 3), 0.8)
+
+
+@SUITE.test("the in-front test takes the mean of the two normals, (x − x_i) · (n + n_i) / 2", points=1,
+            uses=("interpolate_irradiance",))
+def mean_normal(student, seed):
+    point, normal, pos, nrm, radius, irr = _tilted_record()
+    e, covered = student.interpolate_irradiance(point, normal, pos, nrm, irr, radius, A)
+    return {"E": e, "covered": covered}
+
+
+@mean_normal.judge
+def _(out, seed, ctx):
+    c = out["covered"]
+    if c.tolist() == [True, False]:
+        return "the record behind the point serves it, the one in front does not"
+    if c.tolist() == [False, True]:
+        raise Fail("the in-front test uses the record's normal alone, (x − x_i) · n_i: it is (x − x_i) · (n + n_i)/2, "
+                   "the mean of the point's and the record's normals")
+    raise Fail(f"covered is {c.tolist()} for a record tilted 0.2 rad behind the point (by (x − x_i) · (n + n_i)/2) "
+               "and its mirror image in front of it, where [True, False] is expected")
+
+
 @SUITE.test("a constant irradiance is reproduced exactly wherever the cache is valid", points=2,
             uses=("interpolate_irradiance",))
 def constant(student, seed):
