@@ -12,6 +12,8 @@ import time
 
 import numpy as np
 
+from .geometry import scene_geometry
+
 
 def format_table(rows, columns):
     """Rows of dicts as an aligned text table.
@@ -74,7 +76,7 @@ def bench_trace(repeats=5):
     rows = []
     for name in ("cornell", "box"):
         scene = load_scene(name)
-        scene.geometry  # build the acceleration structure outside the timing
+        scene_geometry(scene)  # build the acceleration structure outside the timing
         trace_photons(scene, 2000, rng=0)
         med, times, maps = _median_time(lambda: trace_photons(scene, 200_000, 0, rng=1), repeats)
         rows.append({"what": f"{name}: global pass, 200000 photons", "median_s": med,

@@ -25,11 +25,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import OptionError
+from .geometry import scene_geometry
 from .pipeline import Pipeline
-from .scenes.model import PointLight, SkyLight, SpotLight, SquareLight, SunLight
-from .stages.aiming import aim_at_spheres, aim_parallel
-from .render.surfaces import (AIR, glass_crossing, isotropic_density, open_density, open_side, spot_density,
-                              touching_planes)
+from .stages.media import AIR, glass_crossing
 from .stages.roulette import REFLECT, TRANSMIT
 
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
@@ -110,272 +108,210 @@ class PhotonMaps:
                 f"caustic_map={self.caustic_map!r}, bounces={self.bounces}{paths})")
 
 
-def _light_flux(scene, light):
-    if isinstance(light, SunLight):
-        return light.irradiance * np.pi * scene.bounding_sphere[1] ** 2
-    if isinstance(light, SkyLight):
-        return light.radiance * np.pi * scene.bounding_sphere[1] ** 2 * 2 * np.pi
-    return np.asarray(light.flux, dtype=float)
-
-
-def _emit(scene, pipeline, n, rng, aimed):
+def emit_photons(scene, pipeline, n, rng, aimed):
     """Emit ``n`` photons from the scene's lights, each chosen in proportion to its flux.
 
     Returns origin, direction, power (n, 3); with ``aimed`` the directions point at the
     specular objects' bounding spheres and the power carries the ``p / q`` correction.
+    Every light emits through the one interface of
+    :class:`~photonlab.scenes.model.Light`.
     """
     lights = list(scene.lights)
     if not lights:
         z = np.zeros((0, 3))
         return z, z, z
-    fluxes = np.array([_light_flux(scene, light) for light in lights])
+    fluxes = np.array([light.scene_flux(scene) for light in lights])
     weight = fluxes @ LUMINANCE
     if weight.sum() <= 0:
         weight = np.ones(len(fluxes))
     p_light = weight / weight.sum()
     counts = rng.multinomial(n, p_light) if len(fluxes) > 1 else np.array([n])
-    centers, radii = scene.specular_bounding_spheres
+    geom = scene_geometry(scene)
+    targets = scene.specular_bounding_spheres
     parts = []
-    for light, flux, p_l, n_l in zip(lights, fluxes, p_light, counts):
+    for light, p_l, n_l in zip(lights, p_light, counts):
         if n_l == 0:
             continue
-        if not aimed:
-            if isinstance(light, PointLight):
-                o, d, pw = pipeline.point_emission(light.position, flux, int(n_l), rng)
-                o, d, w = open_side(scene, light.position, d)
-                pw = pw * w[:, None]
-            elif isinstance(light, SquareLight):
-                o, d, pw = pipeline.square_emission(light.corner, light.edge_u, light.edge_v, flux, int(n_l), rng)
-            elif isinstance(light, SpotLight):
-                o, d, pw = pipeline.spot_emission(light.position, light.axis, light.cutoff_deg, flux, int(n_l), rng)
-                o, d, w = open_side(scene, light.position, d, *spot_density(light))
-                pw = pw * w[:, None]
-            elif isinstance(light, SkyLight):
-                c, r = scene.bounding_sphere
-                o, d, pw = pipeline.sky_emission(light.radiance, light.up, c, r, int(n_l), rng)
-            else:
-                c, r = scene.bounding_sphere
-                o, d, pw = pipeline.sun_emission(light.direction, light.irradiance, c, r, int(n_l), rng)
+        if aimed:
+            o, d, pw = light.emit_aimed(int(n_l), rng, targets, scene, geom)
         else:
-            o, d, pw = _emit_aimed(scene, light, flux, int(n_l), rng, centers, radii)
-        if isinstance(light, SquareLight):
-            # The quad may also be a surface (its material): start off it, on the side the
-            # photon leaves into, or the first cast may find the light itself at t ≈ 0.
-            o = scene.geometry.offset_origin(o, np.broadcast_to(light.normal, o.shape), d)
+            o, d, pw = light.emit(int(n_l), rng, pipeline, scene, geom)
         # Multinomial light choice: each photon stands for Φ_l / (N p_l), not Φ_l / n_l.
         parts.append((o, d, pw * (n_l / (n * p_l))))
     return tuple(np.concatenate([p[i] for p in parts]) for i in range(3))
 
 
-def _emit_aimed(scene, light, flux, n, rng, centers, radii):
-    if isinstance(light, SkyLight):
-        # The sky through mirrors and glass (L S+ D from the sky, as the Mies house's
-        # glass and pool need): directions as the unaimed sky's, uniform over the downward
-        # hemisphere, and for each one a start on the specular objects' projected disks.
-        from .stages.sampling import to_world, uniform_cone
+class _Batch:
+    """The photons of one batch in flight, one row per photon in every array.
 
-        uv = rng.random((n, 2))
-        direction = to_world(uniform_cone(uv[:, 0], uv[:, 1], 0.0), np.broadcast_to(-light.up, (n, 3)))
-        c, r = scene.bounding_sphere
-        origin, w = _aim_parallel_each(direction, c, r, centers, radii, rng)
-        return origin, direction, np.outer(w, flux / n)
-    if isinstance(light, SunLight):
-        c, r = scene.bounding_sphere
-        origin, w = aim_parallel(light.direction, c, r, centers, radii, n, rng)
-        direction = np.broadcast_to(light.direction, (n, 3)).copy()
-        power = np.outer(w, flux / n)
-        return origin, direction, power
-    if isinstance(light, SquareLight):
-        st = rng.random((n, 2))
-        origin = light.corner + st[:, :1] * light.edge_u + st[:, 1:] * light.edge_v
-    else:
-        origin = np.broadcast_to(light.position, (n, 3)).copy()
-    direction, q = aim_at_spheres(origin, centers, radii, rng)
-    if isinstance(light, PointLight):
-        p = np.full(n, 1.0 / (4 * np.pi))
-    elif isinstance(light, SpotLight):
-        cos_cut = np.cos(np.radians(light.cutoff_deg))
-        p = np.where(direction @ light.axis >= cos_cut, 1.0 / (2 * np.pi * (1 - cos_cut)), 0.0)
-    else:
-        p = np.maximum(direction @ light.normal, 0.0) / np.pi
-    if isinstance(light, (PointLight, SpotLight)) and len(touching_planes(scene, light.position)):
-        # A light on a wall sends its whole flux into the open side (see open_side).
-        density = (isotropic_density, "isotropic") if isinstance(light, PointLight) else spot_density(light)
-        p = open_density(scene, light.position, direction, *density)
-        origin, _, _ = open_side(scene, light.position, direction, *density)
-    return origin, direction, np.outer(p / q, flux / n)
-
-
-def _aim_parallel_each(direction, center, radius, centers, radii, rng):
-    """:func:`~photonlab.stages.aiming.aim_parallel` for a direction per photon.
-
-    Photon i crosses the disk of ``radius`` across ``direction[i]`` (density ``1 / (π R²)``
-    there); aimed, it starts on one of the disks the specular spheres project onto it,
-    picked in proportion to their area, with density q = Σ over the disks holding it.
-
-    Returns
-    -------
-    origin : ndarray of shape (n, 3)
-    weight : ndarray of shape (n,)
-        ``p / q``.
+    ``origin``, ``direction``, ``power``, ``index`` (the photon's number in its batch),
+    ``spec_b`` and ``diff_b`` (specular and diffuse bounces so far) and ``medium`` (the glass
+    it travels in) follow a photon for its whole path; each bounce adds what was found at
+    the surface hit (``point``, ``normal``, ``material``, ...). An attribute set to None is
+    not carried.
     """
-    from .stages.sampling import orthonormal_basis
 
-    n = len(direction)
-    t, b = orthonormal_basis(direction)
-    rel = centers - center
-    proj = np.stack([t @ rel.T, b @ rel.T], axis=2)  # (n, K, 2)
-    area = np.pi * radii**2
-    choice_p = area / area.sum()
-    pick = np.minimum((rng.random(n)[:, None] > np.cumsum(choice_p)).sum(axis=1), len(radii) - 1)
-    uv = rng.random((n, 2))
-    rr = radii[pick] * np.sqrt(uv[:, 0])
-    phi = 2 * np.pi * uv[:, 1]
-    rows = np.arange(n)
-    xy = proj[rows, pick] + np.stack([rr * np.cos(phi), rr * np.sin(phi)], axis=1)
-    inside = ((xy[:, None, :] - proj) ** 2).sum(axis=2) <= radii[None] ** 2 * (1 + 1e-12)
-    q = (inside * (choice_p / area)[None]).sum(axis=1)
-    origin = center + xy[:, :1] * t + xy[:, 1:] * b - 1.01 * radius * direction
-    return origin, (1.0 / (np.pi * radius**2)) / q
+    def __init__(self, **arrays):
+        self.__dict__.update(arrays)
+
+    def __len__(self):
+        return len(self.index)
+
+    def take(self, keep):
+        """The batch compacted to the photons where ``keep`` (bool (n,)) is True."""
+        return _Batch(**{k: (None if v is None else v[keep]) for k, v in vars(self).items()})
 
 
-def _trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths=None, max_rays=None,
-                 stats=None):
-    """Trace one batch of photons to the end of their paths.
+def _cast(geom, batch, paths):
+    """Cast the rays: each photon's next surface; the photons that leave the scene are dropped."""
+    hit = geom.intersect(batch.origin, batch.direction)
+    if paths is not None:
+        paths.record(batch.index, batch.origin, batch.direction, hit)
+    batch.point, batch.normal, batch.material, batch.primitive = hit.point, hit.normal, hit.material, hit.primitive
+    return batch if hit.hit.all() else batch.take(hit.hit)
+
+
+def _store(pipeline, geom, materials, batch, caustic, stored_photons):
+    """Store at diffuse surfaces (stage ``storage``): the global pass keeps every diffuse
+    hit, the caustic pass those at the end of an L S+ D path. Appends the stored photons'
+    (position, direction, power, index, normal, bounces, surface) to ``stored_photons``."""
+    batch.a_d = materials.diffuse[batch.material]
+    batch.cos = np.einsum("ij,ij->i", batch.direction, batch.normal)
+    batch.facing = np.where((batch.cos > 0)[:, None], -batch.normal, batch.normal)
+    to_global, to_caustic = pipeline.storage(batch.a_d, batch.spec_b, batch.diff_b)
+    stored = to_caustic if caustic else to_global
+    row = (batch.point, batch.direction, batch.power, batch.index, batch.facing, batch.spec_b + batch.diff_b)
+    if stored.all():
+        # Every hit stored (an all-diffuse scene): no gathers needed. The arrays are
+        # replaced later, never written in place, so keeping them is safe.
+        stored_photons.append(row + (geom.object[batch.primitive],))
+    elif stored.any():
+        stored_photons.append(tuple(a[stored] for a in row) + (geom.object[batch.primitive[stored]],))
+
+
+def _roulette(pipeline, materials, batch, rng, caustic, any_specular, any_dielectric):
+    """Russian roulette (stage ``roulette``): one uniform number per photon picks absorb,
+    reflect or transmit, with the Fresnel reflectance (stage ``fresnel``) at glass. Returns
+    the batch compacted to the photons that go on, with their ``event`` and power ``scale``."""
+    a_d, material = batch.a_d, batch.material
+    a_s = materials.specular[material] if any_specular else np.zeros_like(a_d)
+    reflectance = a_d + a_s
+    transmittance = np.zeros_like(reflectance)
+    glass = materials.ior[material] > 0 if any_dielectric else None
+    if glass is not None and glass.any():
+        eta_g, _ = glass_crossing(batch.medium[glass], material[glass], materials.ior)
+        f = pipeline.fresnel(np.abs(batch.cos[glass]), eta_g)
+        reflectance[glass] = f[:, None]
+        transmittance[glass] = 1.0 - f[:, None]
+
+    batch.event, batch.scale = pipeline.roulette(reflectance, transmittance, rng.random(len(batch)))
+    batch.a_s, batch.glass = a_s, glass
+    batch.origin = batch.primitive = None
+    live = batch.event != 0
+    if caustic:
+        # Only L S+ paths can still become caustic photons: at a purely diffuse surface
+        # (the only place a photon can be stored before any diffuse bounce) they end.
+        live &= a_s.max(axis=1) > 0 if glass is None else (a_s.max(axis=1) > 0) | glass
+    return batch if live.all() else batch.take(live)
+
+
+def _scatter(pipeline, materials, batch, rng):
+    """BRDF sampling (stage ``brdf``) for reflected photons, the mirror direction
+    (``reflect``) or refraction (``refract``) at glass. Returns the new directions, the
+    power scale and which bounces were specular; a refracted photon's ``medium`` changes."""
+    direction, facing, material, glass, scale = batch.direction, batch.facing, batch.material, batch.glass, batch.scale
+    if glass is None or not glass.any():
+        new_dir, s_r, specular = pipeline.brdf(direction, facing, batch.a_d, batch.a_s,
+                                               materials.weights[material], materials.exponent[material], rng)
+        return new_dir, scale * s_r, specular
+    new_dir = np.empty_like(direction)
+    specular = np.ones(len(batch), dtype=bool)
+    r = ~glass
+    if r.any():
+        d_r, s_r, spec_r = pipeline.brdf(direction[r], facing[r], batch.a_d[r], batch.a_s[r],
+                                         materials.weights[material[r]], materials.exponent[material[r]], rng)
+        new_dir[r] = d_r
+        scale[r] *= s_r
+        specular[r] = spec_r
+    m = glass & (batch.event == REFLECT)
+    if m.any():
+        new_dir[m] = pipeline.reflect(direction[m], facing[m])
+    t = glass & (batch.event == TRANSMIT)
+    if t.any():
+        eta, after = glass_crossing(batch.medium[t], material[t], materials.ior)
+        new_dir[t], total = pipeline.refract(direction[t], facing[t], eta)
+        # A photon sent on by total internal reflection stays where it was.
+        batch.medium[t] = np.where(total, batch.medium[t], after)
+    return new_dir, scale, specular
+
+
+def _survivors(geom, batch, new_dir, scale, specular, caustic):
+    """The survivors' power is scaled, the batch shrinks to them, and they leave their
+    surface along ``new_dir``: the batch of the next bounce."""
+    power = batch.power * scale
+    spec_b = batch.spec_b + specular
+    diff_b = batch.diff_b + ~specular
+    alive = (power[:, 0] > 0) | (power[:, 1] > 0) | (power[:, 2] > 0)
+    if caustic:
+        alive &= diff_b == 0
+    point, normal, index, medium = batch.point, batch.normal, batch.index, batch.medium
+    if not alive.all():
+        point, normal, new_dir, power = point[alive], normal[alive], new_dir[alive], power[alive]
+        index, spec_b, diff_b, medium = index[alive], spec_b[alive], diff_b[alive], medium[alive]
+    return _Batch(origin=geom.offset_origin(point, normal, new_dir), direction=new_dir, power=power, index=index,
+                  spec_b=spec_b, diff_b=diff_b, medium=medium)
+
+
+def trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths=None, max_rays=None,
+                stats=None):
+    """Trace one batch of photons to the end of their paths (the lecture's steps, one
+    function each: cast the rays, store at diffuse surfaces, Russian roulette, scatter,
+    compact to the survivors).
 
     Returns the stored photons' (position, direction, power, photon index, normal,
     bounces, surface), the number of bounces traced and the number of rays cast (bounces plus the
     photons that left the scene). The walk stops after ``max_bounces`` bounces, or once it
     has cast ``max_rays`` rays; ``stats["cut"]`` then counts the photons still in flight.
     """
-    geom = scene.geometry
+    geom = scene_geometry(scene)
     mats = scene.materials
-    index = np.arange(len(origin))
-    spec_b = np.zeros(len(origin), dtype=np.int32)
-    diff_b = np.zeros(len(origin), dtype=np.int32)
+    n = len(origin)
     # The glass each photon travels in (every light is in air): entering or leaving glass is
     # decided by this, not by the winding of the triangle hit.
-    medium = np.full(len(origin), AIR, dtype=np.int64)
-    out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc, out_srf = [], [], [], [], [], [], []
+    batch = _Batch(origin=origin, direction=direction, power=power, index=np.arange(n),
+                   spec_b=np.zeros(n, dtype=np.int32), diff_b=np.zeros(n, dtype=np.int32),
+                   medium=np.full(n, AIR, dtype=np.int64))
+    stored_photons = []
     bounces = rays = 0
     any_dielectric = bool(mats.is_dielectric.any())
     any_specular = bool((mats.specular.max(axis=1) > 0).any())
 
     for _ in range(max_bounces):
-        if len(origin) == 0 or (max_rays is not None and rays >= max_rays):
+        if len(batch) == 0 or (max_rays is not None and rays >= max_rays):
             break
-        hit = geom.intersect(origin, direction)
-        rays += len(origin)
-        if paths is not None:
-            paths.record(index, origin, direction, hit)
-        keep = hit.hit
-        if not keep.all():
-            origin, direction, power = origin[keep], direction[keep], power[keep]
-            index, spec_b, diff_b, medium = index[keep], spec_b[keep], diff_b[keep], medium[keep]
-            point, normal, material = hit.point[keep], hit.normal[keep], hit.material[keep]
-            primitive = hit.primitive[keep]
-        else:
-            point, normal, material, primitive = hit.point, hit.normal, hit.material, hit.primitive
-        n = len(origin)
-        if n == 0:
+        # "Photon tracing": photons are traced through the scene like rays.
+        rays += len(batch)
+        batch = _cast(geom, batch, paths)
+        if len(batch) == 0:
             break
-        bounces += n
-
-        a_d = mats.diffuse[material]
-        cos = np.einsum("ij,ij->i", direction, normal)
-        facing = np.where((cos > 0)[:, None], -normal, normal)
-        to_global, to_caustic = pipeline.storage(a_d, spec_b, diff_b)
-        stored = to_caustic if caustic else to_global
-        if stored.all():
-            # Every hit stored (an all-diffuse scene): no gathers needed. The arrays are
-            # replaced below, never written in place, so keeping them is safe.
-            out_pos.append(point)
-            out_dir.append(direction)
-            out_pow.append(power)
-            out_idx.append(index)
-            out_nrm.append(facing)
-            out_bnc.append(spec_b + diff_b)
-            out_srf.append(geom.object[primitive])
-        elif stored.any():
-            out_pos.append(point[stored])
-            out_dir.append(direction[stored])
-            out_pow.append(power[stored])
-            out_idx.append(index[stored])
-            out_nrm.append(facing[stored])
-            out_bnc.append((spec_b + diff_b)[stored])
-            out_srf.append(geom.object[primitive[stored]])
-
-        a_s = mats.specular[material] if any_specular else np.zeros_like(a_d)
-        reflectance = a_d + a_s
-        transmittance = np.zeros_like(reflectance)
-        glass = mats.ior[material] > 0 if any_dielectric else None
-        if glass is not None and glass.any():
-            eta_g, _ = glass_crossing(medium[glass], material[glass], mats.ior)
-            f = pipeline.fresnel(np.abs(cos[glass]), eta_g)
-            reflectance[glass] = f[:, None]
-            transmittance[glass] = 1.0 - f[:, None]
-
-        event, scale = pipeline.roulette(reflectance, transmittance, rng.random(n))
-        # Only the survivors go on: compact every array to them once, here.
-        live = event != 0
-        if caustic:
-            # Only L S+ paths can still become caustic photons: at a purely diffuse surface
-            # (the only place a photon can be stored before any diffuse bounce) they end.
-            live &= a_s.max(axis=1) > 0 if glass is None else (a_s.max(axis=1) > 0) | glass
-        if not live.all():
-            point, normal, direction, material = point[live], normal[live], direction[live], material[live]
-            cos, facing = cos[live], facing[live]
-            power, scale, event = power[live], scale[live], event[live]
-            index, spec_b, diff_b, medium = index[live], spec_b[live], diff_b[live], medium[live]
-            a_d, a_s = a_d[live], a_s[live]
-            glass = glass[live] if glass is not None else None
-        if len(point) == 0:
-            origin = point  # none left in flight
-            break
-
-        if glass is None or not glass.any():
-            new_dir, s_r, specular = pipeline.brdf(direction, facing, a_d, a_s, mats.weights[material],
-                                                   mats.exponent[material], rng)
-            scale = scale * s_r
-        else:
-            new_dir = np.empty_like(direction)
-            specular = np.ones(len(point), dtype=bool)
-            r = ~glass
-            if r.any():
-                d_r, s_r, spec_r = pipeline.brdf(direction[r], facing[r], a_d[r], a_s[r],
-                                                 mats.weights[material[r]], mats.exponent[material[r]], rng)
-                new_dir[r] = d_r
-                scale[r] *= s_r
-                specular[r] = spec_r
-            m = glass & (event == REFLECT)
-            if m.any():
-                new_dir[m] = pipeline.reflect(direction[m], facing[m])
-            t = glass & (event == TRANSMIT)
-            if t.any():
-                eta, after = glass_crossing(medium[t], material[t], mats.ior)
-                new_dir[t], total = pipeline.refract(direction[t], facing[t], eta)
-                # A photon sent on by total internal reflection stays where it was.
-                medium[t] = np.where(total, medium[t], after)
-
-        power = power * scale
-        spec_b = spec_b + specular
-        diff_b = diff_b + ~specular
-        alive = (power[:, 0] > 0) | (power[:, 1] > 0) | (power[:, 2] > 0)
-        if caustic:
-            alive &= diff_b == 0
-        if not alive.all():
-            point, normal, new_dir, power = point[alive], normal[alive], new_dir[alive], power[alive]
-            index, spec_b, diff_b, medium = index[alive], spec_b[alive], diff_b[alive], medium[alive]
-        origin = geom.offset_origin(point, normal, new_dir)
-        direction = new_dir
+        bounces += len(batch)
+        # "Surface interactions": the photon is stored (at diffuse surfaces) and ...
+        _store(pipeline, geom, mats, batch, caustic, stored_photons)
+        # ... absorbed (A), reflected (R) or transmitted (T), A + R + T = 1: "Russian roulette".
+        batch = _roulette(pipeline, mats, batch, rng, caustic, any_specular, any_dielectric)
+        if len(batch) == 0:
+            break  # none left in flight
+        # "Photon scattering", "Sampling a BRDF": the direction the photon goes on in.
+        new_dir, scale, specular = _scatter(pipeline, mats, batch, rng)
+        # The survivors carry their scaled power into the next bounce.
+        batch = _survivors(geom, batch, new_dir, scale, specular, caustic)
 
     if stats is not None:
-        stats["cut"] = stats.get("cut", 0) + len(origin)
-    if not out_pos:
+        stats["cut"] = stats.get("cut", 0) + len(batch)
+    if not stored_photons:
         z = np.zeros((0, 3))
         return (z, z, z, np.zeros(0, dtype=np.int64), z, np.zeros(0, np.int32), np.zeros(0, np.int64)), bounces, rays
-    return (tuple(np.concatenate(a) for a in (out_pos, out_dir, out_pow, out_idx, out_nrm, out_bnc, out_srf)),
-            bounces, rays)
+    return tuple(np.concatenate(a) for a in zip(*stored_photons)), bounces, rays
 
 
 class _PathRecorder:
@@ -421,14 +357,14 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
         bar = tqdm(total=target, unit="photon", desc=f"{'caustic' if caustic else 'global'} map",
                    leave=False)
     while stored < target and emitted < max_emitted and rays < max_rays:
-        o, d, pw = _emit(scene, pipeline, batch, rng, caustic)
+        o, d, pw = emit_photons(scene, pipeline, batch, rng, caustic)
         live = (pw[:, 0] > 0) | (pw[:, 1] > 0) | (pw[:, 2] > 0)
         if live.all():
             idx = np.arange(len(o))
         else:
             idx = np.flatnonzero(live)
             o, d, pw = o[idx], d[idx], pw[idx]
-        (pos, dirs, pow_, pidx, nrm, bnc, srf), nb, nr = _trace_batch(
+        (pos, dirs, pow_, pidx, nrm, bnc, srf), nb, nr = trace_batch(
             scene, pipeline, o, d, pw, rng, caustic, max_bounces,
             recorder if (recorder and emitted == 0) else None, max_rays - rays, stats)
         bounces += nb

@@ -280,10 +280,11 @@ def test_point_light_on_a_60_degree_edge_keeps_its_energy():
     the sphere (f = 1/6), each photon there carrying Φ / (f N): every photon stays in the room
     and the stored flux is Φ / (1 − ρ). A photon now adds K / f with probability f, so
     ``σ = Φ √((1 + ρ) / f − 1) / ((1 − ρ) √N)`` (1.6 % at N = 40 000), held to 4σ."""
-    from photonlab.render.surfaces import open_fraction, isotropic_density
+    from photonlab.geometry import scene_geometry
+    from photonlab.scenes.walls import isotropic_density, open_fraction
 
     scene = wedge_room([0.0, 0.0, 0.5])
-    f = open_fraction(scene, np.array([0.0, 0.0, 0.5]), isotropic_density, "isotropic")
+    f = open_fraction(scene, scene_geometry(scene), np.array([0.0, 0.0, 0.5]), isotropic_density, "isotropic")
     assert abs(f - 1 / 6) < 1e-12, f  # the open share in closed form: 60° / 360°
     g = trace_photons(scene, 40_000, 0, rng=11).global_map
     assert in_wedge(g.position, g.normal).all(), "photons stored outside the prism: light left it"
@@ -300,7 +301,7 @@ def test_point_light_on_a_60_degree_edge_lights_the_far_wall_with_six_times_its_
     photon adds Φ / (f N) with probability p = Ω / (4π), so ``σ = Φ √(p (1 − p) / N) / f``
     (0.4 % here), held to 4σ."""
     from photonlab.render.direct import irradiance_direct
-    from photonlab.tracer import _emit
+    from photonlab.tracer import emit_photons
 
     light = np.array([0.0, 0.0, 0.5])
     scene = wedge_room(light)
@@ -316,7 +317,7 @@ def test_point_light_on_a_60_degree_edge_lights_the_far_wall_with_six_times_its_
     from photonlab.pipeline import Pipeline
 
     n = 200_000
-    o, w, power = _emit(scene, Pipeline(), n, np.random.default_rng(5), False)
+    o, w, power = emit_photons(scene, Pipeline(), n, np.random.default_rng(5), False)
     live = power[:, 0] > 0
     assert (w[live] @ np.array([0.0, 1.0, 0.0]) > 0).all() and (w[live] @ np.array([np.sqrt(0.75), -0.5, 0]) > 0).all()
     t = d / (w @ out)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from photonlab.errors import SceneError
+from photonlab.geometry import scene_geometry
 from photonlab.scenes import load_scene
 from photonlab.scenes import generators
 from photonlab.scenes.procedural import fractal, fractal_box, matterhorn, mies, solar
@@ -119,7 +120,7 @@ def test_fractal_box_resolution_option_and_tracing():
     maps = trace_photons(scene, 3000, 500, rng=1)
     assert len(maps.global_map) == 3000 and len(maps.caustic_map) == 500
     # Photons land on all five rough walls.
-    idx = scene.intersect(maps.global_map.position - 1e-3 * maps.global_map.direction,
+    idx = scene_geometry(scene).intersect(maps.global_map.position - 1e-3 * maps.global_map.direction,
                           maps.global_map.direction).primitive
     walls = {scene.objects[o] for o in scene.triangle_object[idx[(idx >= 0) & (idx < len(scene.triangles))]]}
     assert set(fractal_box.WALLS) <= walls
@@ -182,7 +183,7 @@ def test_matterhorn_is_a_big_sunlit_peak_seen_from_its_foot():
     assert sun.direction[1] < -0.3
     cam = scene.camera
     # The camera stands above the ground and looks up at the summit.
-    down = scene.intersect(cam.position[None], np.array([[0.0, -1.0, 0.0]]))
+    down = scene_geometry(scene).intersect(cam.position[None], np.array([[0.0, -1.0, 0.0]]))
     assert down.hit[0] and 10 < down.t[0] < 1000
     to_peak = (peak - cam.position) / np.linalg.norm(peak - cam.position)
     assert to_peak @ cam.direction > np.cos(np.radians(20)) and cam.direction[1] > 0
@@ -252,7 +253,7 @@ def test_mies_house_has_closed_glass_panes_and_traces():
     # The camera is outside, at eye height, looking at the house.
     cam = scene.camera
     assert 1.4 < cam.position[1] < 2.0 and cam.position[2] > mies.PODIUM[3]
-    hit = scene.intersect(cam.position[None], cam.direction[None])
+    hit = scene_geometry(scene).intersect(cam.position[None], cam.direction[None])
     assert hit.hit[0] and hit.t[0] < 25
 
 
@@ -264,7 +265,9 @@ def test_mies_evening_sun_is_lower_warmer_and_casts_longer_shadows():
     ratio = [s.irradiance[0] / s.irradiance[2] for s in (sun_a, sun_e)]
     assert ratio[1] > ratio[0] * 1.2                               # redder
     assert sun_e.irradiance.sum() < sun_a.irradiance.sum()         # dimmer
-    f_a, f_e = mies.shadowed_fraction(afternoon), mies.shadowed_fraction(evening)
+    from photonlab.render.direct import shadowed_fraction
+
+    f_a, f_e = (shadowed_fraction(mies.sun_only(s), *mies.ground_points()) for s in (afternoon, evening))
     assert 0.0 < f_a < f_e and f_e > 1.5 * f_a                     # longer shadows
 
 

@@ -112,15 +112,15 @@ def test_aimed_caustic_photons_are_unbiased():
     # the same caustic power.
     from photonlab.pipeline import Pipeline
     from photonlab.scenes import load_scene
-    from photonlab.tracer import _emit, _trace_batch
+    from photonlab.tracer import emit_photons, trace_batch
 
     scene = load_scene("box")
     maps = trace_photons(scene, 0, 40_000, rng=5)
     aimed = maps.caustic_map.power.sum(axis=0)
     rng = np.random.default_rng(6)
     n = 400_000
-    o, d, p = _emit(scene, Pipeline(), n, rng, aimed=False)
-    (_, _, pw, *_), _, _ = _trace_batch(scene, Pipeline(), o, d, p, rng, True, 1000)
+    o, d, p = emit_photons(scene, Pipeline(), n, rng, aimed=False)
+    (_, _, pw, *_), _, _ = trace_batch(scene, Pipeline(), o, d, p, rng, True, 1000)
     unaimed = pw.sum(axis=0)
     # Standard error of the unaimed sum: photons carry equal power, count is ~Poisson.
     se = unaimed / np.sqrt(len(pw))

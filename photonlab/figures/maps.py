@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry import scene_geometry
+
 from pathlib import Path
 
 from .common import fit_png, new_figure, preset, project, save_figure, timer
@@ -25,7 +27,7 @@ def _visible_photons(scene, positions):
     to = positions - cam
     dist = np.linalg.norm(to, axis=1)
     direction = to / dist[:, None]
-    hit = scene.geometry.intersect(np.broadcast_to(cam, positions.shape).copy(), direction)
+    hit = scene_geometry(scene).intersect(np.broadcast_to(cam, positions.shape).copy(), direction)
     return hit.t >= dist - 2e-3 * scene.scale
 
 

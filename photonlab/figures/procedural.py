@@ -245,7 +245,8 @@ def _sun(scene):
 
 
 def _make_mies(out_path, quality, time_of_day):
-    from ..scenes.procedural.mies import shadowed_fraction
+    from ..render.direct import shadowed_fraction
+    from ..scenes.procedural.mies import ground_points, sun_only
 
     with timer() as t:
         scene = _load("mies", quality, time=time_of_day)
@@ -254,7 +255,7 @@ def _make_mies(out_path, quality, time_of_day):
     elevation, rgb = _sun(scene)
     return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1],
             "sun_elevation_deg": round(elevation, 1), "sun_rgb": [round(float(c), 1) for c in rgb],
-            "shadowed_fraction": round(float(shadowed_fraction(scene)), 3)}
+            "shadowed_fraction": round(float(shadowed_fraction(sun_only(scene), *ground_points())), 3)}
 
 
 def make_mies_3pm(out_path, quality="final"):

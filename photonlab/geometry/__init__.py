@@ -3,7 +3,8 @@
 - :mod:`.triangles` a brute-force kernel for small triangle sets (the Cornell box),
 - :mod:`.bvh` a bounding volume hierarchy for meshes of many triangles,
 - :mod:`.spheres` analytic spheres,
-- :class:`SceneGeometry` the closest hit over all of a scene's surfaces.
+- :class:`SceneGeometry` the closest hit over all of a scene's surfaces, built once per
+  scene by :func:`scene_geometry`.
 """
 
 from dataclasses import dataclass
@@ -39,6 +40,22 @@ class Hit:
     @property
     def hit(self):
         return self.primitive >= 0
+
+
+def scene_geometry(scene):
+    """The ray-casting structure of ``scene``: built on first use, then kept in its cache.
+
+    Parameters
+    ----------
+    scene : Scene
+
+    Returns
+    -------
+    SceneGeometry
+    """
+    if "geometry" not in scene._cache:
+        scene._cache["geometry"] = SceneGeometry(scene)
+    return scene._cache["geometry"]
 
 
 class SceneGeometry:

@@ -146,14 +146,16 @@ def voxel(scene, points, valid=None):
 
 def first_hits(scene, origin, direction):
     """Counts of the voxels where emitted photons first hit the scene (last bin: missed)."""
-    hit = scene.intersect(origin, direction)
+    from ..geometry import scene_geometry
+
+    hit = scene_geometry(scene).intersect(origin, direction)
     return np.bincount(voxel(scene, hit.point, hit.hit), minlength=VOXELS**3 + 1)
 
 
 def trace_indexed(scene, pipeline, n, rng, caustic=False, max_bounces=1000):
     """Emit ``n`` photons and trace them, keeping which photon stored each stored photon.
 
-    This is the tracer's own batch step (``photonlab.tracer._emit`` and ``_trace_batch``),
+    This is the tracer's own batch step (``photonlab.tracer.emit_photons`` and ``trace_batch``),
     the same code ``trace_photons`` runs for each batch.
 
     Returns
@@ -163,11 +165,11 @@ def trace_indexed(scene, pipeline, n, rng, caustic=False, max_bounces=1000):
     photon : ndarray of shape (S,) int
         The emitted photon each came from, in ``0 .. n-1``.
     """
-    from ..tracer import _emit, _trace_batch
+    from ..tracer import emit_photons, trace_batch
 
-    o, d, pw = _emit(scene, pipeline, n, rng, caustic)
+    o, d, pw = emit_photons(scene, pipeline, n, rng, caustic)
     live = np.flatnonzero(pw.max(axis=1) > 0)
-    stored, _, _ = _trace_batch(scene, pipeline, o[live], d[live], pw[live], rng, caustic, max_bounces)
+    stored, _, _ = trace_batch(scene, pipeline, o[live], d[live], pw[live], rng, caustic, max_bounces)
     # (position, direction, power, photon index, ...): later versions may append fields.
     pos, power, idx = stored[0], stored[2], stored[3]
     return pos, power, live[idx]
@@ -208,9 +210,7 @@ def path_statistics(scene, position, power, photon, n):
 
 
 def light_flux(scene, light):
-    from ..tracer import _light_flux
-
-    return _light_flux(scene, light)
+    return light.scene_flux(scene)
 
 
 def load_reference(name, scene):
@@ -273,7 +273,7 @@ def run_experiment(name, pipeline, n, rng, chunk=250_000):
     -------
     dict of ndarray
     """
-    from ..tracer import _emit
+    from ..tracer import emit_photons
 
     scene = experiment_scene(name)
     _, kind, _ = EXPERIMENTS[name]
@@ -282,7 +282,7 @@ def run_experiment(name, pipeline, n, rng, chunk=250_000):
     while done < n:
         m = min(chunk, n - done)
         if kind == "first_hit":
-            o, d, _ = _emit(scene, pipeline, m, rng, False)
+            o, d, _ = emit_photons(scene, pipeline, m, rng, False)
             stats = {"first": first_hits(scene, o, d), "n": np.array(m)}
         else:
             pos, power, photon = trace_indexed(scene, pipeline, m, rng, caustic=kind == "caustic")

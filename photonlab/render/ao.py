@@ -9,6 +9,7 @@ shades the surface as if it were lit by a uniform sky, darkening creases and con
 
 import numpy as np
 
+from ..geometry import scene_geometry
 from ..stages.sampling import cosine_hemisphere, to_world
 from ..stages.sampling import stratified_square
 
@@ -38,6 +39,6 @@ def ambient_occlusion(scene, point, normal, rng, n_rays=16, max_distance=None):
     st = stratified_square(m, n_rays, rng).reshape(-1, 2)
     nr = np.repeat(normal, n_rays, axis=0)
     d = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), nr)
-    o = scene.geometry.offset_origin(np.repeat(point, n_rays, axis=0), nr, d)
-    blocked = scene.geometry.occluded(o, d, float(max_distance))
+    o = scene_geometry(scene).offset_origin(np.repeat(point, n_rays, axis=0), nr, d)
+    blocked = scene_geometry(scene).occluded(o, d, float(max_distance))
     return (~blocked).reshape(m, n_rays).mean(axis=1)

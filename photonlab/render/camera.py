@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from ..geometry import scene_geometry
+
 
 def camera_frame(camera, width, height):
     """The camera's orthonormal frame and the image plane's half extents at distance one.
@@ -107,7 +109,7 @@ def adaptive_camera_rays(scene, width, height, spp, edge_spp, rng, rows=None):
     weight = np.full(len(pixel), 1.0 / spp)
     if edge_spp <= spp:
         return origin, direction, pixel, weight
-    geom = scene.geometry
+    geom = scene_geometry(scene)
     hit = geom.intersect(origin, direction)
     obj = np.where(hit.hit, geom.object[np.where(hit.hit, hit.primitive, 0)], -1).reshape(-1, spp)
     edge = (obj != obj[:, :1]).any(axis=1)

@@ -6,26 +6,44 @@ For a square light of radiance L_e and area A, sampled at points y with density 
     L_direct(x) = (ρ / π) · (A / S) Σ_s L_e V(x, y_s) cos θ_x cos θ_y / |x − y_s|²,
 
 with S samples stratified on an s × s grid over the light (less noise than S independent
-samples). Point and spot lights give ``Φ / (4π)`` (or ``Φ / (2π (1 − cos θ_c))`` inside a
-spot's cone) intensity over ``|x − y|²``; the sun gives ``E cos θ_x``.
+samples; the stage :func:`photonlab.stages.direct.direct_irradiance`). Point and spot
+lights give ``Φ / (4π)`` (or ``Φ / (2π (1 − cos θ_c))`` inside a spot's cone) intensity over
+``|x − y|²``; the sun gives ``E cos θ_x``. Each light does its own sampling
+(:meth:`photonlab.scenes.model.Light.direct_irradiance`); this module casts its shadow rays.
 """
 
 import numpy as np
 
-from ..scenes.model import PointLight, SpotLight, SquareLight, SunLight
+from ..geometry import scene_geometry
+from ..pipeline import Pipeline
+from ..stages import direct as direct_stages
 from ..stages.sampling import stratified_square  # noqa: F401  (re-exported)
-from .surfaces import isotropic_density, open_density, spot_density
 
 
-def _visible(scene, point, normal, to_light, distance):
-    geom = scene.geometry
-    origin = geom.offset_origin(point, normal, to_light)
-    # Stop just short of the light so its own surface does not shadow it: a relative
-    # margin, far above the rounding of t and far below any gap between a wall and a light.
-    return ~geom.occluded(origin, to_light, distance * (1 - 1e-6))
+def shadow_rays(geom):
+    """``visible(origin, direction, distance) -> bool`` for the scene of ``geom``.
+
+    The rays start at the origins given (already off their surfaces) and stop just short of
+    ``distance``, so a light's own surface does not shadow it: a relative margin, far above
+    the rounding of t and far below any gap between a wall and a light.
+    """
+    def visible(origin, direction, distance):
+        return ~geom.occluded(origin, direction, distance * (1 - 1e-6))
+    return visible
 
 
-def irradiance_direct(scene, point, normal, rng, light_samples=4):
+class _Stages:
+    """The pipeline's stages, and the reference one for any the pipeline does not hold."""
+
+    def __init__(self, pipeline):
+        self.pipeline = pipeline
+
+    def __getattr__(self, name):
+        found = getattr(self.pipeline, name, None)
+        return found if found is not None else getattr(direct_stages, name)
+
+
+def irradiance_direct(scene, point, normal, rng, light_samples=4, pipeline=None):
     """Irradiance from the lights at each point, shadow rays included.
 
     Parameters
@@ -36,6 +54,8 @@ def irradiance_direct(scene, point, normal, rng, light_samples=4):
     rng : numpy.random.Generator
     light_samples : int
         Shadow rays per point for each square light.
+    pipeline : Pipeline, optional
+        The stages to sample the lights with; the reference stages by default.
 
     Returns
     -------
@@ -46,49 +66,43 @@ def irradiance_direct(scene, point, normal, rng, light_samples=4):
     e = np.zeros((m, 3))
     if m == 0:
         return e
+    geom = scene_geometry(scene)
+    stages = _Stages(pipeline if pipeline is not None else Pipeline())
+    # Off the surface once, to the lit side: every shadow ray leaves into it.
+    origin = geom.offset_origin(point, normal, normal)
+    visible = shadow_rays(geom)
     for light in scene.lights:
-        if isinstance(light, SquareLight):
-            st = stratified_square(m, light_samples, rng).reshape(-1, 2)
-            p = np.repeat(point, light_samples, axis=0)
-            nrm = np.repeat(normal, light_samples, axis=0)
-            y = light.corner + st[:, :1] * light.edge_u + st[:, 1:] * light.edge_v
-            d = y - p
-            dist = np.linalg.norm(d, axis=1)
-            w = d / dist[:, None]
-            cos_x = np.einsum("ij,ij->i", w, nrm)
-            cos_y = -(w @ light.normal)
-            ok = (cos_x > 0) & (cos_y > 0)
-            g = np.zeros(len(p))
-            if ok.any():
-                vis = _visible(scene, p[ok], nrm[ok], w[ok], dist[ok])
-                g[ok] = vis * cos_x[ok] * cos_y[ok] / dist[ok] ** 2
-            e += (light.area / light_samples) * g.reshape(m, light_samples).sum(axis=1)[:, None] * light.radiance
-        elif isinstance(light, (PointLight, SpotLight)):
-            d = light.position - point
-            dist = np.linalg.norm(d, axis=1)
-            w = d / dist[:, None]
-            cos_x = np.einsum("ij,ij->i", w, normal)
-            # Intensity over flux, the density of the light's directions; a light on a wall
-            # shines all of its flux into the open side (surfaces.open_side).
-            if isinstance(light, PointLight):
-                density = (isotropic_density, "isotropic")
-            else:
-                density = spot_density(light)
-            intensity = np.outer(open_density(scene, light.position, -w, *density), light.flux)
-            ok = cos_x > 0
-            g = np.zeros(m)
-            if ok.any():
-                g[ok] = _visible(scene, point[ok], normal[ok], w[ok], dist[ok]) * cos_x[ok] / dist[ok] ** 2
-            e += intensity * g[:, None]
-        elif isinstance(light, SunLight):
-            w = np.broadcast_to(-light.direction, (m, 3))
-            cos_x = normal @ -light.direction
-            ok = cos_x > 0
-            g = np.zeros(m)
-            if ok.any():
-                far = np.full(int(ok.sum()), 4 * scene.scale)
-                g[ok] = _visible(scene, point[ok], normal[ok], np.ascontiguousarray(w[ok]), far) * cos_x[ok]
-            e += g[:, None] * light.irradiance
-        elif hasattr(light, "irradiance_at"):
-            e += light.irradiance_at(scene, point, normal, rng, light_samples)
+        e += light.direct_irradiance(origin, normal, visible, light_samples, rng, stages, scene, geom)
     return e
+
+
+def shadowed_fraction(scene, points, normals, rng=0, threshold=0.5):
+    """Fraction of the points in shadow (``mies.ground_points`` in ``mies.sun_only(scene)``).
+
+    A point is in shadow when its direct irradiance (:func:`irradiance_direct`, one shadow
+    ray per light) is below ``threshold`` times what it would receive with nothing in the
+    way (``E_sun · cos θ`` for the sun).
+
+    Parameters
+    ----------
+    scene : Scene
+    points, normals : ndarray of shape (n, 3)
+    rng : int or numpy.random.Generator
+    threshold : float
+
+    Returns
+    -------
+    float
+    """
+    rng = np.random.default_rng(rng)
+    e = irradiance_direct(scene, points, normals, rng, light_samples=1)
+    geom = scene_geometry(scene)
+    stages = _Stages(Pipeline())
+    origin = geom.offset_origin(points, normals, normals)
+
+    def unblocked(origin, direction, distance):
+        return np.ones(len(origin), dtype=bool)
+    full = sum(light.direct_irradiance(origin, normals, unblocked, 1, rng, stages, scene, geom)
+               for light in scene.lights)
+    lum = np.array([0.2126, 0.7152, 0.0722])
+    return float(np.mean(e @ lum < threshold * (full @ lum)))

@@ -16,6 +16,7 @@ or a caustic at x, both computed elsewhere).
 
 import numpy as np
 
+from ..geometry import scene_geometry
 from ..photonmap import PhotonMap
 from ..stages.sampling import cosine_hemisphere, to_world
 from ..stages.scattering import fresnel, reflect, refract
@@ -161,7 +162,7 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
         st = stratified_square(k, n_rays, rng).reshape(-1, 2)
         nr = np.repeat(n, n_rays, axis=0)
         d = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), nr)
-        o = scene.geometry.offset_origin(np.repeat(p, n_rays, axis=0), nr, d)
+        o = scene_geometry(scene).offset_origin(np.repeat(p, n_rays, axis=0), nr, d)
         radiance, first_t, first_n = _gather_radiance(scene, o, d, precomputed, rng, max_specular, environment)
         e[s:s + k] = np.pi * radiance.reshape(k, n_rays, 3).mean(axis=1)
         inv_d[s:s + k] = (1.0 / first_t).reshape(k, n_rays).sum(axis=1)
@@ -178,7 +179,7 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
 
 
 def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, environment):
-    geom, mats = scene.geometry, scene.materials
+    geom, mats = scene_geometry(scene), scene.materials
     n = len(origin)
     out = np.zeros((n, 3))
     weight = np.ones((n, 3))

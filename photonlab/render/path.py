@@ -14,6 +14,7 @@ Unbiased and noisy where photon mapping is biased and smooth. Each eye path:
 
 import numpy as np
 
+from ..geometry import scene_geometry
 from ..stages.sampling import cosine_hemisphere, phong_lobe, to_world
 from ..stages.scattering import fresnel, reflect, refract
 from .direct import irradiance_direct
@@ -36,7 +37,7 @@ def trace_paths(scene, origin, direction, rng, max_depth=64, environment=None):
     -------
     ndarray of shape (N, 3)
     """
-    geom, mats = scene.geometry, scene.materials
+    geom, mats = scene_geometry(scene), scene.materials
     n = len(origin)
     out = np.zeros((n, 3))
     rows = np.arange(n)

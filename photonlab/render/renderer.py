@@ -27,6 +27,7 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from ..errors import OptionError
+from ..geometry import scene_geometry
 
 TERMS = ("direct", "specular", "caustics", "indirect")
 METHODS = ("photon", "global", "path", "ao")
@@ -212,7 +213,7 @@ def _band(task):
         from .ao import ambient_occlusion
         from .surfaces import facing_normal
 
-        hit = scene.geometry.intersect(origin, direction)
+        hit = scene_geometry(scene).intersect(origin, direction)
         ok = hit.hit
         n = facing_normal(hit.normal[ok], direction[ok])
         vis = timed("ao", ambient_occlusion, scene, hit.point[ok], n, rng, s.ao_rays, s.ao_distance * scene.scale)
@@ -400,7 +401,7 @@ def render(scene, settings=None, *, maps=None, progress=False, **options):
     timings = {}
     caught = []
     seeds = np.random.SeedSequence(settings.seed).spawn(2)
-    scene.geometry  # build the acceleration structure once, before any fork
+    scene_geometry(scene)  # build the acceleration structure once, before any fork
     t_all = time.perf_counter()
     if maps is None and settings.method in ("photon", "global"):
         t0 = time.perf_counter()

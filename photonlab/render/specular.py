@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..geometry import scene_geometry
 from ..stages.sampling import phong_lobe, to_world
 from ..stages.scattering import fresnel, reflect, refract
 from .surfaces import AIR, emitted_radiance, environment_radiance, facing_normal, glass_crossing, has_environment
@@ -91,7 +92,7 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
         Light sources seen along the rays, already weighted by throughput; ``sky`` marks
         the sky seen by rays that leave the scene.
     """
-    geom, mats = scene.geometry, scene.materials
+    geom, mats = scene_geometry(scene), scene.materials
     parts = []
     em_pix, em_rad, em_depth, em_sky = [], [], [], []
     depth = np.zeros(len(origin), dtype=int)

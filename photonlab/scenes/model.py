@@ -20,6 +20,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..stages.aiming import aim_at_spheres, aim_parallel, aim_parallel_each
+from ..stages.sampling import cosine_hemisphere, stratified_square, to_world, uniform_cone
+from .walls import isotropic_density, open_density, open_side, touching_planes
+
 
 @dataclass(frozen=True)
 class Materials:
@@ -84,17 +88,141 @@ def check_reflectance(materials):
                           "0.99 (real mirrors reflect about 0.95)", RuntimeWarning, stacklevel=4)
 
 
+class Light:
+    """The interface every light shares; the tracer and the renderer call only this.
+
+    A light is data (its fields) and four things the two passes ask of it:
+
+    - :meth:`scene_flux`, the RGB power Φ it sends into the scene (photons are shared
+      among lights in proportion to it);
+    - :meth:`emit`, photons for the global pass, by the pipeline's emission stage
+      (slide "Photon emission");
+    - :meth:`emit_aimed`, photons aimed at the specular objects for the caustic pass
+      (:mod:`photonlab.stages.aiming`), their power carrying the ``p / q`` correction;
+    - :meth:`direct_irradiance`, the first integral of the rendering equation by shadow
+      rays (slide "Direct illumination").
+
+    ``scene`` and ``geom`` (the scene's ray caster, :func:`photonlab.geometry.scene_geometry`)
+    are handed in by the caller, so the scenes layer imports nothing above it. The rest of
+    the interface has defaults for lights that are not surfaces or a sky: no points in the
+    scene's bounds, no surface (``material`` None), no radiance seen along rays. A new kind
+    of light is one new subclass.
+    """
+
+    #: The material of the surface the light also is (its triangles in the scene), or None.
+    material = None
+    #: A light that rays leaving the scene see (the sky).
+    environment = False
+
+    def scene_flux(self, scene):
+        """ndarray of shape (3,): the RGB flux Φ (W) the light sends into ``scene``."""
+        return np.asarray(self.flux, dtype=float)
+
+    def emit(self, n, rng, stages, scene, geom):
+        """``n`` photons of the global pass: origin, direction, power, each (n, 3).
+
+        The power of the photons adds up to :meth:`scene_flux` (``Φ / n`` each, the slide's
+        photon power). ``stages`` is the tracer's :class:`~photonlab.pipeline.Pipeline`.
+        """
+        raise NotImplementedError(f"{type(self).__name__} does not emit photons")
+
+    def emit_aimed(self, n, rng, targets, scene, geom):
+        """``n`` caustic photons aimed at ``targets`` = (centers (K, 3), radii (K,)), the
+        specular objects' bounding spheres: origin, direction, power (n, 3), the power
+        ``p / q · Φ / n`` for the light's own density p and the aiming density q."""
+        raise NotImplementedError(f"{type(self).__name__} does not emit caustic photons")
+
+    def direct_irradiance(self, point, normal, visible, n_samples, rng, stages, scene, geom):
+        """Irradiance E (m, 3) from this light at shading points (m, 3) with unit normals.
+
+        ``point`` is already off its surface; ``visible(origin (K, 3), direction (K, 3) unit,
+        distance (K,)) -> (K,) bool`` casts the shadow rays from the origins it is given.
+        ``n_samples`` is the shadow rays per point for lights that are sampled.
+        """
+        raise NotImplementedError(f"{type(self).__name__} gives no direct light")
+
+    @property
+    def extent(self):
+        """ndarray of shape (k, 3): points of the light that the scene's bounds hold."""
+        return np.zeros((0, 3))
+
+    @property
+    def triangles(self):
+        """ndarray of shape (k, 3, 3): the light's own surface, if it is one."""
+        return np.zeros((0, 3, 3))
+
+    def radiance_seen(self, origin, direction, hit):
+        """Radiance (N, 3) emitted towards rays whose first hit is ``hit``: none."""
+        return np.zeros((len(direction), 3))
+
+    def radiance_towards(self, direction):
+        """Radiance (N, 3) seen along rays that leave the scene along ``direction``: none."""
+        return np.zeros((len(direction), 3))
+
+
+class _PointSource(Light):
+    """What point and spot lights share: photons from one position, turned away from the
+    walls the light lies on (:mod:`.walls`), and direct light ``I(ω) cos θ_x / r²``."""
+
+    def density(self):
+        """(density, key): the light's own density of directions (per steradian), a
+        function of unit directions (m, 3), and a name for it in the walls' cache."""
+        raise NotImplementedError
+
+    @property
+    def extent(self):
+        return np.asarray(self.position, dtype=float)[None]
+
+    def _into_open_side(self, origin, direction, power, scene, geom):
+        # A light on a wall shines all of its flux into the open side (walls.open_side).
+        origin, direction, w = open_side(scene, geom, self.position, direction, *self.density())
+        return origin, direction, power * w[:, None]
+
+    def emit_aimed(self, n, rng, targets, scene, geom):
+        origin = np.broadcast_to(self.position, (n, 3)).copy()
+        direction, q = aim_at_spheres(origin, *targets, rng)
+        density = self.density()
+        p = density[0](direction)
+        if len(touching_planes(scene, geom, self.position)):
+            # A light on a wall sends its whole flux into the open side (see open_side).
+            p = open_density(scene, geom, self.position, direction, *density)
+            origin, _, _ = open_side(scene, geom, self.position, direction, *density)
+        return origin, direction, np.outer(p / q, self.scene_flux(scene) / n)
+
+    def direct_irradiance(self, point, normal, visible, n_samples, rng, stages, scene, geom):
+        m = len(point)
+        d = self.position - point
+        dist = np.linalg.norm(d, axis=1)
+        w = d / dist[:, None]
+        cos_x = np.einsum("ij,ij->i", w, normal)
+        # Intensity over flux is the density of the light's directions; a light on a wall
+        # shines all of its flux into the open side (walls.open_side).
+        intensity = np.outer(open_density(scene, geom, self.position, -w, *self.density()), self.flux)
+        ok = cos_x > 0
+        g = np.zeros(m)
+        if ok.any():
+            g[ok] = visible(point[ok], w[ok], dist[ok]) * cos_x[ok] / dist[ok] ** 2
+        return intensity * g[:, None]
+
+
 @dataclass(frozen=True)
-class PointLight:
+class PointLight(_PointSource):
     """An isotropic point light of RGB ``flux`` (W) at ``position`` (3,)."""
 
     position: np.ndarray
     flux: np.ndarray
     name: str = "point"
 
+    def density(self):
+        return isotropic_density, "isotropic"
+
+    def emit(self, n, rng, stages, scene, geom):
+        o, d, pw = stages.point_emission(self.position, self.scene_flux(scene), n, rng)
+        return self._into_open_side(o, d, pw, scene, geom)
+
 
 @dataclass(frozen=True)
-class SpotLight:
+class SpotLight(_PointSource):
     """A point light that emits uniformly into a cone of half-angle ``cutoff_deg``.
 
     ``flux`` is the RGB power leaving the light, all of it inside the cone.
@@ -106,9 +234,22 @@ class SpotLight:
     flux: np.ndarray
     name: str = "spot"
 
+    def density(self):
+        """Uniform in the cone, ``1 / (2π (1 − cos θ_c))`` per steradian."""
+        cos_cut = np.cos(np.radians(self.cutoff_deg))
+        axis = self.axis
+
+        def density(w):
+            return np.where(w @ axis >= cos_cut, 1.0 / (2 * np.pi * (1 - cos_cut)), 0.0)
+        return density, ("spot", tuple(np.asarray(axis, float)), float(self.cutoff_deg))
+
+    def emit(self, n, rng, stages, scene, geom):
+        o, d, pw = stages.spot_emission(self.position, self.axis, self.cutoff_deg, self.scene_flux(scene), n, rng)
+        return self._into_open_side(o, d, pw, scene, geom)
+
 
 @dataclass(frozen=True)
-class SquareLight:
+class SquareLight(Light):
     """A one-sided Lambertian parallelogram ``corner + s·edge_u + t·edge_v``, s, t in [0, 1].
 
     It emits constant RGB ``radiance`` to the side of ``normal = edge_u × edge_v``; its flux
@@ -142,9 +283,59 @@ class SquareLight:
         c, u, v = self.corner, self.edge_u, self.edge_v
         return np.array([c, c + u, c + u + v, c + v])
 
+    @property
+    def extent(self):
+        return self.vertices
+
+    @property
+    def triangles(self):
+        """ndarray of shape (2, 3, 3): the quad as two triangles, if it is a surface."""
+        if self.material is None:
+            return super().triangles
+        q = self.vertices
+        return np.array([[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+
+    def _off_the_quad(self, origin, direction, geom):
+        # The quad may also be a surface (its material): start off it, on the side the
+        # photon leaves into, or the first cast may find the light itself at t ≈ 0.
+        return geom.offset_origin(origin, np.broadcast_to(self.normal, origin.shape), direction)
+
+    def emit(self, n, rng, stages, scene, geom):
+        o, d, pw = stages.square_emission(self.corner, self.edge_u, self.edge_v, self.flux, n, rng)
+        return self._off_the_quad(o, d, geom), d, pw
+
+    def emit_aimed(self, n, rng, targets, scene, geom):
+        st = rng.random((n, 2))
+        origin = self.corner + st[:, :1] * self.edge_u + st[:, 1:] * self.edge_v
+        direction, q = aim_at_spheres(origin, *targets, rng)
+        # The light's own density of directions: cos θ / π (Lambertian).
+        p = np.maximum(direction @ self.normal, 0.0) / np.pi
+        return self._off_the_quad(origin, direction, geom), direction, np.outer(p / q, self.flux / n)
+
+    def direct_irradiance(self, point, normal, visible, n_samples, rng, stages, scene, geom):
+        return stages.direct_irradiance(point, normal, self.corner, self.edge_u, self.edge_v, self.radiance,
+                                        visible, n_samples, rng)
+
+    def radiance_seen(self, origin, direction, hit):
+        """Radiance ``L_e`` towards the rays whose first hit is this light's front."""
+        out = np.zeros((len(direction), 3))
+        n = self.normal
+        denom = direction @ n
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = ((self.corner - origin) @ n) / denom
+        p = origin + direction * t[:, None] - self.corner
+        eu, ev = self.edge_u, self.edge_v
+        s = p @ eu / (eu @ eu)
+        r = p @ ev / (ev @ ev)
+        # Within a hair of the first hit: the light itself, not a light behind a wall.
+        sees = (denom < 0) & (s >= 0) & (s <= 1) & (r >= 0) & (r <= 1) & (t > 0)
+        sees &= ~hit.hit | (t <= hit.t * (1 + 1e-6))
+        out[sees] += self.radiance
+        return out
+
 
 @dataclass(frozen=True)
-class SunLight:
+class SunLight(Light):
     """A directional light: parallel photons travelling along ``direction`` (unit, 3,).
 
     ``irradiance`` (3,) is the RGB power per unit area on a surface facing the sun. Photons
@@ -156,9 +347,34 @@ class SunLight:
     irradiance: np.ndarray
     name: str = "sun"
 
+    def scene_flux(self, scene):
+        return self.irradiance * np.pi * scene.bounding_sphere[1] ** 2
+
+    def emit(self, n, rng, stages, scene, geom):
+        c, r = scene.bounding_sphere
+        return stages.sun_emission(self.direction, self.irradiance, c, r, n, rng)
+
+    def emit_aimed(self, n, rng, targets, scene, geom):
+        c, r = scene.bounding_sphere
+        origin, w = aim_parallel(self.direction, c, r, *targets, n, rng)
+        direction = np.broadcast_to(self.direction, (n, 3)).copy()
+        return origin, direction, np.outer(w, self.scene_flux(scene) / n)
+
+    def direct_irradiance(self, point, normal, visible, n_samples, rng, stages, scene, geom):
+        """``E cos θ_x`` where the shadow ray towards the sun leaves the scene."""
+        m = len(point)
+        w = np.broadcast_to(-self.direction, (m, 3))
+        cos_x = normal @ -self.direction
+        ok = cos_x > 0
+        g = np.zeros(m)
+        if ok.any():
+            far = np.full(int(ok.sum()), 4 * scene.scale)
+            g[ok] = visible(point[ok], np.ascontiguousarray(w[ok]), far) * cos_x[ok]
+        return g[:, None] * self.irradiance
+
 
 @dataclass(frozen=True)
-class SkyLight:
+class SkyLight(Light):
     """A sky dome over the upper hemisphere (``up`` (3,) is the zenith).
 
     Uniform by default: RGB ``radiance`` from every direction above the horizon. With a
@@ -175,6 +391,25 @@ class SkyLight:
     name: str = "sky"
     distribution: object = None
 
+    environment = True
+
+    def scene_flux(self, scene):
+        return self.radiance * np.pi * scene.bounding_sphere[1] ** 2 * 2 * np.pi
+
+    def emit(self, n, rng, stages, scene, geom):
+        c, r = scene.bounding_sphere
+        return stages.sky_emission(self.radiance, self.up, c, r, n, rng)
+
+    def emit_aimed(self, n, rng, targets, scene, geom):
+        # The sky through mirrors and glass (L S+ D from the sky, as the Mies house's
+        # glass and pool need): directions as the unaimed sky's, uniform over the downward
+        # hemisphere, and for each one a start on the specular objects' projected disks.
+        uv = rng.random((n, 2))
+        direction = to_world(uniform_cone(uv[:, 0], uv[:, 1], 0.0), np.broadcast_to(-self.up, (n, 3)))
+        c, r = scene.bounding_sphere
+        origin, w = aim_parallel_each(direction, c, r, *targets, rng)
+        return origin, direction, np.outer(w, self.scene_flux(scene) / n)
+
     def radiance_towards(self, direction):
         """Sky radiance seen along rays of travel ``direction`` (N, 3) that leave the scene."""
         above = direction @ self.up > 0
@@ -185,22 +420,18 @@ class SkyLight:
             out[above] = self.distribution(direction[above])
         return out
 
-    def irradiance_at(self, scene, point, normal, rng, samples):
+    def direct_irradiance(self, point, normal, visible, n_samples, rng, stages, scene, geom):
         """Sky irradiance ``∫ L V cos θ dω`` at points, by cosine-weighted shadow rays:
         ``E ≈ π · mean(L(ω) V(ω))`` (``π L`` times the open fraction for a uniform sky)."""
-        from ..stages.sampling import stratified_square
-        from ..stages.sampling import cosine_hemisphere, to_world
-
         m = len(point)
         # The sky's visibility varies over the whole hemisphere; fewer rays than this leave
         # salt-and-pepper noise on the ground next to objects.
-        samples = max(samples, 16)
+        samples = max(n_samples, 16)
         st = stratified_square(m, samples, rng).reshape(-1, 2)
         nr = np.repeat(normal, samples, axis=0)
         d = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), nr)
-        o = scene.geometry.offset_origin(np.repeat(point, samples, axis=0), nr, d)
-        hit = scene.geometry.intersect(o, d)
-        open_sky = (~hit.hit) & (d @ self.up > 0)
+        o = np.repeat(point, samples, axis=0)
+        open_sky = visible(o, d, np.full(len(d), np.inf)) & (d @ self.up > 0)
         if self.distribution is None:
             return np.pi * np.outer(open_sky.reshape(m, samples).mean(axis=1), self.radiance)
         seen = self.radiance_towards(d) * open_sky[:, None]
@@ -283,11 +514,7 @@ class Scene:
         if len(self.sphere_radius):
             r = self.sphere_radius[:, None]
             pts += [self.sphere_center - r, self.sphere_center + r]
-        for light in self.lights:
-            if isinstance(light, SquareLight):
-                pts.append(light.vertices)
-            elif isinstance(light, (PointLight, SpotLight)):
-                pts.append(light.position[None])
+        pts += [light.extent for light in self.lights]
         pts = np.concatenate([p for p in pts if len(p)]) if any(len(p) for p in pts) else np.zeros((1, 3))
         return np.array([pts.min(axis=0), pts.max(axis=0)])
 
@@ -302,19 +529,6 @@ class Scene:
     def scale(self):
         """float: the scene's size, the diagonal of its bounds (ray offsets scale with it)."""
         return 2.0 * self.bounding_sphere[1]
-
-    @property
-    def geometry(self):
-        """The ray-casting structure (built on first use, then cached)."""
-        if "geometry" not in self._cache:
-            from ..geometry import SceneGeometry
-
-            self._cache["geometry"] = SceneGeometry(self)
-        return self._cache["geometry"]
-
-    def intersect(self, origin, direction, t_max=None):
-        """Closest hit of each ray; see :meth:`photonlab.geometry.SceneGeometry.intersect`."""
-        return self.geometry.intersect(origin, direction, t_max)
 
     def object_material(self, name):
         """The material index of the object called ``name``."""

@@ -104,3 +104,34 @@ def aim_parallel(direction, center, radius, centers, radii, n, rng):
     p = 1.0 / (np.pi * radius**2)
     origin = center + xy[:, :1] * t + xy[:, 1:] * b - 1.01 * radius * np.asarray(direction)
     return origin, p / q
+
+
+def aim_parallel_each(direction, center, radius, centers, radii, rng):
+    """:func:`aim_parallel` for a direction per photon (the sky's caustic photons).
+
+    Photon i crosses the disk of ``radius`` across ``direction[i]`` (density ``1 / (π R²)``
+    there); aimed, it starts on one of the disks the specular spheres project onto it,
+    picked in proportion to their area, with density q = Σ over the disks holding it.
+
+    Returns
+    -------
+    origin : ndarray of shape (n, 3)
+    weight : ndarray of shape (n,)
+        ``p / q``.
+    """
+    n = len(direction)
+    t, b = orthonormal_basis(direction)
+    rel = centers - center
+    proj = np.stack([t @ rel.T, b @ rel.T], axis=2)  # (n, K, 2)
+    area = np.pi * radii**2
+    choice_p = area / area.sum()
+    pick = np.minimum((rng.random(n)[:, None] > np.cumsum(choice_p)).sum(axis=1), len(radii) - 1)
+    uv = rng.random((n, 2))
+    rr = radii[pick] * np.sqrt(uv[:, 0])
+    phi = 2 * np.pi * uv[:, 1]
+    rows = np.arange(n)
+    xy = proj[rows, pick] + np.stack([rr * np.cos(phi), rr * np.sin(phi)], axis=1)
+    inside = ((xy[:, None, :] - proj) ** 2).sum(axis=2) <= radii[None] ** 2 * (1 + 1e-12)
+    q = (inside * (choice_p / area)[None]).sum(axis=1)
+    origin = center + xy[:, :1] * t + xy[:, 1:] * b - 1.01 * radius * direction
+    return origin, (1.0 / (np.pi * radius**2)) / q

@@ -324,23 +324,12 @@ def ground_points(spacing=0.5):
     return points, np.tile([0.0, 1.0, 0.0], (len(points), 1))
 
 
-def shadowed_fraction(scene, spacing=0.5, rng=0, threshold=0.5):
-    """Fraction of the open ground (:func:`ground_points`) in the sun's shadow.
-
-    A point is in shadow when its direct irradiance (shadow rays,
-    :func:`photonlab.render.direct.irradiance_direct`) is below ``threshold`` times that of an
-    unshadowed horizontal surface, ``E_sun · cos θ``. Only the scene's sun is used, so the
-    sky (if any) does not count.
-    """
+def sun_only(scene):
+    """The scene lit by its sun alone (no sky): what the shadows on :func:`ground_points`
+    are measured in, with :func:`photonlab.render.direct.shadowed_fraction`."""
     from dataclasses import replace
 
-    from ...render.direct import irradiance_direct
     from ..model import SunLight
 
-    suns = [light for light in scene.lights if isinstance(light, SunLight)]
-    sun_only = replace(scene, lights=tuple(suns), _cache=scene._cache)
-    points, normals = ground_points(spacing)
-    e = irradiance_direct(sun_only, points, normals, np.random.default_rng(rng), light_samples=1)
-    full = sum(max(-float(s.direction[1]), 0.0) * s.irradiance for s in suns)
-    lum = np.array([0.2126, 0.7152, 0.0722])
-    return float(np.mean(e @ lum < threshold * (full @ lum)))
+    suns = tuple(light for light in scene.lights if isinstance(light, SunLight))
+    return replace(scene, lights=suns, _cache=scene._cache)
