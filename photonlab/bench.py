@@ -97,7 +97,7 @@ def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200), s
     """Cost of one photon ray in each of the lecture's scenes, and in fractal Boxes of growing
     triangle count.
 
-    Every row is :func:`photonlab.scenes.procedural.fractal_box.trace_cost`: the global pass
+    Every row is :func:`photonlab.tracing_cost.trace_cost`: the global pass
     of ``n_photons`` stored photons, median of ``repeats`` runs with the same seed, the
     scene and its acceleration structure built outside the timing.
 
@@ -116,7 +116,7 @@ def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200), s
         ``resolutions``.
     """
     from .scenes import load_scene
-    from .scenes.procedural.fractal_box import photon_cost_by_triangles, trace_cost
+    from .tracing_cost import photon_cost_by_triangles, trace_cost
 
     rows = [trace_cost(name, lambda name=name: load_scene(name), n_photons, repeats) for name in scenes]
     sweep = photon_cost_by_triangles(resolutions=resolutions, n_photons=n_photons, repeats=repeats)
@@ -126,7 +126,7 @@ def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200), s
 def run(what, quick=False, figure=None, progress=True):
     repeats = 3 if quick else 5
     if what == "scenes":
-        from .scenes.procedural.fractal_box import format_cost_table
+        from .tracing_cost import format_cost_table
 
         n_photons = 50_000 if quick else 100_000
         _note(progress, f"tracing {len(LECTURE_SCENES)} scenes and a fractal Box sweep, {repeats} runs each "

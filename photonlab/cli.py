@@ -103,6 +103,17 @@ def default_output(folder, *parts, suffix):
     return unused_path(Path(folder) / ("_".join(safe_name(p) for p in parts if p != "") + suffix))
 
 
+def add_scene_options(p):
+    """Options that procedural scenes take (``--time 18:00`` for the Mies house)."""
+    p.add_argument("--time", help="local time of day for sunlit scenes, HH:MM (mies, matterhorn)")
+    p.add_argument("--date", help="date for sunlit scenes, YYYY-MM-DD (mies, matterhorn)")
+    p.add_argument("--latitude", type=float, help="latitude in degrees for sunlit scenes (mies, matterhorn)")
+
+
+def scene_options(args):
+    return {k: getattr(args, k) for k in ("time", "date", "latitude") if getattr(args, k, None) is not None}
+
+
 def warn_unused(args, scene_name):
     """Warn about scene options (``--time``...) given for a scene that takes none."""
     from .scenes.generators import GENERATED
@@ -128,7 +139,6 @@ def _cmd_trace(args):
     from .scenes import load_scene
     from .tracer import trace_photons
 
-    from .render.cli import scene_options
 
     from .io import NPZ_FORMATS, check_output
 
@@ -226,8 +236,6 @@ def build_parser():
     p.add_argument("--paths", type=_int_in(0, 100_000, "a number of photon paths"), default=0, metavar="K",
                    help="record the paths of the first K photons of each map, for 'show --paths'")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    from .render.cli import add_scene_options
-
     add_scene_options(p)
     p.set_defaults(func=_cmd_trace)
 

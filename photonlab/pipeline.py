@@ -218,7 +218,7 @@ class Pipeline:
             if "=" in use:
                 name, path = use.split("=", 1)
                 if name not in STAGES:
-                    from .scenes.loader import did_you_mean
+                    from .errors import did_you_mean
 
                     raise StageError(f"--use {use}: unknown stage {name!r}{did_you_mean(name, STAGES)}; the "
                                      f"stages are: {', '.join(STAGES)}")

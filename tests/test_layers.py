@@ -17,17 +17,20 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "photonlab"
 
-#: Lowest first. A module belongs to the layer of the longest prefix that names it.
+#: Lowest first. A module belongs to the layer of the longest prefix that names it; the
+#: command-line modules (``*.cli``) sit at the top with the commands they run.
 LAYERS = (
-    ("utilities", ("photonlab.errors", "photonlab.stats", "photonlab.io")),
-    ("stages", ("photonlab.stages", "photonlab.pipeline")),
+    ("utilities", ("photonlab.errors", "photonlab.files")),
+    ("stages", ("photonlab.stages", "photonlab.pipeline", "photonlab.stats")),
     ("scenes", ("photonlab.scenes",)),
     ("geometry", ("photonlab.geometry",)),
-    ("tracer and photon maps", ("photonlab.tracer", "photonlab.photonmap")),
+    ("tracer and photon maps", ("photonlab.tracer", "photonlab.photonmap", "photonlab.io", "photonlab.tracing_cost")),
     ("render", ("photonlab.render",)),
-    ("grading, figures, cli", ("photonlab.grading", "photonlab.figures", "photonlab.cli")),
-    ("viewer, bench", ("photonlab.viewer", "photonlab.viewer_html", "photonlab.bench", "photonlab.__main__",
-                       "photonlab")),
+    # The figures draw the photon maps with the 3D viewer.
+    ("grading, figures, viewer", ("photonlab.grading", "photonlab.figures", "photonlab.viewer",
+                                  "photonlab.viewer_html")),
+    ("cli, bench", ("photonlab.cli", "photonlab.render.cli", "photonlab.grading.cli", "photonlab.figures.cli",
+                    "photonlab.bench", "photonlab.__main__", "photonlab")),
 )
 
 

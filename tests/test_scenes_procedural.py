@@ -12,6 +12,7 @@ from photonlab.geometry import scene_geometry
 from photonlab.scenes import load_scene
 from photonlab.scenes import generators
 from photonlab.scenes.procedural import fractal, fractal_box, matterhorn, mies, solar
+from photonlab import tracing_cost
 from photonlab.tracer import trace_photons
 
 PLANO = dict(latitude=41.63, longitude=-88.54, utc_offset=-5.0)
@@ -138,7 +139,7 @@ def test_generated_scenes_are_deterministic_and_cached():
 
 
 def test_photon_cost_benchmark_rows():
-    rows = fractal_box.photon_cost_by_triangles(resolutions=(4,), n_photons=1500, repeats=1)
+    rows = tracing_cost.photon_cost_by_triangles(resolutions=(4,), n_photons=1500, repeats=1)
     # The Box's 10 wall triangles and the 2 of its light's quad; 10·4² fractal triangles + 2.
     assert [r["triangles"] for r in rows] == [12, 4 * 4 * 10 + 2]
     for r in rows:
@@ -146,7 +147,7 @@ def test_photon_cost_benchmark_rows():
         # the Box is open at the front: some photons leave it, so rays outnumber bounces
         assert r["rays"] > r["bounces"]
         assert r["us_per_ray"] == pytest.approx(1e6 * r["seconds"] / r["rays"])
-    table = fractal_box.format_cost_table(rows)
+    table = tracing_cost.format_cost_table(rows)
     assert "triangles" in table and "us/ray" in table
 
 

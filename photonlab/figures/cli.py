@@ -84,7 +84,7 @@ def _cmd_figures(args):
     for name in names:
         if name not in NAMES:
             from ..errors import OptionError
-            from ..scenes.loader import did_you_mean
+            from ..errors import did_you_mean
 
             raise OptionError(f"--only {name}: unknown figure {name!r}{did_you_mean(name, NAMES)}; the figures are: "
                               f"{', '.join(NAMES)} ('--only list' prints them)")

@@ -194,7 +194,7 @@ def slide_html(slide, paths, captions, index, total):
         return (f"<section class=\"slide title\" id=\"s{index}\"><div style=\"flex:1;display:flex;flex-direction:"
                 f"column;justify-content:center;align-items:center\"><h1>{html.escape(slide.title)}</h1>"
                 f"<div class=\"rule\"></div>{subs}</div>{footer}</section>")
-    from .deck import image_aspects, layout
+    from .deck_layout import image_aspects, layout
 
     kind = layout(slide, image_aspects(slide.figures, paths))
     if kind == "stacked":

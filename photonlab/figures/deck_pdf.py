@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .deck import image_aspects, layout
+from .deck_layout import image_aspects, layout
 
 PAGE = (13.333, 7.5)          # inches, 16:9
 MARGIN = 0.5

@@ -154,7 +154,7 @@ def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
     """
     import os
 
-    from ..scenes.procedural.fractal_box import photon_cost_by_triangles
+    from ..tracing_cost import photon_cost_by_triangles
 
     if quality == "final":
         kwargs = dict(resolutions=(10, 32, 100, 200), n_photons=100_000, repeats=3)
@@ -164,7 +164,7 @@ def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
         if rows is None:
             rows = photon_cost_by_triangles(**kwargs)
         if others is None:
-            from ..scenes.procedural.fractal_box import trace_cost
+            from ..tracing_cost import trace_cost
 
             others = [trace_cost(name, lambda name=name: _load(name, quality), kwargs["n_photons"], kwargs["repeats"])
                       for name in ("matterhorn", "mies")]

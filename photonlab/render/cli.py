@@ -78,17 +78,6 @@ def _terms(text):
     return terms
 
 
-def add_scene_options(p):
-    """Options that procedural scenes take (``--time 18:00`` for the Mies house)."""
-    p.add_argument("--time", help="local time of day for sunlit scenes, HH:MM (mies, matterhorn)")
-    p.add_argument("--date", help="date for sunlit scenes, YYYY-MM-DD (mies, matterhorn)")
-    p.add_argument("--latitude", type=float, help="latitude in degrees for sunlit scenes (mies, matterhorn)")
-
-
-def scene_options(args):
-    return {k: getattr(args, k) for k in ("time", "date", "latitude") if getattr(args, k, None) is not None}
-
-
 def register(sub):
     p = sub.add_parser("render", help="render a scene by photon mapping (or path tracing, AO)",
                        description="Render SCENE. With no options, 'photonlab render box' gives the "
@@ -131,6 +120,8 @@ def register(sub):
     p.add_argument("--exposure", type=_positive_float, help="radiance multiplier for the PNG (default: automatic)")
     p.add_argument("--save-terms", action="store_true", help="also write each term as OUT_<term>.png")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    from ..cli import add_scene_options
+
     add_scene_options(p)
     p.set_defaults(func=_cmd_render)
 
@@ -163,7 +154,7 @@ def _cmd_render(args):
     import time
     from pathlib import Path
 
-    from ..cli import MAX_EYE_SAMPLES, MAX_PIXELS, default_output, warn_unused
+    from ..cli import MAX_EYE_SAMPLES, MAX_PIXELS, default_output, scene_options, warn_unused
     from ..errors import OptionError
     from ..io import HDR_FORMATS, IMAGE_FORMATS, NPY_FORMATS, check_output, save_hdr, save_npy, save_png
     from ..scenes import load_scene

@@ -15,7 +15,8 @@ from .model import (
     SquareLight,
     SunLight,
 )
-from .loader import builtin_scenes, load_scene, parse_scene
+from .library import builtin_scenes, load_scene
+from .loader import parse_scene
 
 __all__ = [
     "Camera",

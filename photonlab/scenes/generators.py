@@ -107,7 +107,7 @@ def write_scene(name, out_dir, inline_faces=64, **options):
     pathlib.Path
         The path of the JSON file.
     """
-    from ..io import atomic_write
+    from ..files import atomic_write
 
     tree = scene_tree(name, **options)
     out = Path(out_dir)

@@ -7,7 +7,6 @@ traceback. The format is documented in ``docs/scene-format.md``.
 
 from __future__ import annotations
 
-import difflib
 import functools
 import json
 import math
@@ -16,10 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import SceneError
+from ..errors import SceneError, did_you_mean  # noqa: F401  (did_you_mean re-exported)
 from .model import Camera, Materials, PointLight, Scene, SkyLight, SpotLight, SquareLight, SunLight
 
-_DATA = "data"
 SCHEMA_FILE = "scene.schema.json"
 # A scene file is text of a few kB to a few MB; larger meshes belong in .npz files.
 MAX_SCENE_BYTES = 64 * 2**20
@@ -27,60 +25,6 @@ MAX_SCENE_BYTES = 64 * 2**20
 # need ~5 GB as the (F, 3, 3) float64 array the tracer reads.
 MAX_MESH_TRIANGLES = 2**24
 MAX_MESH_VERTICES = 2**25
-
-
-def builtin_scenes():
-    """list of str: the names of the scenes shipped with photonlab."""
-    files = resources.files(__package__).joinpath(_DATA).iterdir()
-    return sorted(Path(str(f)).stem for f in files if str(f).endswith(".json"))
-
-
-def load_scene(scene, **options):
-    """Load a scene by built-in name or from a JSON file.
-
-    Parameters
-    ----------
-    scene : str, path or Scene
-        A built-in name (``"cornell"``, ``"box"``), a path to a ``.json`` scene file, or a
-        :class:`Scene`, returned as it is.
-    **options
-        Passed to scene generators that take options (for example ``time="15:00"``).
-
-    Returns
-    -------
-    Scene
-
-    Raises
-    ------
-    SceneError
-        If the name is unknown, the file cannot be read, or its content is malformed.
-    """
-    if isinstance(scene, Scene):
-        return scene
-    text = str(scene)
-    if text in builtin_scenes():
-        source = resources.files(__package__).joinpath(_DATA, text + ".json")
-        return parse_scene(json.loads(source.read_text()), origin=f"built-in scene {text!r}")
-    path = Path(text)
-    if not path.exists():
-        from . import generators
-
-        if text in generators.GENERATED:
-            return generators.GENERATED[text](**options)
-        known = builtin_scenes() + sorted(generators.GENERATED)
-        hint = did_you_mean(text, known)
-        raise SceneError(
-            f"unknown scene {text!r}{f' ({hint[2:]})' if hint else ''}: it is neither a built-in scene "
-            f"({', '.join(known)}) nor an existing file. Give a built-in name or the path to a "
-            "scene .json file."
-        )
-    return parse_scene(read_scene_json(path), origin=f"scene file {text}", base=path.parent)
-
-
-def did_you_mean(word, choices):
-    """``"; did you mean 'x'?"`` for the choice closest to ``word``, or ``""``."""
-    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
-    return f"; did you mean {close[0]!r}?" if close else ""
 
 
 def _json_int(text):
@@ -426,7 +370,7 @@ def _mesh_arrays(r, spec, where, base):
     if "file" in spec:
         path = Path(r.text(spec["file"], f"{where}.file"))
         path = path if path.is_absolute() or base is None else base / path
-        from ..io import read_npz
+        from ..files import read_npz
 
         try:
             arrays = read_npz(path, {"vertices": 2, "faces": 2}, what="a mesh",
@@ -558,10 +502,9 @@ def parse_scene(data, origin="scene", base=None):
         where = "light" if single else f"lights[{i}]"
         light = _light(r, spec, where, mat_index)
         lights.append(light)
-        if isinstance(light, SquareLight) and light.material is not None:
-            q = light.vertices
-            add_triangles(np.array([[q[0], q[1], q[2]], [q[0], q[2], q[3]]]), mat_index[light.material],
-                          add_object(where, {"name": light.name}, f"light{i}"))
+        if light.material is not None:
+            # The light is also a surface (an area light's quad): its triangles join the scene.
+            add_triangles(light.triangles, mat_index[light.material], add_object(where, {"name": light.name}, f"light{i}"))
 
     camera = _camera(r, data["camera"]) if "camera" in data else None
     triangles = np.concatenate(tris) if tris else np.zeros((0, 3, 3))
