@@ -170,6 +170,7 @@ def open_density(scene, geom, position, towards, density, key=None):
     ----------
     scene : Scene
     geom : SceneGeometry
+        Casts the probe rays of :func:`touching_planes`.
     position : ndarray of shape (3,)
     towards : ndarray of shape (m, 3)
         Unit directions from the light.

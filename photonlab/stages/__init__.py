@@ -10,5 +10,6 @@ module                    slide                                  reference funct
 :mod:`.brdf`              Sampling a BRDF                        ``sample_brdf``
 :mod:`.storage`           Surface interactions, the two maps     ``store_photon``
 :mod:`.aiming`            caustic photons aimed at specular      ``aim_at_spheres``
+:mod:`.media`             the glass a ray travels in             ``glass_crossing``
 ========================  =====================================  ============================
 """
