@@ -12,6 +12,8 @@ import time
 
 import numpy as np
 
+from .geometry import scene_geometry
+
 
 def format_table(rows, columns):
     """Rows of dicts as an aligned text table.
@@ -74,7 +76,7 @@ def bench_trace(repeats=5):
     rows = []
     for name in ("cornell", "box"):
         scene = load_scene(name)
-        scene.geometry  # build the acceleration structure outside the timing
+        scene_geometry(scene)  # build the acceleration structure outside the timing
         trace_photons(scene, 2000, rng=0)
         med, times, maps = _median_time(lambda: trace_photons(scene, 200_000, 0, rng=1), repeats)
         rows.append({"what": f"{name}: global pass, 200000 photons", "median_s": med,
@@ -95,7 +97,7 @@ def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200), s
     """Cost of one photon ray in each of the lecture's scenes, and in fractal Boxes of growing
     triangle count.
 
-    Every row is :func:`photonlab.scenes.procedural.fractal_box.trace_cost`: the global pass
+    Every row is :func:`photonlab.tracing_cost.trace_cost`: the global pass
     of ``n_photons`` stored photons, median of ``repeats`` runs with the same seed, the
     scene and its acceleration structure built outside the timing.
 
@@ -114,7 +116,7 @@ def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200), s
         ``resolutions``.
     """
     from .scenes import load_scene
-    from .scenes.procedural.fractal_box import photon_cost_by_triangles, trace_cost
+    from .tracing_cost import photon_cost_by_triangles, trace_cost
 
     rows = [trace_cost(name, lambda name=name: load_scene(name), n_photons, repeats) for name in scenes]
     sweep = photon_cost_by_triangles(resolutions=resolutions, n_photons=n_photons, repeats=repeats)
@@ -124,7 +126,7 @@ def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200), s
 def run(what, quick=False, figure=None, progress=True):
     repeats = 3 if quick else 5
     if what == "scenes":
-        from .scenes.procedural.fractal_box import format_cost_table
+        from .tracing_cost import format_cost_table
 
         n_photons = 50_000 if quick else 100_000
         _note(progress, f"tracing {len(LECTURE_SCENES)} scenes and a fractal Box sweep, {repeats} runs each "

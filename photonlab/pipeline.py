@@ -40,7 +40,7 @@ def stage_named(name):
     ``russian_roulette``); raise StageError naming the stages if there is none."""
     record = STAGES.get(name) or by_function(name)
     if record is None:
-        from .scenes.loader import did_you_mean
+        from .errors import did_you_mean
 
         raise StageError(f"unknown stage {name!r}{did_you_mean(name, list(STAGES))}; the stages are: "
                          f"{', '.join(STAGES)}")

@@ -151,7 +151,7 @@ def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
     """
     import os
 
-    from ..scenes.procedural.fractal_box import photon_cost_by_triangles
+    from ..tracing_cost import photon_cost_by_triangles
 
     if quality == "final":
         kwargs = dict(resolutions=(10, 32, 100, 200), n_photons=100_000, repeats=3)
@@ -161,7 +161,7 @@ def make_fractal_box_cost(out_path, quality="final", rows=None, others=None):
         if rows is None:
             rows = photon_cost_by_triangles(**kwargs)
         if others is None:
-            from ..scenes.procedural.fractal_box import trace_cost
+            from ..tracing_cost import trace_cost
 
             others = [trace_cost(name, lambda name=name: _load(name, quality), kwargs["n_photons"], kwargs["repeats"])
                       for name in ("matterhorn", "mies")]
@@ -237,7 +237,8 @@ def _sun(scene):
 
 
 def _make_mies(out_path, quality, time_of_day):
-    from ..scenes.procedural.mies import shadowed_fraction
+    from ..render.direct import shadowed_fraction
+    from ..scenes.procedural.mies import ground_points, sun_only
 
     with timer() as t:
         scene = _load("mies", quality, time=time_of_day)
@@ -246,7 +247,7 @@ def _make_mies(out_path, quality, time_of_day):
     elevation, rgb = _sun(scene)
     return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1],
             "sun_elevation_deg": round(elevation, 1), "sun_rgb": [round(float(c), 1) for c in rgb],
-            "shadowed_fraction": round(float(shadowed_fraction(scene)), 3)}
+            "shadowed_fraction": round(float(shadowed_fraction(sun_only(scene), *ground_points())), 3)}
 
 
 def make_mies_3pm(out_path, quality="final"):

@@ -6,6 +6,8 @@ given the scene's rays.
 
 import numpy as np
 
+from ..geometry import scene_geometry
+
 
 def scene_ambient_occlusion(scene, point, normal, rng, n_rays=16, max_distance=None, pipeline=None):
     """Unoccluded fraction of cosine-weighted rays within ``max_distance`` at points of a scene.
@@ -34,7 +36,7 @@ def scene_ambient_occlusion(scene, point, normal, rng, n_rays=16, max_distance=N
         return np.zeros(0)
     if max_distance is None:
         max_distance = 0.2 * scene.scale
-    geom = scene.geometry
+    geom = scene_geometry(scene)
     # The rays leave on the normal's side, so one offset off the surface serves them all.
     origin = geom.offset_origin(point, normal, normal)
 

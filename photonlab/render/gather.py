@@ -16,6 +16,7 @@ or a caustic at x, both computed elsewhere).
 
 import numpy as np
 
+from ..geometry import scene_geometry
 from ..photonmap import PhotonMap
 from ..stages.scattering import fresnel, reflect, refract
 from .estimate import irradiance_estimate, on_surface
@@ -166,7 +167,7 @@ def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specul
         p, n = point[s:s + per], normal[s:s + per]
         k = len(p)
         # Gather rays leave on the normal's side: one offset off the surface serves them all.
-        origin = scene.geometry.offset_origin(p, n, n)
+        origin = scene_geometry(scene).offset_origin(p, n, n)
         rays = []
 
         def incoming(o, d):
@@ -210,7 +211,7 @@ def _owner(points, origins):
 
 
 def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, environment):
-    geom, mats = scene.geometry, scene.materials
+    geom, mats = scene_geometry(scene), scene.materials
     n = len(origin)
     out = np.zeros((n, 3))
     weight = np.ones((n, 3))

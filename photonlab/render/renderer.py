@@ -29,6 +29,7 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from ..errors import OptionError
+from ..geometry import scene_geometry
 
 from .integrators import INTEGRATORS, TERMS
 
@@ -190,7 +191,7 @@ def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, **
     timings = {}
     caught = []
     seeds = np.random.SeedSequence(settings.seed).spawn(2)
-    scene.geometry  # build the acceleration structure once, before any fork
+    scene_geometry(scene)  # build the acceleration structure once, before any fork
     t_all = time.perf_counter()
     if maps is None and method.uses_photons:
         t0 = time.perf_counter()

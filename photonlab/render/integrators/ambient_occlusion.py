@@ -5,6 +5,8 @@ unblocked, the stage :func:`photonlab.stages.ambient_occlusion.ambient_occlusion
 
 import numpy as np
 
+from ...geometry import scene_geometry
+
 from ..ao import scene_ambient_occlusion
 from ..camera import adaptive_camera_rays
 from ..surfaces import facing_normal
@@ -22,7 +24,7 @@ class AmbientOcclusion(Integrator):
         acc = Accumulator(task, s.width)
         origin, direction, pixel, weight = acc.timed("camera", adaptive_camera_rays, scene, s.width, s.height,
                                                      s.spp, s.edge_spp, rng, (task.start, task.stop))
-        hit = scene.geometry.intersect(origin, direction)
+        hit = scene_geometry(scene).intersect(origin, direction)
         ok = hit.hit
         n = facing_normal(hit.normal[ok], direction[ok])
         vis = acc.timed("ao", scene_ambient_occlusion, scene, hit.point[ok], n, rng, s.ao_rays,
