@@ -226,17 +226,22 @@ def _(out, seed, ctx):
 
 # ------------------------------------------------------------ a scene's photon map
 
-def _scene_map(seed, n=6000):
+def _scene_map(seed, scale, n=6000):
     """A corner of a room as a scene's map stores it, each photon with its surface's normal:
-    the floor (z = 0), the wall beside it (x = 0) and, 0.03 above the floor, another sheet
-    facing the same way (the outside of a ceiling below, say)."""
+    the floor (z = 0, folded up into a gentle ramp of slope 0.06 beyond x = 0.52), the wall
+    beside it (x = 0) and, 0.03 above the floor, another sheet facing the same way (the
+    outside of a ceiling below, say); all lengths times ``scale``. The ramp is the floor's own
+    surface, within the estimate's tangent-plane slope of 0.1."""
     rng = np.random.default_rng(seed + 61)
     floor = np.column_stack([rng.random((n, 2)), np.zeros(n)])
     wall = np.column_stack([np.zeros(n // 2), rng.random((n // 2, 2)) * [1.0, 0.3]])
     sheet = np.column_stack([rng.random((n // 2, 2)), np.full(n // 2, 0.03)])
-    position = np.concatenate([floor, wall, sheet])
-    normal = np.concatenate([np.tile([0.0, 0.0, 1.0], (n, 1)), np.tile([1.0, 0.0, 0.0], (n // 2, 1)),
-                             np.tile([0.0, 0.0, 1.0], (n // 2, 1))])
+    ramp = floor[:, 0] > 0.52
+    floor[ramp, 2] = 0.06 * (floor[ramp, 0] - 0.52)
+    floor_normal = np.tile([0.0, 0.0, 1.0], (n, 1))
+    floor_normal[ramp] = np.array([-0.06, 0.0, 1.0]) / np.hypot(0.06, 1.0)
+    position = np.concatenate([floor, wall, sheet]) * scale
+    normal = np.concatenate([floor_normal, np.tile([1.0, 0.0, 0.0], (n // 2, 1)), np.tile([0.0, 0.0, 1.0], (n // 2, 1))])
     direction = -normal + 0.3 * rng.normal(size=normal.shape)
     direction /= np.linalg.norm(direction, axis=1, keepdims=True)
     direction[np.einsum("ij,ij->i", direction, normal) > 0] *= -1
@@ -244,27 +249,36 @@ def _scene_map(seed, n=6000):
     return position, direction, power, normal
 
 
-def _scene_points():
+#: Scales of the scene's map (millimetres to kilometres), photons per estimate, and a max
+#: radius that some estimates reach before their k-th photon.
+SCENE_SCALES = (1e-3, 1e3)
+SCENE_K, SCENE_R = 200, 0.075
+
+
+def _scene_points(scale):
     x = np.linspace(0.02, 0.5, 25)
-    return np.column_stack([x, np.full_like(x, 0.5), np.zeros_like(x)])
+    return np.column_stack([x, np.full_like(x, 0.5), np.zeros_like(x)]) * scale
 
 
-def _scene_variant(photons, points, k, by_normal, by_plane):
+def _scene_variant(photons, points, scale, by_normal, by_plane):
     """The estimate with or without the two rules of a scene's map."""
     from ...photonmap import PhotonMap
     from ...render.estimate import on_surface
 
     position, direction, power, normal_p = photons
     pm = PhotonMap(position, direction, power)
-    dist2, index = pm.nearest(points, k, np.inf)
+    dist2, index = pm.nearest(points, SCENE_K, SCENE_R * scale)
+    found = index >= 0
+    safe = np.where(found, index, 0)
     normal = np.tile([0.0, 0.0, 1.0], (len(points), 1))
-    use = np.einsum("mkj,mj->mk", direction[index], normal) < 0
+    use = found & (np.einsum("mkj,mj->mk", direction[safe], normal) < 0)
     if by_normal:
-        use &= np.einsum("mkj,mj->mk", normal_p[index], normal) > 0.9
+        use &= np.einsum("mkj,mj->mk", normal_p[safe], normal) > 0.9
     if by_plane:
-        use &= on_surface(position[index] - points[:, None, :], normal)
-    r2 = dist2.max(axis=1)
-    return np.tile(RHO, (len(points), 1)) / np.pi * np.einsum("mk,mkj->mj", use, power[index]) / (np.pi * r2[:, None])
+        use &= on_surface(position[safe] - points[:, None, :], normal)
+    r2 = np.where(found[:, -1], np.where(found, dist2, 0).max(axis=1), (SCENE_R * scale) ** 2)
+    e = np.einsum("mk,mkj->mj", use, power[safe]) / (np.pi * r2[:, None])
+    return np.tile(RHO, (len(points), 1)) / np.pi * e
 
 
 @SUITE.test("a scene's map: photons of a wall beside the point, or of another sheet above it, are left out",
@@ -272,35 +286,41 @@ def _scene_variant(photons, points, k, by_normal, by_plane):
 def scene_map(student, seed):
     from ...photonmap import PhotonMap
 
-    position, direction, power, normal_p = _scene_map(seed)
-    pm = PhotonMap(position, direction, power, normal=normal_p)
-    points = _scene_points()
-    normal = np.tile([0.0, 0.0, 1.0], (len(points), 1))
-    return {"L": student.radiance_estimate(pm, points, normal, np.tile(RHO, (len(points), 1)), 80, np.inf,
-                                           "none", 1.0)}
+    out = {}
+    for i, scale in enumerate(SCENE_SCALES):
+        position, direction, power, normal_p = _scene_map(seed, scale)
+        pm = PhotonMap(position, direction, power, normal=normal_p)
+        points = _scene_points(scale)
+        normal = np.tile([0.0, 0.0, 1.0], (len(points), 1))
+        out[f"L{i}"] = student.radiance_estimate(pm, points, normal, np.tile(RHO, (len(points), 1)), SCENE_K,
+                                                 SCENE_R * scale, "none", 1.0)
+    return out
 
 
 @scene_map.judge
 def _(out, seed, ctx):
-    photons = _scene_map(seed)
-    points = _scene_points()
-    want = _scene_variant(photons, points, 80, True, True)
-    mine = out["L"]
-    if np.allclose(mine, want, rtol=1e-9, atol=0):
-        return "only the photons of the point's own surface count"
-    for by_normal, by_plane, message in (
-            (False, False, "every photon found counts, also those of the wall beside the point and of the sheet 0.03 "
-                           "above it: a scene's map knows its photons' normals (photon_map.normal); leave out photons "
-                           "with n_p · n ≤ 0.9 and those off the point's tangent plane (|(x_p − x) · n| > 0.1 |x_p − x|)"),
-            (False, True, "the wall's photons count: leave out photons whose stored normal differs from the point's "
-                          "(n_p · n ≤ 0.9)"),
-            (True, False, "the photons of the sheet 0.03 above the floor count (its normal is the floor's): leave out "
-                          "photons off the point's tangent plane, |(x_p − x) · n| > 0.1 |x_p − x|")):
-        if np.allclose(mine, _scene_variant(photons, points, 80, by_normal, by_plane), rtol=1e-6):
-            raise Fail(message)
-    i = int(np.argmax(np.abs(mine - want).max(axis=1)))
-    raise Fail(f"at the point {points[i].round(3).tolist()} ({points[i, 0]:.2f} from the wall) the estimate is "
-               f"{mine[i].round(6).tolist()} where {want[i].round(6).tolist()} is expected")
+    for i, scale in enumerate(SCENE_SCALES):
+        photons = _scene_map(seed, scale)
+        points = _scene_points(scale)
+        want = _scene_variant(photons, points, scale, True, True)
+        mine = out[f"L{i}"]
+        if np.allclose(mine, want, rtol=1e-9, atol=0):
+            continue
+        for by_normal, by_plane, message in (
+                (False, False, "every photon found counts, also those of the wall beside the point and of the sheet "
+                               "above it: a scene's map knows its photons' normals (photon_map.normal); leave out "
+                               "photons with n_p · n ≤ 0.9 and those off the point's tangent plane "
+                               "(|(x_p − x) · n| > 0.1 |x_p − x|)"),
+                (False, True, "the wall's photons count: leave out photons whose stored normal differs from the "
+                              "point's (n_p · n ≤ 0.9)"),
+                (True, False, "the photons of the sheet above the floor count (its normal is the floor's): leave out "
+                              "photons off the point's tangent plane, |(x_p − x) · n| > 0.1 |x_p − x|")):
+            if np.allclose(mine, _scene_variant(photons, points, scale, by_normal, by_plane), rtol=1e-6):
+                raise Fail(f"at scale {scale:g}: {message}")
+        j = int(np.argmax(np.abs(mine - want).max(axis=1)))
+        raise Fail(f"at scale {scale:g}, at the point {points[j].round(6).tolist()} ({points[j, 0]:.3g} from the wall) "
+                   f"the estimate is {mine[j].round(6).tolist()} where {want[j].round(6).tolist()} is expected")
+    return "only the photons of the point's own surface count, at scales 1e-3 and 1e3"
 
 
 # -------------------------------------------------------------------- max radius
