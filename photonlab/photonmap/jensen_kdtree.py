@@ -129,18 +129,11 @@ def balance(position):
 
 
 def locate_photons(tree, points, k, max_radius=np.inf):
-    """The ``k`` photons nearest to each point, found in Jensen's heap-layout kd-tree.
+    """Jensen's ``locate_photons``: the k nearest photons of each point, with a max-heap.
 
-    The tree (a :class:`photonlab.photonmap.BalancedKDTree`) is already built and balanced.
-    Node ``i`` (0-based) has children ``2i + 1`` and ``2i + 2`` (a child ``>= n`` does not
-    exist) and holds one photon; its attributes, all arrays indexed by node:
-
-    - ``tree.node_photon[i]``: the index of the node's photon in ``tree.position``;
-    - ``tree.node_axis[i]``: the split axis (0 = x, 1 = y, 2 = z);
-    - ``tree.node_split[i]``: the split value, the photon's coordinate on that axis.
-
-    Photons of the left subtree have coordinate ``<=`` the split value, those of the right
-    subtree ``>=`` it. For one point ``x``, visiting node ``i`` is (Jensen's appendix B)::
+    The search of lesson 05, as Jensen writes it; its parameters, results and the tree's
+    attributes are those of the exercise, :func:`photonlab.photonmap.locate.locate_photons`.
+    For one point ``x``, visiting node ``i`` is (Jensen's appendix B)::
 
         δ = x[axis_i] − split_i
         visit the child on x's side first;
@@ -148,34 +141,11 @@ def locate_photons(tree, points, k, max_radius=np.inf):
         if photon_i is closer than the heap's root: it replaces the root, and sinks;
         d²_max = the root's distance²
 
-    Keep the k best photons found in a max-heap: the search radius ``d_max`` is
-    ``max_radius`` until k photons are found, then shrinks to the k-th best.
-
-    Parameters
-    ----------
-    tree : photonlab.photonmap.BalancedKDTree
-        Anything with ``position``, ``node_photon``, ``node_axis`` and ``node_split``.
-    points : ndarray of shape (m, 3)
-    k : int
-        Photons wanted per point, ``k >= 1``; may exceed the number of photons.
-    max_radius : float
-        Only photons at distance ``<= max_radius`` count.
-
-    Returns
-    -------
-    dist2 : ndarray of shape (m, k)
-        Squared distances, ascending along each row, padded with ``inf`` where fewer than
-        k photons lie within ``max_radius``.
-    index : ndarray of shape (m, k) int
-        Indices into ``tree.position`` of those photons, padded with ``-1``.
-
-    Notes
-    -----
-    This is the reference. Here each point's heap starts full of k placeholder photons at
-    distance² ``max_radius²`` (Jensen keeps a count instead; the search is the same), and
-    photons at equal distance are ranked by index, so the answer is unique.
-    ``tree.query`` is the same search, vectorised for speed; the grader gives zero to a
-    submission that calls either.
+    Each point's heap starts full of k placeholder photons at distance² ``max_radius²``,
+    so ``d²_max`` is ``max_radius²`` until k photons are found, then the k-th best
+    (Jensen keeps a count instead; the search is the same). Photons at equal distance
+    are ranked by index, so the answer is unique. ``tree.query`` is the same search,
+    vectorised for speed; the grader treats both as the reference.
     """
     points, k, r = _as_points("points", points), _check_k(k), _check_radius(max_radius)
     n = len(tree.node_photon)
