@@ -20,7 +20,7 @@ from ..geometry import scene_geometry
 from ..photonmap import PhotonMap
 from ..stages.scattering import fresnel, reflect, refract
 from .estimate import irradiance_estimate, on_surface
-from .surfaces import AIR, facing_normal, glass_crossing
+from .surfaces import AIR, glass_crossing, hit_surfaces
 
 
 class PrecomputedIrradiance:
@@ -228,11 +228,9 @@ def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, e
             out[rows[miss]] += weight[miss] * environment(direction[miss])
         ok = hit.hit
         rows, weight, direction, medium = rows[ok], weight[ok], direction[ok], medium[ok]
-        point, mat, geo_n = hit.point[ok], hit.material[ok], hit.normal[ok]
         if len(rows) == 0:
             break
-        normal = facing_normal(geo_n, direction)
-        a_d, a_s, ior = mats.diffuse[mat], mats.specular[mat], mats.ior[mat]
+        point, mat, geo_n, normal, a_d, a_s, ior = hit_surfaces(hit, ok, direction, mats)
         dif = a_d.max(axis=1) > 0
         if dif.any():
             e = precomputed.lookup(point[dif], normal[dif], geom.object[hit.primitive[ok][dif]])

@@ -18,7 +18,7 @@ from ..geometry import scene_geometry
 from ..stages.sampling import cosine_hemisphere, phong_lobe, to_world
 from ..stages.scattering import fresnel, reflect, refract
 from .direct import irradiance_direct
-from .surfaces import AIR, emitted_radiance, facing_normal, glass_crossing
+from .surfaces import AIR, emitted_radiance, glass_crossing, hit_surfaces
 
 
 def trace_paths(scene, origin, direction, rng, max_depth=64, environment=None):
@@ -57,11 +57,9 @@ def trace_paths(scene, origin, direction, rng, max_depth=64, environment=None):
             out[rows[miss & count_emission]] += weight[miss & count_emission] * environment(direction[miss & count_emission])
         ok = hit.hit
         rows, weight, direction, medium = rows[ok], weight[ok], direction[ok], medium[ok]
-        point, mat, geo_n = hit.point[ok], hit.material[ok], hit.normal[ok]
         if len(rows) == 0:
             break
-        normal = facing_normal(geo_n, direction)
-        a_d, a_s, ior = mats.diffuse[mat], mats.specular[mat], mats.ior[mat]
+        point, mat, geo_n, normal, a_d, a_s, ior = hit_surfaces(hit, ok, direction, mats)
         m = len(rows)
         u = rng.random((m, 3))
         glass = ior > 0

@@ -60,3 +60,27 @@ def environment_radiance(scene, direction):
 def has_environment(scene):
     """bool: the scene has a sky that rays leaving it can see."""
     return any(light.environment for light in scene.lights)
+
+
+def hit_surfaces(hit, ok, direction, materials):
+    """The surfaces that the rays ``ok`` of a batch hit, and their materials.
+
+    Parameters
+    ----------
+    hit : photonlab.geometry.Hit
+    ok : ndarray of shape (N,) bool
+        The rays to keep (those that hit).
+    direction : ndarray of shape (k, 3)
+        The kept rays' directions.
+    materials : photonlab.scenes.model.Materials
+
+    Returns
+    -------
+    point, material, geometric_normal, normal, diffuse, specular, ior
+        The hit points (k, 3), material indices (k,), geometric normals (k, 3), normals
+        facing the rays (k, 3), and the materials' diffuse and specular albedo (k, 3) and
+        index of refraction (k,).
+    """
+    point, mat, geo_n = hit.point[ok], hit.material[ok], hit.normal[ok]
+    normal = facing_normal(geo_n, direction)
+    return point, mat, geo_n, normal, materials.diffuse[mat], materials.specular[mat], materials.ior[mat]
