@@ -88,22 +88,9 @@ def aim_parallel(direction, center, radius, centers, radii, n, rng):
     weight : ndarray of shape (n,)
         ``p / q``: the factor for each photon's power relative to an unaimed sun photon.
     """
-    t, b = orthonormal_basis(np.asarray(direction, dtype=float)[None])
-    t, b = t[0], b[0]
-    rel = centers - center
-    proj = np.stack([rel @ t, rel @ b], axis=1)
-    area = np.pi * radii**2
-    choice_p = area / area.sum()
-    pick = np.minimum((rng.random(n)[:, None] > np.cumsum(choice_p)).sum(axis=1), len(radii) - 1)
-    uv = rng.random((n, 2))
-    r = radii[pick] * np.sqrt(uv[:, 0])
-    phi = 2 * np.pi * uv[:, 1]
-    xy = proj[pick] + np.stack([r * np.cos(phi), r * np.sin(phi)], axis=1)
-    inside = ((xy[:, None, :] - proj[None]) ** 2).sum(axis=2) <= radii[None] ** 2 * (1 + 1e-12)
-    q = (inside * (choice_p / area)[None]).sum(axis=1)
-    p = 1.0 / (np.pi * radius**2)
-    origin = center + xy[:, :1] * t + xy[:, 1:] * b - 1.01 * radius * np.asarray(direction)
-    return origin, p / q
+    # The sun's one direction for every photon: the sky's aiming, with equal directions.
+    direction = np.broadcast_to(np.asarray(direction, dtype=float), (n, 3))
+    return aim_parallel_each(direction, center, radius, centers, radii, rng)
 
 
 def aim_parallel_each(direction, center, radius, centers, radii, rng):
