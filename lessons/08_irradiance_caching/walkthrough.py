@@ -49,7 +49,7 @@ for ax, a in zip(axes, (0.4, 0.2, 0.1)):
     point = np.column_stack([rng.uniform(0, SIDE, (2500, 2)), np.zeros(2500)])
     err = e[:, 0] / truth[:, 0] - 1
     sc = ax.scatter(point[:, 0], point[:, 1], c=err, s=6, cmap="coolwarm", vmin=-0.3, vmax=0.3)
-    ax.set_title(f"a = {a}: {n} records, 99% of errors < {100 * np.quantile(np.abs(err), 0.99):.0f}%")
+    ax.set_title(f"a = {a}: {n} records\n99% of errors < {100 * np.quantile(np.abs(err), 0.99):.0f}%", fontsize=10)
     ax.set_aspect("equal")
 fig.colorbar(sc, ax=axes[:3], label="relative error of the interpolated irradiance")
 
@@ -70,7 +70,7 @@ yours = Pipeline(ward_weight=fns.ward_weight, interpolate_irradiance=fns.interpo
 result = render("box", settings_for("draft", width=48, height=48, n_global=20_000, n_caustic=5_000,
                                     terms=("indirect",)), pipeline=yours)
 axes[3].imshow(to_srgb(result.image, auto_exposure(result.image)))
-axes[3].set_title(f"the Box's indirect light, your cache ({len(result.cache_points)} records)")
+axes[3].set_title(f"the Box's indirect term, your cache\n({len(result.cache_points)} records)", fontsize=10)
 axes[3].axis("off")
 out = figure_path("irradiance_caching.png", HERE)
 fig.savefig(out, dpi=72)
