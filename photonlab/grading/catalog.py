@@ -84,6 +84,7 @@ LESSONS = (
     Lesson("10_two_passes", "The two passes together", "photonlab.grading.suites.two_passes",
            bundles=("point_emission", "square_emission", "reflect", "refract", "fresnel", "roulette", "brdf",
                     "storage")),
+    Lesson("11_progressive", "Progressive photon mapping", "photonlab.grading.suites.progressive"),
 )
 
 #: The lessons of the course that have no graded exercise yet.

@@ -92,6 +92,16 @@ This file collects your stages of lessons 01–05 from their folders beside this
 ``photonlab check two_passes`` traces the Box with all of them together and renders it.
 Fill them in there (``../01_emission/exercise.py``, ...), not here.
 ''',
+    "11_progressive": '''\
+Lesson 11 -- progressive photon mapping: fill in the update and the estimate, then
+``photonlab check progressive``.
+
+Every visible point keeps a radius R, a photon count N and a flux τ (already weighted by
+the BRDF ρ/π). After each pass of photons, M of them landed within R, bringing flux Φ_M:
+the update keeps a fraction α of them and shrinks the disk. Render with your functions::
+
+    photonlab render box --method sppm --iterations 16 --use exercise.py
+''',
 }
 
 #: Module constants a stub repeats from the reference module, so that a student's function can

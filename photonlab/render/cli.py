@@ -92,9 +92,10 @@ def register(sub):
     p.add_argument("--seed", type=_seed, default=0, help="random seed, a non-negative whole number (default: 0)")
     p.add_argument("--quality", default="default", choices=("draft", "default", "high"),
                    help="preset of samples and photon counts; the options above override it (default: default)")
-    p.add_argument("--method", default="photon", choices=("photon", "global", "path", "ao"),
+    p.add_argument("--method", default="photon", choices=("photon", "global", "path", "ao", "sppm"),
                    help="photon: the four terms; global: the global map's estimate seen directly; "
-                        "path: brute-force path tracing; ao: ambient occlusion")
+                        "path: brute-force path tracing; ao: ambient occlusion; sppm: progressive photon "
+                        "mapping (converges as the passes add up)")
     p.add_argument("--terms", type=_terms, default=None, metavar="LIST",
                    help="comma-separated subset of direct,specular,caustics,indirect (default: all)")
     p.add_argument("--gather-rays", type=_samples, help="final-gathering rays per irradiance record")
@@ -111,6 +112,14 @@ def register(sub):
     p.add_argument("--ao-rays", type=_samples, help="ambient-occlusion rays per sample (default 16)")
     p.add_argument("--ao-distance", type=_float_in(1e-6, 100, "the AO ray length"),
                    help="AO ray length, as a fraction of the scene size (default 0.2)")
+    p.add_argument("--iterations", type=_samples, help="sppm: photon passes K (default 64)")
+    p.add_argument("--photons-per-iteration", type=_count,
+                   help="sppm: photons stored by each pass (default 100000)")
+    p.add_argument("--alpha", type=_float_in(0.01, 0.99, "alpha, the fraction of new photons kept"),
+                   help="sppm: the fraction of each pass's photons kept, in [0.01, 0.99] (default 0.7)")
+    p.add_argument("--initial-radius", type=_float_in(1e-6, 1, "the initial radius"),
+                   help="sppm: every visible point's first radius, as a fraction of the scene size "
+                        "(default 0.01)")
     p.add_argument("--workers", type=_workers, help="worker processes (default: the machine's cores)")
     p.add_argument("--out", metavar="IMG.png",
                    help="tone-mapped sRGB image (default: out/SCENE_METHOD_TERMS_WxH_QUALITY_seedS.png, "
@@ -134,7 +143,8 @@ def _warn_unused(args):
     """Options that the chosen method does not read: say so rather than ignore them silently."""
     method_only = {"photon": ("terms", "gather_rays", "no_irradiance_cache", "cache_a", "cache_points",
                               "save_terms", "n_caustic"),
-                   "ao": ("ao_rays", "ao_distance")}
+                   "ao": ("ao_rays", "ao_distance"),
+                   "sppm": ("iterations", "photons_per_iteration", "alpha", "initial_radius")}
     uses_photons = {"photon": True, "global": True}
     flag = {"n_global": "--global", "n_caustic": "--caustic"}
     ignored = []
@@ -199,7 +209,8 @@ def _cmd_render(args):
         n_caustic=args.n_caustic, seed=args.seed, method=args.method, terms=args.terms,
         gather_rays=args.gather_rays, irradiance_cache=False if args.no_irradiance_cache else None,
         cache_a=args.cache_a, cache_gradients=False if args.no_gradients else None, ao_rays=args.ao_rays,
-        ao_distance=args.ao_distance, workers=args.workers)
+        ao_distance=args.ao_distance, iterations=args.iterations, photons_per_iteration=args.photons_per_iteration,
+        alpha=args.alpha, initial_radius=args.initial_radius, workers=args.workers)
     settings = settings.validated()
     if scene.camera is None:
         raise OptionError(f"scene {args.scene!r} has no camera, so it cannot be rendered; add a \"camera\" "
@@ -227,8 +238,10 @@ def _cmd_render(args):
     if args.cache_points:
         written.append(save_npy(checked["--cache-points"], result.cache_points))
     s = result.settings
+    what = f"{s.iterations} passes of {s.photons_per_iteration} photons" if s.method == "sppm" \
+        else f"terms {','.join(s.terms)}"
     print(f"rendered {scene.name} {s.width}x{s.height}, {s.spp} spp, method {s.method}, "
-          f"terms {','.join(s.terms)} in {time.perf_counter() - t0:.1f} s")
+          f"{what} in {time.perf_counter() - t0:.1f} s")
     for name, sec in result.timings.items():
         print(f"  {name:16s} {sec:7.2f} s")
     if len(result.cache_points):

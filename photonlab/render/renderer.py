@@ -13,7 +13,7 @@ bounce is the *specular* term, everything seen directly is split into direct, ca
 indirect. The four terms add up to the full image.
 
 Each method is an integrator of its own (:mod:`.integrators`: ``photon``, ``global``,
-``path``, ``ao``), and every estimate in them is a stage of the pipeline
+``path``, ``ao``, ``sppm``), and every estimate in them is a stage of the pipeline
 (:mod:`photonlab.pipeline`), which ``render(..., pipeline=...)`` and ``photonlab render --use
 STAGE=FILE.py`` can replace. Work is split into horizontal bands of the image, rendered by
 worker processes (one per core, :mod:`.parallel`) with independent random streams from
@@ -65,6 +65,10 @@ class RenderSettings:
     ao_rays: int = 16
     ao_distance: float = 0.2
     max_specular: int = 8
+    iterations: int = 64
+    photons_per_iteration: int = 100_000
+    alpha: float = 0.7
+    initial_radius: float = 0.01
     workers: int = 0
     bands: int = 0
 
@@ -82,7 +86,7 @@ class RenderSettings:
             if (spp, edge) != (self.spp, self.edge_spp):
                 return replace(self, spp=spp, edge_spp=edge).validated()
         for name in ("width", "height", "spp", "light_samples", "caustic_k", "global_k",
-                     "gather_rays", "ao_rays", "precompute_stride"):
+                     "gather_rays", "ao_rays", "precompute_stride", "iterations", "photons_per_iteration"):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:
                 raise OptionError(f"{name} must be a positive whole number, got {v!r}")
@@ -99,7 +103,11 @@ class RenderSettings:
                               f"no term to render; give some of {', '.join(TERMS)}")
         if not 0 < self.cache_a <= 10:
             raise OptionError(f"the irradiance cache's error bound a must be in (0, 10], got {self.cache_a}")
-        for name in ("caustic_radius", "global_radius", "ao_distance", "cache_r_min", "cache_r_max"):
+        if not 0 < self.alpha < 1:
+            raise OptionError(f"alpha, the fraction of new photons progressive photon mapping keeps, must be in "
+                              f"(0, 1), got {self.alpha}; 0.7 is the usual choice")
+        for name in ("caustic_radius", "global_radius", "ao_distance", "cache_r_min", "cache_r_max",
+                     "initial_radius"):
             if not getattr(self, name) > 0:
                 raise OptionError(f"{name} must be positive, got {getattr(self, name)}")
         from .estimate import FILTERS
@@ -180,7 +188,8 @@ def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, **
     from ..stages.registry import STAGES
 
     unused = [n for n in pipeline.replaced
-              if n not in method.stages and not (method.uses_photons and STAGES[n].pass_ == "tracing")]
+              if n not in method.stages
+              and not ((method.uses_photons or method.traces_photons) and STAGES[n].pass_ == "tracing")]
     if unused:
         warnings.warn(f"--method {settings.method} does not call {', '.join(unused)}: your "
                       f"{'replacement is' if len(unused) == 1 else 'replacements are'} not used", UserWarning,
@@ -213,9 +222,11 @@ def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, **
         from tqdm.auto import tqdm
 
         unit, desc = ("sample", f"path {settings.width}x{settings.height}x{settings.spp}") \
-            if settings.method == "path" else ("band", f"render {settings.width}x{settings.height}")
+            if settings.method == "path" else ("iteration", f"sppm {settings.width}x{settings.height}") \
+            if settings.method == "sppm" else ("band", f"render {settings.width}x{settings.height}")
         bar = tqdm(total=integrator.progress_total(tasks), unit=unit, unit_scale=unit == "sample", desc=desc,
                    leave=False)
+        integrator.on_progress = bar.update
     t0 = time.perf_counter()
     try:
         results = run_tasks(integrator, tasks, workers, done=(lambda r: bar.update(r.size)) if bar else None)

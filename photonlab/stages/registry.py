@@ -152,7 +152,7 @@ def _records():
                     "05_storage", ("Photon tracing",),
                     "locate_photons: the k nearest photons, with a max-heap, pruning by the k-th distance",
                     width="k", swappable=False, also=("photonlab.photonmap.jensen_kdtree:locate_photons",)),
-        # --- the rendering pass (lessons 06-09)
+        # --- the rendering pass (lessons 06-09, 11)
         StageRecord("radiance_estimate", r, "photonlab.render.estimate:radiance_estimate",
                     ("photon_map", "position", "normal", "diffuse", "k", "max_radius", "filter", "cone_k"),
                     (("radiance", "power"),), "position", "06_radiance_estimate", ("Caustics", "Rendering"),
@@ -178,6 +178,15 @@ def _records():
                     ("point", "normal", "hit_distance", "n_rays", "max_distance", "rng"),
                     (("visibility", "fraction"),), "point", "09_ambient_occlusion", ("Ambient Occlusion",),
                     "ambient_occlusion: the fraction of cosine-weighted rays that hit nothing near"),
+        # --- progressive photon mapping (lesson 11, the course's last step)
+        StageRecord("sppm_update", r, "photonlab.stages.progressive:sppm_update",
+                    ("radius", "count", "flux", "new_count", "new_flux", "alpha"),
+                    (("radius", "scalar"), ("count", "scalar"), ("flux", "power")), "radius", "11_progressive",
+                    ("Progressive photon mapping",),
+                    "sppm_update: N' = N + alpha M, R' = R sqrt((N + alpha M) / (N + M)), tau' = (tau + Phi_M) R'^2 / R^2"),
+        StageRecord("sppm_radiance", r, "photonlab.stages.progressive:sppm_radiance",
+                    ("flux", "radius", "n_emitted"), (("radiance", "power"),), "flux", "11_progressive",
+                    ("Progressive photon mapping",), "sppm_radiance: L = tau / (pi R^2 N_e)"),
         # --- lesson 00's warm-up, called by no pass
         StageRecord("normalize", "setup", "photonlab.stages.setup:normalize", ("v",),
                     (("unit_vectors", "vec"),), "v", "00_setup", ("What is a photon?",),

@@ -12,6 +12,8 @@ photon      the four terms: direct, specular,          :mod:`.photon`
 global      the global map's estimate, seen directly   :mod:`.global_map`
 path        brute-force path tracing (ground truth)    :mod:`.path`
 ao          ambient occlusion                          :mod:`.ambient_occlusion`
+sppm        progressive photon mapping: shrinking      :mod:`.sppm`
+            radii, consistent (Hachisuka and Jensen)
 ==========  =========================================  =====================================
 
 A new method is a new module with an :class:`~.base.Integrator` subclass and a line here.
@@ -28,6 +30,7 @@ INTEGRATORS = {
     "global": "photonlab.render.integrators.global_map:GlobalMap",
     "path": "photonlab.render.integrators.path:PathTracing",
     "ao": "photonlab.render.integrators.ambient_occlusion:AmbientOcclusion",
+    "sppm": "photonlab.render.integrators.sppm:ProgressivePhotonMapping",
 }
 
 

@@ -80,6 +80,11 @@ class Integrator:
     uses_photons = False
     #: Whether that pass also fills a caustics map.
     caustic_photons = False
+    #: Whether it traces photons of its own (progressive passes): the tracing stages are used.
+    traces_photons = False
+    #: ``on_progress(units)``, set by the renderer's progress bar, for integrators that
+    #: report progress within a task (a task's ``size`` counts the rest).
+    on_progress = None
 
     def __init__(self, scene, settings, pipeline, maps=None, rng=None):
         self.scene, self.settings, self.pipeline, self.maps = scene, settings, pipeline, maps
