@@ -24,33 +24,27 @@
 # %%
 import matplotlib.pyplot as plt
 import numpy as np
-from scipy.spatial import cKDTree
 
 from photonlab.grading.lesson_tools import exercise_or_reference, figure_path
 
 HERE = globals().get("__file__")
 fns = exercise_or_reference("11_progressive", HERE)
-rng = np.random.default_rng(0)
 
 # %% [markdown]
 # ## A plane whose irradiance is known
 #
-# Photons land on the square $[-1, 1]^2$ with density $\propto 1 + 4x^2$, so the exact
-# radiance is known everywhere. A disk of fixed radius R over-estimates where the density
-# curves up (by $a R^2/4$ relative at x = 0): that bias stays however many photons come.
-# The progressive update shrinks R, and the bias goes with it.
+# Photons land on the square $[-1, 1]^2$ with density $\propto 1 + a x^2$ (a = 4), so the
+# exact radiance is known everywhere. A disk of radius R centred at x holds on average
+# $\pi R^2 (1 + a (x^2 + R^2/4))$ in those units: a disk of fixed radius over-estimates by
+# $a R^2/4$ however many photons come. Here each pass brings exactly that average count (no
+# noise, only the bias): the progressive update shrinks R, and the bias goes with it. Real
+# counts add noise on top, which the growing N averages away.
 
 # %%
-A, PHOTONS, R0, ALBEDO = 4.0, 3000, 0.25, np.array([0.8, 0.5, 0.2])
-point = rng.uniform(-0.5, 0.5, (120, 2))
-truth = ALBEDO[0] / np.pi * (1 + A * point[:, 0] ** 2) / (4 + 4 * A / 3)
-
-
-def photons(n, k):
-    """The photons of pass k (the same for both methods)."""
-    rng = np.random.default_rng(k)
-    p = rng.uniform(-1, 1, (3 * n, 2))
-    return p[rng.random(3 * n) * (1 + A) < 1 + A * p[:, 0] ** 2][:n]
+A, PHOTONS, R0, ALBEDO = 4.0, 1000, 0.25, np.array([0.8, 0.5, 0.2])
+Z = 4 + 4 * A / 3                        # the density's integral over the square
+x = np.array([0.0, 0.3, 0.6])            # three points along the curve
+truth = ALBEDO[0] / np.pi * (1 + A * x**2) / Z
 
 
 def fixed(radius, count, flux, new_count, new_flux, alpha):
@@ -58,26 +52,21 @@ def fixed(radius, count, flux, new_count, new_flux, alpha):
     return radius, count + new_count, flux + new_flux
 
 
-curves = {}
-for name, update in (("progressive (yours)", fns.sppm_update), ("fixed radius", fixed)):
-    radius, count, flux = np.full(len(point), R0), np.zeros(len(point)), np.zeros((len(point), 3))
-    bias = []
-    for k in range(1, 49):
-        # Every photon carries the same flux: the count within R is all a point needs.
-        m = cKDTree(photons(PHOTONS, k)).query_ball_point(point, radius, return_length=True).astype(float)
-        radius, count, flux = update(radius, count, flux, m, m[:, None] * ALBEDO / np.pi, 0.7)
-        L = fns.sppm_radiance(flux, radius, k * PHOTONS)[:, 0]
-        bias.append(100 * (L / truth - 1).mean())
-    curves[name] = bias
-
+passes = np.arange(1, 1001)
 fig, axes = plt.subplots(1, 2, figsize=(11, 4))
 ax = axes[0]
-for name, bias in curves.items():
-    ax.plot(np.arange(1, 49), bias, label=name)
-ax.axhline(0, color="k", lw=0.8)
+for name, update, style in (("progressive (yours)", fns.sppm_update, "-"), ("fixed radius", fixed, "--")):
+    radius, count, flux = np.full(len(x), R0), np.zeros(len(x)), np.zeros((len(x), 3))
+    error = []
+    for k in passes:
+        m = PHOTONS * np.pi * radius**2 * (1 + A * (x**2 + radius**2 / 4)) / Z
+        radius, count, flux = update(radius, count, flux, m, m[:, None] * ALBEDO / np.pi, 0.7)
+        error.append(100 * (fns.sppm_radiance(flux, radius, k * PHOTONS)[:, 0] / truth - 1))
+    for i, e in enumerate(np.array(error).T):
+        ax.semilogx(passes, e, style, color=f"C{i}", label=f"{name}, x = {x[i]}")
 ax.set_xlabel("passes")
-ax.set_ylabel("mean error against the exact radiance (%)")
-ax.legend(fontsize=8)
+ax.set_ylabel("error against the exact radiance (%)")
+ax.legend(fontsize=7)
 ax.set_title("the fixed disk's bias stays; the progressive one's falls")
 
 # %% [markdown]
@@ -94,7 +83,7 @@ from photonlab.pipeline import Pipeline  # noqa: E402
 from photonlab.render.renderer import render  # noqa: E402
 from photonlab.render.tonemap import auto_exposure, to_srgb  # noqa: E402
 
-result = render("box", width=32, height=32, spp=2, method="sppm", iterations=4, photons_per_iteration=20_000,
+result = render("box", width=32, height=32, spp=1, method="sppm", iterations=4, photons_per_iteration=10_000,
                 workers=1, pipeline=Pipeline(sppm_update=fns.sppm_update, sppm_radiance=fns.sppm_radiance))
 axes[1].imshow(to_srgb(result.image, auto_exposure(result.image)))
 axes[1].set_title("the Box, 4 passes with your update")

@@ -1,0 +1,116 @@
+"""Error against time on the Box: photon mapping plateaus at its bias, progressive photon
+mapping keeps falling, path tracing falls as 1/√t (appendix slide "Progressive photon
+mapping", lesson 11).
+
+Every point is a real run of the renderer: photon mapping (the four terms) with ever more
+photons, path tracing with ever more samples, and one progressive run whose image is taken
+after 1, 2, 4, ... passes. The error is measured against a path-traced reference of another
+seed, on the luminance averaged over blocks of pixels (the noise of one pixel would hide
+the bias that the blocks show).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .common import new_figure, save_figure, timer
+
+#: Per quality: image side, reference spp, path-tracing spp, photon-mapping global photons,
+#: progressive passes (and photons per pass, eye samples per pixel), block side.
+RUNS = {
+    "draft": dict(size=16, ref_spp=256, path_spp=(4, 16, 64), photons=(4000, 16000), passes=8,
+                  per_pass=8000, sppm_spp=2, block=4),
+    "final": dict(size=64, ref_spp=4096, path_spp=(16, 64, 256, 1024), photons=(25_000, 50_000, 100_000, 200_000,
+                                                                                  400_000),
+                  passes=256, per_pass=100_000, sppm_spp=16, block=8),
+}
+
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
+
+
+def block_error(image, reference, block):
+    """Mean relative error of the luminance over blocks of ``block`` × ``block`` pixels.
+
+    Parameters
+    ----------
+    image, reference : ndarray of shape (H, W, 3)
+    block : int
+        Divides H and W.
+
+    Returns
+    -------
+    float
+    """
+    h, w = reference.shape[:2]
+
+    def blocks(x):
+        return (np.asarray(x, float) @ LUMINANCE).reshape(h // block, block, w // block, block).mean(axis=(1, 3))
+
+    ref = blocks(reference)
+    return float(np.mean(np.abs(blocks(image) / np.maximum(ref, 1e-12) - 1)))
+
+
+def convergence_runs(quality="final"):
+    """The runs of the figure: ``{method: [(seconds, error), ...]}``."""
+    from ..geometry import scene_geometry
+    from ..pipeline import Pipeline
+    from ..render.integrators.base import Task
+    from ..render.integrators.sppm import ProgressivePhotonMapping
+    from ..render.renderer import render, settings_for
+    from ..scenes import load_scene
+
+    run = RUNS[quality]
+    n = run["size"]
+    scene = load_scene("box")
+    scene_geometry(scene)
+    common = dict(width=n, height=n, workers=1)
+    ref = render(scene, method="path", spp=run["ref_spp"], seed=1, **common)
+    curves = {"path tracing": [], "photon mapping": [], "progressive photon mapping": []}
+    for spp in run["path_spp"]:
+        r = render(scene, method="path", spp=spp, **common)
+        curves["path tracing"].append((r.timings["total"], block_error(r.image, ref.image, run["block"])))
+    for photons in run["photons"]:
+        r = render(scene, settings_for("default", method="photon", n_global=photons, n_caustic=photons // 2,
+                                       **common))
+        curves["photon mapping"].append((r.timings["total"], block_error(r.image, ref.image, run["block"])))
+    s = settings_for("default", method="sppm", spp=run["sppm_spp"], iterations=run["passes"],
+                     photons_per_iteration=run["per_pass"], **common).validated()
+    at = tuple(2**i for i in range(int(np.log2(run["passes"])) + 1))
+    _, images = ProgressivePhotonMapping(scene, s, Pipeline()).passes(Task(0, n, np.random.SeedSequence(0)), at)
+    curves["progressive photon mapping"] = [(sec, block_error(img, ref.image, run["block"]))
+                                            for _, (img, sec) in sorted(images.items())]
+    return curves
+
+
+def make_progressive_convergence(out_path, quality="final"):
+    """Error against time on the Box for photon mapping, progressive photon mapping and path tracing.
+
+    Returns
+    -------
+    dict
+        ``photons`` (the largest photon-mapping run's and the progressive run's), ``seconds``.
+    """
+    with timer() as t:
+        curves = convergence_runs(quality)
+        run = RUNS[quality]
+        fig = new_figure(9.0, 5.6)
+        ax = fig.add_subplot()
+        styles = {"path tracing": "o-", "photon mapping": "s-", "progressive photon mapping": "^-"}
+        for name, points in curves.items():
+            sec, err = np.array(points).T
+            ax.loglog(sec, 100 * err, styles[name], label=name, ms=4)
+        ax.set_xlabel("seconds")
+        ax.set_ylabel(f"mean error over {run['block']}×{run['block']} blocks (%)")
+        ax.set_title(f"the Box at {run['size']}², against path tracing at {run['ref_spp']} spp")
+        ax.legend(fontsize=8)
+        ax.grid(True, which="both", lw=0.3)
+        save_figure(fig, out_path, quality)
+    return {"photons": {"global": run["photons"][-1], "progressive": run["passes"] * run["per_pass"]},
+            "seconds": t["seconds"]}
+
+
+if __name__ == "__main__":  # python -m photonlab.figures.convergence [draft|final] [OUT.png]
+    import sys
+
+    q = sys.argv[1] if len(sys.argv) > 1 else "final"
+    print(make_progressive_convergence(sys.argv[2] if len(sys.argv) > 2 else f"progressive_convergence_{q}.png", q))
