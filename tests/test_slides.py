@@ -29,6 +29,8 @@ LECTURE = [
     "Indirect Illumination", "Rendering Equation Solution", "Features", "Box", "Box: Global Photons",
     "Fractal Box", "Fractal Box: photon cost", "Cornell Box", "Indirect Illumination", "Little Matterhorn", "Mies house (3pm)",
     "Mies house (6pm)", "Box: Indirect Irradiance",
+    # The appendix: lesson 11.
+    "Progressive photon mapping",
 ]
 
 

@@ -21,7 +21,7 @@ from .deck_layout import STACK_ASPECT, image_aspects, layout  # noqa: F401  (re-
 #: The lessons a slide's footer may name (folders ``lessons/<name>``).
 LESSONS = ("00_setup", "01_emission", "02_scattering", "03_roulette", "04_brdf", "05_storage",
            "06_radiance_estimate", "07_four_terms", "08_irradiance_caching", "09_ambient_occlusion",
-           "10_two_passes")
+           "10_two_passes", "11_progressive")
 
 DECK_NAME = "photon_mapping"
 

@@ -19,6 +19,12 @@ Measured on the Box at 64 × 64, 16 eye samples a pixel, 100 000 photons a pass,
 R₀ = 0.01 (see lessons/11_progressive/README.md): the mean and the worst 8 × 8 block of
 the relative error against a path-traced reference keep falling with K.
 
+The visible points are fixed, those of one eye pass with ``settings.spp`` samples a pixel,
+as in the 2008 paper: the image converges to the one those eye samples define (their
+antialiasing included). The stochastic form of 2009 would trace new eye samples every pass
+and keep R, N and τ per pixel (averaging over the pixel's area and glossy reflections too);
+the stages ``sppm_update`` and ``sppm_radiance`` are the same for both.
+
 The whole image is one task, run in-process: every pass's photons reach every pixel.
 """
 
@@ -129,7 +135,7 @@ def progressive_passes(scene, points, iterations, photons_per_iteration, alpha, 
 
 
 class ProgressivePhotonMapping(Integrator):
-    """Stochastic progressive photon mapping with ``settings.iterations`` passes of
+    """Progressive photon mapping with ``settings.iterations`` passes of
     ``settings.photons_per_iteration`` photons; images ``direct`` (shadow rays and the
     lights seen) and ``photons`` (the progressive estimate)."""
 
