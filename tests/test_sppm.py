@@ -85,3 +85,24 @@ def test_sppm_approaches_path_tracing_on_the_box():
     sppm = render("box", method="sppm", width=16, height=16, spp=4, iterations=32, workers=1)
     lum = np.array([0.2126, 0.7152, 0.0722])
     assert abs((sppm.image @ lum).mean() / (path.image @ lum).mean() - 1) < 0.03
+
+
+def _render_args(*argv):
+    import argparse
+
+    from photonlab.render import cli as render_cli
+
+    parser = argparse.ArgumentParser()
+    render_cli.register(parser.add_subparsers())
+    return render_cli, parser.parse_args(["render", "box", *argv])
+
+
+def test_progressive_options_are_parsed_and_other_methods_say_they_ignore_them():
+    render_cli, args = _render_args("--method", "sppm", "--iterations", "8", "--photons-per-iteration", "5000",
+                                    "--alpha", "0.6", "--initial-radius", "0.02")
+    assert (args.iterations, args.photons_per_iteration, args.alpha, args.initial_radius) == (8, 5000, 0.6, 0.02)
+    render_cli, args = _render_args("--method", "path", "--iterations", "8")
+    with pytest.warns(UserWarning, match="--iterations ignored"):
+        render_cli._warn_unused(args)
+    with pytest.raises(SystemExit):
+        _render_args("--method", "sppm", "--alpha", "1.5")
