@@ -41,13 +41,14 @@ def block_error(image, reference, block):
     -------
     float
     """
-    h, w = reference.shape[:2]
+    return float(np.mean(np.abs(block_luminance(image, block) / np.maximum(block_luminance(reference, block), 1e-12)
+                                - 1)))
 
-    def blocks(x):
-        return (np.asarray(x, float) @ LUMINANCE).reshape(h // block, block, w // block, block).mean(axis=(1, 3))
 
-    ref = blocks(reference)
-    return float(np.mean(np.abs(blocks(image) / np.maximum(ref, 1e-12) - 1)))
+def block_luminance(image, block):
+    """The luminance of ``image (H, W, 3)`` averaged over blocks: shape (H / block, W / block)."""
+    h, w = np.shape(image)[:2]
+    return (np.asarray(image, float) @ LUMINANCE).reshape(h // block, block, w // block, block).mean(axis=(1, 3))
 
 
 def convergence_runs(quality="final"):
@@ -109,8 +110,50 @@ def make_progressive_convergence(out_path, quality="final"):
             "seconds": t["seconds"]}
 
 
-if __name__ == "__main__":  # python -m photonlab.figures.convergence [draft|final] [OUT.png]
+def progressive_table(reference, passes=256, per_pass=100_000, spp=16, size=64, seed=0):
+    """The error of one progressive run on the Box after 1, 2, 4, ... passes (the table of
+    lessons/11_progressive/README.md).
+
+    Parameters
+    ----------
+    reference : ndarray of shape (size, size, 3)
+        A path-traced image of the Box (``photonlab render box --method path --hdr REF.npy``).
+
+    Returns
+    -------
+    list of (int, float, float, float, float)
+        Passes, seconds, error of the mean luminance, mean and worst error over 8 × 8 blocks.
+    """
+    from ..geometry import scene_geometry
+    from ..pipeline import Pipeline
+    from ..render.integrators.base import Task
+    from ..render.integrators.sppm import ProgressivePhotonMapping
+    from ..render.renderer import settings_for
+    from ..scenes import load_scene
+
+    scene = load_scene("box")
+    scene_geometry(scene)
+    s = settings_for("default", width=size, height=size, spp=spp, method="sppm", iterations=passes,
+                     photons_per_iteration=per_pass, workers=1).validated()
+    at = tuple(2**i for i in range(int(np.log2(passes)) + 1))
+    _, images = ProgressivePhotonMapping(scene, s, Pipeline()).passes(Task(0, size, np.random.SeedSequence(seed)), at)
+    ref = np.asarray(reference, float)
+    rows = []
+    for k, (img, sec) in sorted(images.items()):
+        rel = np.abs(block_luminance(img, 8) / block_luminance(ref, 8) - 1)
+        rows.append((k, sec, float((img @ LUMINANCE).mean() / (ref @ LUMINANCE).mean() - 1), float(rel.mean()),
+                     float(rel.max())))
+    return rows
+
+
+if __name__ == "__main__":
+    # python -m photonlab.figures.convergence draft|final [OUT.png]
+    # python -m photonlab.figures.convergence table REF.npy [PASSES]
     import sys
 
     q = sys.argv[1] if len(sys.argv) > 1 else "final"
-    print(make_progressive_convergence(sys.argv[2] if len(sys.argv) > 2 else f"progressive_convergence_{q}.png", q))
+    if q == "table":
+        for k, sec, mean, blocks, worst in progressive_table(np.load(sys.argv[2]), *map(int, sys.argv[3:4])):
+            print(f"K = {k:4d}  {sec:7.1f} s  mean {100 * mean:+.2f} %  blocks {100 * blocks:.2f} %  worst {100 * worst:.2f} %")
+    else:
+        print(make_progressive_convergence(sys.argv[2] if len(sys.argv) > 2 else f"progressive_convergence_{q}.png", q))

@@ -16,8 +16,10 @@ one bounce: caustics and indirect light. Photons stored on their first hit would
 noise to what the shadow rays already compute exactly.
 
 Measured on the Box at 64 × 64, 16 eye samples a pixel, 100 000 photons a pass, α = 0.7,
-R₀ = 0.01 (see lessons/11_progressive/README.md): the mean and the worst 8 × 8 block of
-the relative error against a path-traced reference keep falling with K.
+R₀ = 0.01, against path tracing at 5120 samples a pixel (lessons/11_progressive/README.md):
+the error of the mean luminance is below 0.2 % from K = 1 (the shadow rays carry most of
+it), and the worst 8 × 8 block's error falls from 5.1 % at K = 16 to 3.5 % at K = 64 and
+3.0 % at K = 256 (6 minutes on a shared machine).
 
 The visible points are fixed, those of one eye pass with ``settings.spp`` samples a pixel,
 as in the 2008 paper: the image converges to the one those eye samples define (their
