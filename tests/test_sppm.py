@@ -64,6 +64,18 @@ def test_gathering_counts_photons_within_the_radius_on_the_points_own_surface_an
     np.testing.assert_allclose(got, inside.astype(float) @ power, rtol=1e-12)
 
 
+def test_a_furnace_is_lit_half_by_the_shadow_rays_and_half_by_the_photons():
+    # A point light in a grey sphere of albedo 1/2: the direct light is exactly half of the
+    # radiance everywhere, the photons' bounces the other half.
+    from test_render import furnace, furnace_radiance
+
+    r = render(furnace(), method="sppm", width=12, height=12, spp=2, iterations=4, photons_per_iteration=20_000,
+               light_samples=1, workers=1)
+    expected = furnace_radiance()
+    np.testing.assert_allclose(r.terms["direct"][..., 0], expected / 2, rtol=1e-4)
+    assert abs(r.terms["photons"][..., 0].mean() / (expected / 2) - 1) < 0.03
+
+
 def test_sppm_renders_a_tiny_box_with_both_parts():
     r = render("box", method="sppm", width=8, height=8, spp=1, iterations=2, photons_per_iteration=2000,
                light_samples=1, workers=1)
