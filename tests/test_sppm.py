@@ -44,7 +44,11 @@ def test_a_point_with_no_photon_keeps_its_radius():
     assert r[0] == 1.0 and np.isclose(r[1], np.sqrt(0.5)) and np.isfinite(f).all()
 
 
-def test_gathering_counts_photons_within_the_radius_on_the_points_own_surface_and_side():
+@pytest.mark.parametrize("chunk", [700, 20_000])
+def test_gathering_counts_photons_within_the_radius_on_the_points_own_surface_and_side(chunk, monkeypatch):
+    import photonlab.render.integrators.sppm as sppm
+
+    monkeypatch.setattr(sppm, "GATHER_CHUNK", chunk)
     rng = np.random.default_rng(0)
     m, n = 50, 3000
     up = np.tile([0.0, 0.0, 1.0], (m, 1))

@@ -41,6 +41,9 @@ from ..direct import irradiance_direct
 from .base import Accumulator, Integrator, Task
 from .eye import see_diffuse
 
+#: Photons searched at once: bounds the (point, photon) pairs held in memory.
+GATHER_CHUNK = 20_000
+
 
 def gather_photons(points, radius, photons, point_tree=None):
     """The photons of one pass within each visible point's radius, on its own surface.
@@ -69,17 +72,22 @@ def gather_photons(points, radius, photons, point_tree=None):
         The sum of their powers (the BRDF is not applied).
     """
     m = len(points)
+    new_count, new_power = np.zeros(m), np.zeros((m, 3))
     if m == 0 or len(photons) == 0:
-        return np.zeros(m), np.zeros((m, 3))
+        return new_count, new_power
     point_tree = point_tree if point_tree is not None else cKDTree(points.point)
-    pairs = point_tree.sparse_distance_matrix(cKDTree(photons.position), float(radius.max()),
-                                              output_type="ndarray")
-    i, j = pairs["i"], pairs["j"]
-    keep = (pairs["v"] < radius[i]) & (points.surface[i] == photons.surface[j]) \
-        & (np.einsum("ij,ij->i", points.normal[i], photons.normal[j]) > 0)
-    i, j = i[keep], j[keep]
-    new_count = np.bincount(i, minlength=m).astype(float)
-    new_power = np.stack([np.bincount(i, weights=photons.power[j, c], minlength=m) for c in range(3)], axis=1)
+    # The photons in chunks: the (point, photon) pairs in memory stay a chunk's.
+    for start in range(0, len(photons), GATHER_CHUNK):
+        sel = slice(start, start + GATHER_CHUNK)
+        pairs = point_tree.sparse_distance_matrix(cKDTree(photons.position[sel]), float(radius.max()),
+                                                  output_type="ndarray")
+        i, j = pairs["i"], pairs["j"] + start
+        keep = (pairs["v"] < radius[i]) & (points.surface[i] == photons.surface[j]) \
+            & (np.einsum("ij,ij->i", points.normal[i], photons.normal[j]) > 0)
+        i, j = i[keep], j[keep]
+        new_count += np.bincount(i, minlength=m)
+        for c in range(3):
+            new_power[:, c] += np.bincount(i, weights=photons.power[j, c], minlength=m)
     return new_count, new_power
 
 
