@@ -83,6 +83,29 @@ def _same_then_different(out, differ, same):
         raise Fail(same)
 
 
+def _declare(suite, name, title, uses, inputs, call, points, visibility, differ, same, passed):
+    """Declare the test of three calls ``call(student, arg)``, the args tagged a, b and c by
+    ``inputs(seed) -> [(tag, arg)]``, judged by :func:`_same_then_different`; ``passed`` is
+    the message of a pass."""
+
+    def collect(student, seed):
+        out = {}
+        for tag, arg in inputs(seed):
+            for k, v in call(student, arg).items():
+                out[f"{tag}_{k}"] = v
+        return out
+
+    collect.__name__ = name
+    test = suite.test(title, points=points, uses=uses, visibility=visibility)(collect)
+
+    @test.judge
+    def _(out, seed, ctx):
+        _same_then_different(out, differ, same)
+        return passed
+
+    return test
+
+
 def declare_stream_test(suite, name, title, uses, call, *, points=1, visibility="hidden", what="results"):
     """Declare the test that a stochastic function draws from the generator it is given.
 
@@ -91,27 +114,17 @@ def declare_stream_test(suite, name, title, uses, call, *, points=1, visibility=
     (code that draws from ``np.random`` or ``random`` does not), the third must differ.
     """
 
-    def collect(student, seed):
-        out = {}
-        for tag, s in (("a", seed), ("b", seed), ("c", seed + 1)):
-            for k, v in call(student, np.random.default_rng(s)).items():
-                out[f"{tag}_{k}"] = v
-        return out
+    def inputs(seed):
+        return [(tag, np.random.default_rng(s)) for tag, s in (("a", seed), ("b", seed), ("c", seed + 1))]
 
-    collect.__name__ = name
-    test = suite.test(title, points=points, uses=uses, visibility=visibility)(collect)
-
-    @test.judge
-    def _(out, seed, ctx):
-        _same_then_different(
-            out, f"two calls with generators of the same seed gave different {what}: draw every random number "
-                 "from the rng argument (rng.random(...)), not from np.random or the random module, so that "
-                 "a run can be repeated",
-            f"generators of different seeds gave the same {what}: the random numbers must come from "
-            "the rng argument")
-        return "the same stream gives the same results, another stream other results"
-
-    return test
+    return _declare(
+        suite, name, title, uses, inputs, call, points, visibility,
+        f"two calls with generators of the same seed gave different {what}: draw every random number "
+        "from the rng argument (rng.random(...)), not from np.random or the random module, so that "
+        "a run can be repeated",
+        f"generators of different seeds gave the same {what}: the random numbers must come from "
+        "the rng argument",
+        "the same stream gives the same results, another stream other results")
 
 
 def declare_xi_test(suite, name, title, uses, call, *, points=1, visibility="hidden"):
@@ -120,23 +133,13 @@ def declare_xi_test(suite, name, title, uses, call, *, points=1, visibility="hid
     Calls with the same ``xi`` must agree; ``xi`` and ``1 − xi`` must give other events.
     """
 
-    def collect(student, seed):
+    def inputs(seed):
         xi = np.random.default_rng(seed).random(20_000)
-        out = {}
-        for tag, x in (("a", xi), ("b", xi.copy()), ("c", np.nextafter(1.0, 0.0) - xi)):
-            for k, v in call(student, x).items():
-                out[f"{tag}_{k}"] = v
-        return out
+        return [("a", xi), ("b", xi.copy()), ("c", np.nextafter(1.0, 0.0) - xi)]
 
-    collect.__name__ = name
-    test = suite.test(title, points=points, uses=uses, visibility=visibility)(collect)
-
-    @test.judge
-    def _(out, seed, ctx):
-        _same_then_different(
-            out, "two calls with the same xi gave different events: the choice must be made with the uniform "
-                 "numbers xi you are given, not with numbers drawn from np.random or the random module",
-            "xi and 1 − xi gave the same events: the choice must depend on the xi you are given")
-        return "the events follow the xi given"
-
-    return test
+    return _declare(
+        suite, name, title, uses, inputs, call, points, visibility,
+        "two calls with the same xi gave different events: the choice must be made with the uniform "
+        "numbers xi you are given, not with numbers drawn from np.random or the random module",
+        "xi and 1 − xi gave the same events: the choice must depend on the xi you are given",
+        "the events follow the xi given")

@@ -10,6 +10,7 @@ over the hemisphere would block (1 − c) / 2 instead, so the test tells the two
 import numpy as np
 
 from ..checks import CosCDF, azimuth_hint, direction_pvalue, mean_pvalue
+from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
 SUITE = Suite("09_ambient_occlusion")
@@ -333,11 +334,5 @@ def _ao_stream(student, rng):
     return {"ao": student.ambient_occlusion(point, normal, _wall(1.0), 5, D_MAX, rng)}
 
 
-def _declare_streams():
-    from ..domain import declare_stream_test
-
-    declare_stream_test(SUITE, "ao_stream", "ambient occlusion: random numbers from the rng it is given",
-                        ("ambient_occlusion",), _ao_stream, what="occlusion")
-
-
-_declare_streams()
+declare_stream_test(SUITE, "ao_stream", "ambient occlusion: random numbers from the rng it is given",
+                    ("ambient_occlusion",), _ao_stream, what="occlusion")

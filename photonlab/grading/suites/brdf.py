@@ -6,6 +6,7 @@ import numpy as np
 from .. import scenes
 from ..checks import (COSINE, CosCDF, azimuth_hint, bernoulli_pvalue, closest, describe_cos_theta, describe_voxels,
                       direction_pvalue, homogeneity_pvalue, mean_pvalue, multinomial_pvalue, require_cosine, z_pvalue)
+from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
 SUITE = Suite("04_brdf")
@@ -484,11 +485,5 @@ def _brdf_stream(student, rng):
     return {"direction": out, "specular": spec}
 
 
-def _declare_streams():
-    from ..domain import declare_stream_test
-
-    declare_stream_test(SUITE, "brdf_stream", "sample_brdf: random numbers from the rng it is given",
-                        ("sample_brdf",), _brdf_stream, what="directions")
-
-
-_declare_streams()
+declare_stream_test(SUITE, "brdf_stream", "sample_brdf: random numbers from the rng it is given",
+                    ("sample_brdf",), _brdf_stream, what="directions")

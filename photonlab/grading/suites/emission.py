@@ -5,6 +5,7 @@ import numpy as np
 from .. import scenes
 from ..checks import (COSINE, CosCDF, azimuth_hint, closest, describe_cos_theta, describe_voxels, direction_pvalue,
                       homogeneity_pvalue, multinomial_pvalue, require_cosine)
+from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
 SUITE = Suite("01_emission")
@@ -349,13 +350,7 @@ def _square_stream(student, rng):
     return {"origin": o, "direction": d}
 
 
-def _declare_streams():
-    from ..domain import declare_stream_test
-
-    declare_stream_test(SUITE, "point_stream", "point light: random numbers from the rng it is given",
-                        ("point_emission",), _point_stream, what="directions")
-    declare_stream_test(SUITE, "square_stream", "square light: random numbers from the rng it is given",
-                        ("square_emission",), _square_stream, what="photons")
-
-
-_declare_streams()
+declare_stream_test(SUITE, "point_stream", "point light: random numbers from the rng it is given",
+                    ("point_emission",), _point_stream, what="directions")
+declare_stream_test(SUITE, "square_stream", "square light: random numbers from the rng it is given",
+                    ("square_emission",), _square_stream, what="photons")

@@ -11,6 +11,7 @@ a margin of several times, so it needs no statistical level.
 import numpy as np
 
 from ..checks import CosCDF, azimuth_hint, direction_pvalue, mean_pvalue, multinomial_pvalue
+from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
 SUITE = Suite("07_four_terms")
@@ -762,13 +763,7 @@ def _gather_stream(student, rng):
     return {"E": student.final_gather(point, np.tile(NORMAL_G, (100, 1)), incoming, 4, rng)}
 
 
-def _declare_streams():
-    from ..domain import declare_stream_test
-
-    declare_stream_test(SUITE, "direct_stream", "direct light: random numbers from the rng it is given",
-                        ("direct_irradiance",), _direct_stream, what="irradiance")
-    declare_stream_test(SUITE, "gather_stream", "final gathering: random numbers from the rng it is given",
-                        ("final_gather",), _gather_stream, what="irradiance")
-
-
-_declare_streams()
+declare_stream_test(SUITE, "direct_stream", "direct light: random numbers from the rng it is given",
+                    ("direct_irradiance",), _direct_stream, what="irradiance")
+declare_stream_test(SUITE, "gather_stream", "final gathering: random numbers from the rng it is given",
+                    ("final_gather",), _gather_stream, what="irradiance")

@@ -5,6 +5,7 @@ import numpy as np
 
 from .. import scenes
 from ..checks import bernoulli_pvalue, mean_pvalue, z_pvalue
+from ..domain import declare_xi_test
 from ..framework import Fail, Suite
 
 SUITE = Suite("03_roulette")
@@ -426,10 +427,4 @@ def _xi_call(student, xi):
     return {"event": event, "scale": scale}
 
 
-def _declare_streams():
-    from ..domain import declare_xi_test
-
-    declare_xi_test(SUITE, "xi_stream", "the events are chosen with the xi given", ("russian_roulette",), _xi_call)
-
-
-_declare_streams()
+declare_xi_test(SUITE, "xi_stream", "the events are chosen with the xi given", ("russian_roulette",), _xi_call)
