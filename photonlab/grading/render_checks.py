@@ -197,3 +197,24 @@ def judge(check, mine, ctx, stage_hint):
 
     ctx.require(p, why, f"render {check.name}")
     return f"{what} as the reference's ({mine[0] / mu[0]:.3f} times as bright, p = {p:.2g})"
+
+
+def declare_test(suite, name, check, title, stage_hint, *, points=2, timeout=40):
+    """Declare the graded test of render check ``check`` (a name of :data:`CHECKS`).
+
+    Its collect step renders with the student's functions of the check's stages, its judge
+    is :func:`judge` with ``stage_hint``.
+    """
+    check = CHECKS[check]
+
+    def collect(student, seed):
+        return {"numbers": render_check(check, {f: getattr(student, f) for f in check.stages}, seed)}
+
+    collect.__name__ = name
+    test = suite.test(title, points=points, uses=check.stages, stats=1, timeout=timeout)(collect)
+
+    @test.judge
+    def _(out, seed, ctx):
+        return judge(check, out["numbers"], ctx, stage_hint)
+
+    return test

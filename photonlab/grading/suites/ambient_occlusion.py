@@ -9,6 +9,7 @@ over the hemisphere would block (1 − c) / 2 instead, so the test tells the two
 
 import numpy as np
 
+from .. import render_checks
 from ..checks import CosCDF, azimuth_hint, direction_pvalue, mean_pvalue
 from ..domain import declare_stream_test
 from ..framework import Fail, Suite
@@ -198,20 +199,9 @@ def _(out, seed, ctx):
 
 # ----------------------------------------------------------------- in the real renderer
 
-@SUITE.test("the Box rendered by ambient occlusion with your ambient_occlusion, as the reference's", points=2, uses=("ambient_occlusion",), stats=1, timeout=40)
-def render_ao(student, seed):
-    from .. import render_checks
-
-    check = render_checks.CHECKS["ao"]
-    return {"numbers": render_checks.render_check(check, {"ambient_occlusion": student.ambient_occlusion}, seed)}
-
-
-@render_ao.judge
-def _(out, seed, ctx):
-    from .. import render_checks
-
-    return render_checks.judge(render_checks.CHECKS["ao"], out["numbers"], ctx,
-                               "look at the ray directions (cosine-weighted about the normal) and the max_distance test")
+render_checks.declare_test(SUITE, "render_ao", "ao",
+                           "the Box rendered by ambient occlusion with your ambient_occlusion, as the reference's",
+                           "look at the ray directions (cosine-weighted about the normal) and the max_distance test")
 
 
 # ------------------------------------------------------------- the whole domain (hidden)

@@ -10,6 +10,7 @@ a margin of several times, so it needs no statistical level.
 
 import numpy as np
 
+from .. import render_checks
 from ..checks import CosCDF, azimuth_hint, direction_pvalue, mean_pvalue, multinomial_pvalue
 from ..domain import declare_stream_test
 from ..framework import Fail, Suite
@@ -377,38 +378,13 @@ def _(out, seed, ctx):
 
 # ----------------------------------------------------------------- in the real renderer
 
-@SUITE.test("the Box's direct light rendered with your direct_irradiance, as the reference's", points=2, uses=("direct_irradiance",), stats=1, timeout=40)
-def render_direct(student, seed):
-    from .. import render_checks
+render_checks.declare_test(SUITE, "render_direct", "direct",
+                           "the Box's direct light rendered with your direct_irradiance, as the reference's",
+                           "look at the shadow rays' two cosines, the light's area A and that it emits to one side only")
 
-    check = render_checks.CHECKS["direct"]
-    return {"numbers": render_checks.render_check(check, {"direct_irradiance": student.direct_irradiance}, seed)}
-
-
-@render_direct.judge
-def _(out, seed, ctx):
-    from .. import render_checks
-
-    return render_checks.judge(render_checks.CHECKS["direct"], out["numbers"], ctx,
-                               "look at the shadow rays' two cosines, the light's area A and that it emits to one side only")
-
-
-# ----------------------------------------------------------------- in the real renderer
-
-@SUITE.test("the Box's indirect light rendered with your final_gather, as the reference's", points=2, uses=("final_gather",), stats=1, timeout=40)
-def render_gather(student, seed):
-    from .. import render_checks
-
-    check = render_checks.CHECKS["gather"]
-    return {"numbers": render_checks.render_check(check, {"final_gather": student.final_gather}, seed)}
-
-
-@render_gather.judge
-def _(out, seed, ctx):
-    from .. import render_checks
-
-    return render_checks.judge(render_checks.CHECKS["gather"], out["numbers"], ctx,
-                               "look at the gather directions (cosine-weighted about each point's own normal) and E = π/N Σ L")
+render_checks.declare_test(SUITE, "render_gather", "gather",
+                           "the Box's indirect light rendered with your final_gather, as the reference's",
+                           "look at the gather directions (cosine-weighted about each point's own normal) and E = π/N Σ L")
 
 
 # ------------------------------------------------------------- the whole domain (hidden)

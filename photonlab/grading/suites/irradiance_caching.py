@@ -8,6 +8,7 @@ within round-off of 1/a, a record within round-off of the in-front plane).
 
 import numpy as np
 
+from .. import render_checks
 from ..framework import Fail, Suite
 
 SUITE = Suite("08_irradiance_caching")
@@ -276,20 +277,9 @@ def _(out, seed, ctx):
 
 # ----------------------------------------------------------------- in the real renderer
 
-@SUITE.test("the Box's indirect light through an irradiance cache with your weights and interpolation, as the reference's", points=2, uses=("ward_weight", "interpolate_irradiance"), stats=1, timeout=40)
-def render_cache(student, seed):
-    from .. import render_checks
-
-    check = render_checks.CHECKS["cache"]
-    return {"numbers": render_checks.render_check(check, {"ward_weight": student.ward_weight, "interpolate_irradiance": student.interpolate_irradiance}, seed)}
-
-
-@render_cache.judge
-def _(out, seed, ctx):
-    from .. import render_checks
-
-    return render_checks.judge(render_checks.CHECKS["cache"], out["numbers"], ctx,
-                               "look at the weights and the rules that make a record valid at a point")
+render_checks.declare_test(SUITE, "render_cache", "cache",
+                           "the Box's indirect light through an irradiance cache with your weights and interpolation, as the reference's",
+                           "look at the weights and the rules that make a record valid at a point")
 
 
 # ------------------------------------------------------------- the whole domain (hidden)
