@@ -52,6 +52,34 @@ def frame(normal):
     return t, np.cross(normal, t)
 
 
+def local_directions(direction, normal, rays):
+    """Directions in the frame (t, b, n) of each one's own normal, after checking that none
+    points below its surface.
+
+    Parameters
+    ----------
+    direction, normal : ndarray of shape (N, 3)
+        Unit directions, and the normal of the point each one leaves.
+    rays : str
+        What the directions are, in the feedback ("the AO rays").
+
+    Returns
+    -------
+    ndarray of shape (N, 3)
+        ``(d · t, d · b, d · n)`` with :func:`frame`'s t and b.
+    """
+    cos = np.einsum("ij,ij->i", direction, normal)
+    below = cos < -1e-9
+    if below.any():
+        bad = normal[below]
+        names = {AXIS_NAMES[k] for k in range(6) if np.all(np.isclose(bad, AXES[k]), axis=1).any()}
+        where = f" (among them normals along {', '.join(sorted(names))})" if names else ""
+        raise Fail(f"{100 * below.mean():.1f}% of {rays} point below the surface{where}: rotate the local "
+                   "directions into the frame of each point's own normal")
+    t, b = frame(normal)
+    return np.stack([np.einsum("ij,ij->i", direction, t), np.einsum("ij,ij->i", direction, b), cos], axis=1)
+
+
 def parallelogram(rng, normal, scale):
     """A parallelogram light facing ``normal``: unequal, non-perpendicular edges of size
     about ``scale`` whose cross product points along ``normal``.

@@ -288,15 +288,7 @@ def _(out, seed, ctx):
         if not np.allclose(ao * n_rays, np.round(ao * n_rays), atol=1e-9):
             raise Fail(f"with n_rays = {n_rays} AO is not a fraction of the rays, k / n_rays")
         which, d = rays[:, 0].astype(int), rays[:, 1:]
-        cos = np.einsum("ij,ij->i", d, nrm[which])
-        if (cos < -1e-9).any():
-            bad = nrm[which[cos < -1e-9]]
-            names = {domain.AXIS_NAMES[i] for i in range(6) if np.all(np.isclose(bad, domain.AXES[i]), axis=1).any()}
-            where = f" (among them normals along {', '.join(sorted(names))})" if names else ""
-            raise Fail(f"{100 * (cos < -1e-9).mean():.1f}% of the AO rays point below the surface{where}: rotate the "
-                       "local directions into the frame of each point's own normal")
-        t, b = domain.frame(nrm[which])
-        local.append(np.stack([np.einsum("ij,ij->i", d, t), np.einsum("ij,ij->i", d, b), cos], axis=1))
+        local.append(domain.local_directions(d, nrm[which], "the AO rays"))
         ceil = k == 2
         diffs.append(ao[ceil] - c[sel][ceil] ** 2)
     local = np.concatenate(local)

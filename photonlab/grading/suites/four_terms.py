@@ -704,15 +704,7 @@ def _(out, seed, ctx):
     if len(rays) == 0:
         raise Fail("final_gather never called incoming(origin, direction)")
     which, d = rays[:, 0].astype(int), rays[:, 1:]
-    cos = np.einsum("ij,ij->i", d, normal[which])
-    if (cos < -1e-9).any():
-        bad = normal[which[cos < -1e-9]]
-        names = {domain.AXIS_NAMES[k] for k in range(6) if np.all(np.isclose(bad, domain.AXES[k]), axis=1).any()}
-        where = f" (among them normals along {', '.join(sorted(names))})" if names else ""
-        raise Fail(f"{100 * (cos < -1e-9).mean():.1f}% of the gather rays point below the surface{where}: rotate "
-                   "the local directions into the frame of each point's own normal")
-    t, b = domain.frame(normal[which])
-    local = np.stack([np.einsum("ij,ij->i", d, t), np.einsum("ij,ij->i", d, b), cos], axis=1)
+    local = domain.local_directions(d, normal[which], "the gather rays")
     p_dir = direction_pvalue(local, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0))
     ctx.require(p_dir, lambda: azimuth_hint(local, COSINE) or (
         f"the gather directions are not cosine-weighted about each point's normal when the normals point along every "
