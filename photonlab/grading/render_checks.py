@@ -136,16 +136,36 @@ def generate(runs=RUNS, seed=20240604, progress=print):
     return out
 
 
+def load_renderings(path, key, names, what):
+    """Stored reference renderings: the arrays ``names`` of the file ``path``.
+
+    Parameters
+    ----------
+    path : Path
+    key : str
+        What the data must have been made for (the Box's fingerprint and the settings).
+    names : iterable of str
+    what : str
+        The data's name in the error.
+
+    Raises
+    ------
+    RuntimeError
+        If the file is missing or was made for another key; the message gives the command
+        that regenerates it.
+    """
+    regenerate = "`python -m photonlab.grading.reference_data --render`"
+    if not path.is_file():
+        raise RuntimeError(f"the grader's render data {path} is missing; regenerate it with {regenerate}")
+    with np.load(path, allow_pickle=False) as data:
+        if str(data["key"]) != key:
+            raise RuntimeError(f"{what} was made for another Box or other settings; regenerate it with {regenerate}")
+        return {name: data[name] for name in names}
+
+
 def load():
     """The stored reference numbers, by check name; RuntimeError if missing or stale."""
-    if not DATA.is_file():
-        raise RuntimeError(f"the grader's render data {DATA} is missing; regenerate it with "
-                           "`python -m photonlab.grading.reference_data --render`")
-    with np.load(DATA, allow_pickle=False) as data:
-        if str(data["key"]) != _key():
-            raise RuntimeError("the render-check data was made for another Box or other settings; regenerate it "
-                               "with `python -m photonlab.grading.reference_data --render`")
-        return {name: data[name] for name in CHECKS}
+    return load_renderings(DATA, _key(), CHECKS, "the render-check data")
 
 
 def is_current():
@@ -154,6 +174,32 @@ def is_current():
     except RuntimeError:
         return False
     return True
+
+
+def t_test(mine, sample):
+    """Two-sided t-test of numbers against the spread of the reference's stored renderings.
+
+    The score is ``(mine − mean) / (sd · √(1 + 1/n))``: the stored sample's own noise is
+    accounted for, so a stored reference does not make correct students fail more often.
+
+    Parameters
+    ----------
+    mine : float or ndarray of shape (k,)
+    sample : ndarray of shape (n,) or (n, k)
+        The reference's numbers, one rendering a row.
+
+    Returns
+    -------
+    score, p : float or ndarray of shape (k,)
+        ``p`` is 0 where the score is not finite (a NaN image, say).
+    """
+    from scipy.stats import t as student_t
+
+    n = len(sample)
+    mu, sd = sample.mean(axis=0), sample.std(axis=0, ddof=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        score = (mine - mu) / (np.maximum(sd, 1e-12 * np.abs(mu).max()) * np.sqrt(1 + 1 / n))
+    return score, np.where(np.isfinite(score), 2 * student_t.sf(np.abs(score), n - 1), 0.0)
 
 
 PLACES = ("the whole image", "its top left quarter", "its top right quarter", "its bottom left quarter",
@@ -176,15 +222,10 @@ def judge(check, mine, ctx, stage_hint):
     str
         The feedback of a pass.
     """
-    from scipy.stats import t as student_t
-
     ref = load()[check.name]
-    n = len(ref)
-    mu, sd = ref.mean(axis=0), ref.std(axis=0, ddof=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        score = (mine - mu) / (np.maximum(sd, 1e-12 * np.abs(mu).max()) * np.sqrt(1 + 1 / n))
+    mu = ref.mean(axis=0)
+    score, p_each = t_test(mine, ref)
     score = np.where(np.isfinite(score), score, np.inf)
-    p_each = 2 * student_t.sf(np.abs(score), n - 1)
     worst = int(np.argmax(np.abs(score)))
     # The smallest of five p-values, as one test (Šidák): P(min p ≤ x) = 1 − (1 − x)^5.
     p = float(-np.expm1(len(score) * np.log1p(-min(float(p_each[worst]), 1 - 1e-16))))

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import scenes
+from .. import render_checks, scenes
 from ..checks import describe_voxels, homogeneity_pvalue, z_pvalue
 from ..framework import Fail, Suite
 
@@ -127,14 +127,8 @@ def generate_render_reference(runs=RENDERS, seed=20240602, progress=print):
 
 
 def load_render_reference():
-    if not RENDER_DATA.is_file():
-        raise RuntimeError(f"the grader's render data {RENDER_DATA} is missing; regenerate it with "
-                           "`python -m photonlab.grading.reference_data --render`")
-    with np.load(RENDER_DATA, allow_pickle=False) as data:
-        if str(data["key"]) != _render_key():
-            raise RuntimeError("the render reference data was made for another Box or other settings; regenerate it "
-                               "with `python -m photonlab.grading.reference_data --render`")
-        return {"means": data["means"], "indirect": data["indirect"], "scores": data["scores"]}
+    return render_checks.load_renderings(RENDER_DATA, _render_key(), ("means", "indirect", "scores"),
+                                         "the render reference data")
 
 
 # ------------------------------------------------------------------- the photon maps
@@ -219,8 +213,6 @@ def rendering(student, seed):
 
 @rendering.judge
 def _(out, seed, ctx):
-    from scipy.stats import t as student_t
-
     from ...render.renderer import TERMS
 
     data = load_render_reference()
@@ -230,15 +222,14 @@ def _(out, seed, ctx):
     lo_psnr, lo_ssim = data["scores"].min(axis=0)
     images = (f"its indirect image scores PSNR {psnr:.1f} dB and SSIM {ssim:.2f} against the reference's mean "
               f"(one reference rendering scores at least {lo_psnr:.1f} dB and {lo_ssim:.2f})")
-    n = len(ref)
     mu, sd = ref.mean(axis=0), ref.std(axis=0, ddof=1)
     # The direct term does not depend on the photon maps, and the caustics and specular
     # terms of so small an image are noisy (13% and 40%): the test is on the indirect term,
     # final gathering from the global map (1.6% from rendering to rendering).
     lit = ref[:, 4]
     mine_lit = mine[4]
-    score = (mine_lit - lit.mean()) / (lit.std(ddof=1) * np.sqrt(1 + 1 / n))
-    p = float(2 * student_t.sf(abs(score), n - 1)) if np.isfinite(score) else 0.0
+    score, p = render_checks.t_test(mine_lit, lit)
+    p = float(p)
 
     def why():
         parts = []
