@@ -236,6 +236,12 @@ def load_reference(name, scene):
         return {k.split("/", 1)[1]: data[k] for k in data.files if k.startswith(name + "/")}
 
 
+def box_references():
+    """The Box and its stored reference statistics: (scene, global map's, caustics map's)."""
+    scene = box()
+    return scene, load_reference("box_global", scene), load_reference("box_caustic", scene)
+
+
 #: The experiments whose reference statistics are stored: scene, pass, photons emitted.
 EXPERIMENTS = {
     "box_square_first_hit": ("box", "first_hit", 4_000_000),

@@ -80,18 +80,22 @@ def _entering(seed):
     return d, n, eta
 
 
-@SUITE.test("refract: Snell's law η₁ sin θ₁ = η₂ sin θ₂ entering glass and water", points=2, uses=("refract",))
-def refract_snell(student, seed):
-    d, n, eta = _entering(seed)
+def _refracted(student, d, n, eta):
+    """The student's refraction: the directions and flags, or, where it returns NaN, which
+    rows are NaN (from the raw output, to say where they came from)."""
     try:
         t, tir = student.refract(d, n, eta)
     except StageError:
-        # NaN or another bad value: look at the raw output to say where it came from.
         raw = student.call_raw("refract", d, n, eta)
         if raw[0].shape != d.shape:
             raise
         return {"raw_nan": ~np.isfinite(raw[0]).all(axis=1)}
     return {"t": t, "tir": tir}
+
+
+@SUITE.test("refract: Snell's law η₁ sin θ₁ = η₂ sin θ₂ entering glass and water", points=2, uses=("refract",))
+def refract_snell(student, seed):
+    return _refracted(student, *_entering(seed))
 
 
 @refract_snell.judge
@@ -129,20 +133,12 @@ def _leaving(seed):
 
 @SUITE.test("refract: total internal reflection leaving glass", points=2, uses=("refract",))
 def refract_tir(student, seed):
-    d, n, eta = _leaving(seed)
-    try:
-        t, tir = student.refract(d, n, eta)
-    except StageError:
-        raw = student.call_raw("refract", d, n, eta)
-        if raw[0].shape != d.shape:
-            raise
-        return {"raw_nan": ~np.isfinite(raw[0]).all(axis=1)}
-    return {"t": t, "tir": tir}
+    return _refracted(student, *_leaving(seed))
 
 
 @refract_tir.judge
 def _(out, seed, ctx):
-    d, n, eta = _leaving(seed)
+    d, n = _incoming(seed)                      # leaving glass: η = 1.5 for every photon
     sin_i = np.linalg.norm(np.cross(d, n), axis=1)
     expected = sin_i * 1.5 > 1
     clear = np.abs(sin_i * 1.5 - 1) > 1e-9      # away from the critical angle itself

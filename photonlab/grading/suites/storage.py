@@ -24,66 +24,83 @@ def _table():
 
 # ------------------------------------------------------------------------ the two maps
 
-@SUITE.test("global map: every photon that hits a diffuse surface, direct hits included", points=2,
-            uses=("store_photon",))
-def global_rule(student, seed):
-    g, c = student.store_photon(*_table())
-    return {"global": g, "caustic": c}
-
-
-@global_rule.judge
-def _(out, seed, ctx):
-    diffuse, spec, diff = _table()
-    want = diffuse.max(axis=1) > 0
-    g = out["global"]
-    if np.array_equal(g, want):
-        return "stores every diffuse hit"
+def _global_mistake(g, want, diffuse, spec, diff):
+    """The feedback for global-map flags ``g`` that differ from ``want``."""
     direct = (spec == 0) & (diff == 0) & want
     if np.array_equal(g[~direct], want[~direct]) and not g[direct].any():
-        raise Fail("direct hits (no bounce yet) are not stored: the global map holds every photon at a diffuse "
-                   "surface, L{S|D}*D, direct illumination included")
+        return ("direct hits (no bounce yet) are not stored: the global map holds every photon at a diffuse "
+                "surface, L{S|D}*D, direct illumination included")
     at_specular = diffuse.max(axis=1) == 0
     if g[at_specular].any():
-        raise Fail("photons are stored at a specular surface (diffuse albedo 0): a specular surface stores nothing, "
-                   "the chance of a photon arriving from any one direction there is zero")
+        return ("photons are stored at a specular surface (diffuse albedo 0): a specular surface stores nothing, "
+                "the chance of a photon arriving from any one direction there is zero")
     one_channel = (diffuse[:, 0] > 0)
     if np.array_equal(g, one_channel) or np.array_equal(g, diffuse[:, 1] > 0):
-        raise Fail("only one channel of the albedo is tested: a surface is diffuse if any channel is above zero, "
-                   "for example (0, 0, 0.3)")
+        return ("only one channel of the albedo is tested: a surface is diffuse if any channel is above zero, "
+                "for example (0, 0, 0.3)")
     if np.array_equal(g, want & (diff > 0)) or np.array_equal(g, want & (spec + diff > 0)):
-        raise Fail("direct hits (no bounce yet) are not stored: the global map holds every photon at a diffuse "
-                   "surface, direct illumination included")
+        return ("direct hits (no bounce yet) are not stored: the global map holds every photon at a diffuse "
+                "surface, direct illumination included")
     bad = np.flatnonzero(g != want)[0]
-    raise Fail(f"global_map is wrong for albedo {diffuse[bad]}, {spec[bad]} specular and {diff[bad]} diffuse bounces "
-               f"(yours: {bool(g[bad])}, expected {bool(want[bad])})")
+    return (f"global_map is wrong for albedo {diffuse[bad]}, {spec[bad]} specular and {diff[bad]} diffuse bounces "
+            f"(yours: {bool(g[bad])}, expected {bool(want[bad])})")
 
 
-@SUITE.test("caustics map: the L S+ D paths, one or more specular bounces and no diffuse one", points=2,
-            uses=("store_photon",))
-def caustic_rule(student, seed):
-    g, c = student.store_photon(*_table())
-    return {"global": g, "caustic": c}
-
-
-@caustic_rule.judge
-def _(out, seed, ctx):
-    diffuse, spec, diff = _table()
-    at_diffuse = diffuse.max(axis=1) > 0
-    want = at_diffuse & (spec > 0) & (diff == 0)
-    c = out["caustic"]
-    if np.array_equal(c, want):
-        return "stores the L S+ D photons"
+def _caustic_mistake(c, want, diffuse, spec, diff):
+    """The feedback for caustics-map flags ``c`` that differ from ``want``."""
     if (c & (diff > 0)).any():
-        raise Fail("photons that have made a diffuse bounce are stored as caustics: L D S D is not a caustic; the "
-                   "caustics map holds L S+ D paths only (diffuse_bounces == 0)")
+        return ("photons that have made a diffuse bounce are stored as caustics: L D S D is not a caustic; the "
+                "caustics map holds L S+ D paths only (diffuse_bounces == 0)")
     if (c & (spec == 0)).any():
-        raise Fail("photons with no specular bounce (direct hits) are stored as caustics: a caustic path has at "
-                   "least one specular bounce, L S+ D")
-    if (c & ~at_diffuse).any():
-        raise Fail("caustic photons are stored at specular surfaces: they are stored where the path ends, at the "
-                   "diffuse surface")
-    raise Fail("caustic photons are missing: every photon at a diffuse surface with specular_bounces > 0 and "
-               "diffuse_bounces == 0 goes into the caustics map")
+        return ("photons with no specular bounce (direct hits) are stored as caustics: a caustic path has at "
+                "least one specular bounce, L S+ D")
+    if (c & ~(diffuse.max(axis=1) > 0)).any():
+        return ("caustic photons are stored at specular surfaces: they are stored where the path ends, at the "
+                "diffuse surface")
+    return ("caustic photons are missing: every photon at a diffuse surface with specular_bounces > 0 and "
+            "diffuse_bounces == 0 goes into the caustics map")
+
+
+def _global_map(diffuse, spec, diff):
+    return diffuse.max(axis=1) > 0                             # L{S|D}*D: every diffuse hit
+
+
+def _caustic_map(diffuse, spec, diff):
+    return (diffuse.max(axis=1) > 0) & (spec > 0) & (diff == 0)     # L S+ D
+
+
+#: The two maps' tests over the table: (test, title, output, the rule, message of a pass, diagnosis).
+RULES = [
+    ("global_rule", "global map: every photon that hits a diffuse surface, direct hits included", "global",
+     _global_map, "stores every diffuse hit", _global_mistake),
+    ("caustic_rule", "caustics map: the L S+ D paths, one or more specular bounces and no diffuse one", "caustic",
+     _caustic_map, "stores the L S+ D photons", _caustic_mistake),
+]
+
+
+def _declare_rule(name, title, key, rule, passed, mistake):
+    """Declare the test that ``store_photon`` flags every row of the table for map ``key`` by ``rule``."""
+
+    def collect(student, seed):
+        g, c = student.store_photon(*_table())
+        return {"global": g, "caustic": c}
+
+    collect.__name__ = name
+    test = SUITE.test(title, points=2, uses=("store_photon",))(collect)
+
+    @test.judge
+    def _(out, seed, ctx):
+        diffuse, spec, diff = _table()
+        want = rule(diffuse, spec, diff)
+        if np.array_equal(out[key], want):
+            return passed
+        raise Fail(mistake(out[key], want, diffuse, spec, diff))
+
+    return test
+
+
+for _rule in RULES:
+    _declare_rule(*_rule)
 
 
 N_BOX = 100_000
@@ -103,9 +120,7 @@ def box_maps(student, seed):
 
 @box_maps.judge
 def _(out, seed, ctx):
-    scene = scenes.box()
-    ref = scenes.load_reference("box_global", scene)
-    ref_c = scenes.load_reference("box_caustic", scene)
+    scene, ref, ref_c = scenes.box_references()
     p = homogeneity_pvalue(out["first"], ref["first"])
     ctx.require(p, lambda: ("in the Box, photons are first stored elsewhere than the reference's "
                             f"(chi-square p = {p:.2g}): {describe_voxels(out['first'], ref['first'], scene, 'photons')}"),

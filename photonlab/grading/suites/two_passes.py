@@ -175,9 +175,7 @@ def photon_maps(student, seed):
 
 @photon_maps.judge
 def _(out, seed, ctx):
-    scene = scenes.box()
-    ref = scenes.load_reference("box_global", scene)
-    ref_c = scenes.load_reference("box_caustic", scene)
+    scene, ref, ref_c = scenes.box_references()
     p = homogeneity_pvalue(out["first"], ref["first"])
     ctx.require(p, lambda: (f"the global map's photons are first stored elsewhere than the reference's (p = {p:.2g}): "
                             f"{describe_voxels(out['first'], ref['first'], scene, 'photons')}; "
