@@ -13,6 +13,12 @@ N = 200_000
 ABSORB, REFLECT, TRANSMIT = 0, 1, 2
 
 
+def _roulette(student, refl, trans, xi, keys=("event", "scale")):
+    """The student's roulette on these inputs: the outputs named in ``keys``."""
+    event, scale = student.russian_roulette(refl, trans, xi)
+    return {k: v for k, v in (("event", event), ("scale", scale)) if k in keys}
+
+
 def _freq(event, which, mask):
     return float((event[mask] == which).mean()) if mask.any() else float("nan")
 
@@ -40,9 +46,7 @@ def _grey(seed):
 
 @SUITE.test("grey surface: a photon reflects with probability R", points=2, uses=("russian_roulette",), stats=1)
 def grey_probability(student, seed):
-    refl, trans, xi = _grey(seed)
-    event, _ = student.russian_roulette(refl, trans, xi)
-    return {"event": event}
+    return _roulette(student, *_grey(seed), keys=("event",))
 
 
 @grey_probability.judge
@@ -67,20 +71,18 @@ def _(out, seed, ctx):
 
 @SUITE.test("grey surface: a surviving photon keeps its power", points=1, uses=("russian_roulette",))
 def grey_power(student, seed):
-    refl, trans, xi = _grey(seed)
-    event, scale = student.russian_roulette(refl, trans, xi)
-    return {"event": event, "scale": scale}
+    return _roulette(student, *_grey(seed))
 
 
 @grey_power.judge
 def _(out, seed, ctx):
-    refl, _, _ = _grey(seed)
     s = out["event"] == REFLECT
     if not s.any():
         raise Fail("no photon survived, so none kept its power")
     scale = out["scale"][s]
     if np.allclose(scale, 1.0, atol=1e-9):
         return "survivors keep their power"
+    refl, _, _ = _grey(seed)
     if np.allclose(scale, refl[s], atol=1e-9):
         raise Fail("survivors' power was multiplied by R: with a grey reflectance P_R = R and the survivor keeps "
                    "its power, R/P_R = 1 ('reflect 100 photons of 2 W instead of 200 photons of 1 W')")
@@ -103,9 +105,7 @@ LUMA = np.array([0.2126, 0.7152, 0.0722])
 @SUITE.test("coloured surface: a photon survives with probability P_R = max(R_r, R_g, R_b)", points=2,
             uses=("russian_roulette",), stats=1)
 def colour_probability(student, seed):
-    refl, trans, xi = _colour(seed)
-    event, _ = student.russian_roulette(refl, trans, xi)
-    return {"event": event}
+    return _roulette(student, *_colour(seed), keys=("event",))
 
 
 @colour_probability.judge
@@ -130,9 +130,7 @@ def _(out, seed, ctx):
 @SUITE.test("coloured surface: the expected reflected power is R·Φ per channel, with the right variance",
             points=2, uses=("russian_roulette",), stats=2)
 def colour_power(student, seed):
-    refl, trans, xi = _colour(seed)
-    event, scale = student.russian_roulette(refl, trans, xi)
-    return {"event": event, "scale": scale}
+    return _roulette(student, *_colour(seed))
 
 
 @colour_power.judge
@@ -183,9 +181,7 @@ def _glass(seed):
 @SUITE.test("glass: reflect with probability R, transmit with T, absorb the rest", points=2,
             uses=("russian_roulette",), stats=2)
 def glass_events(student, seed):
-    refl, trans, xi = _glass(seed)
-    event, scale = student.russian_roulette(refl, trans, xi)
-    return {"event": event, "scale": scale}
+    return _roulette(student, *_glass(seed))
 
 
 @glass_events.judge
@@ -281,8 +277,7 @@ def over_one(student, seed):
     rng = np.random.default_rng(seed)
     refl = np.tile([0.9, 0.6, 0.3], (N, 1))
     trans = np.tile([0.5, 0.5, 0.5], (N, 1))
-    event, scale = student.russian_roulette(refl, trans, rng.random(N))
-    return {"event": event, "scale": scale}
+    return _roulette(student, refl, trans, rng.random(N))
 
 
 @over_one.judge
@@ -369,9 +364,7 @@ def _scale_feedback(i, scale, comp, other, name, sym, pr, pt):
 @SUITE.test("coloured reflectance and transmittance, P_R + P_T above and below one: events and power per channel",
             points=2, uses=("russian_roulette",), stats=2, visibility="hidden")
 def domain_events(student, seed):
-    refl, trans, xi = _domain(seed)
-    event, scale = student.russian_roulette(refl, trans, xi)
-    return {"event": event, "scale": scale}
+    return _roulette(student, *_domain(seed))
 
 
 @domain_events.judge
@@ -423,8 +416,7 @@ def _xi_call(student, xi):
     n = len(xi)
     refl = np.tile([0.5, 0.3, 0.2], (n, 1))
     trans = np.tile([0.1, 0.3, 0.2], (n, 1))
-    event, scale = student.russian_roulette(refl, trans, xi)
-    return {"event": event, "scale": scale}
+    return _roulette(student, refl, trans, xi)
 
 
 declare_xi_test(SUITE, "xi_stream", "the events are chosen with the xi given", ("russian_roulette",), _xi_call)
