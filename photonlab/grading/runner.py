@@ -197,17 +197,20 @@ def stage_submission(path, into):
     return Staged(str(into), jail, root, python)
 
 
+def _chunks(fd, size):
+    """The bytes of the pipe ``fd`` to its end, ``size`` at a time; closes it."""
+    with os.fdopen(fd, "rb", buffering=0) as f:
+        while chunk := f.read(size):
+            yield chunk
+
+
 def _tail_reader(fd, keep, out):
     """Read ``fd`` to its end, keeping only the last ``keep`` bytes in ``out[0]``."""
     buf = bytearray()
-    with os.fdopen(fd, "rb", buffering=0) as f:
-        while True:
-            chunk = f.read(1 << 16)
-            if not chunk:
-                break
-            buf += chunk
-            if len(buf) > 2 * keep:
-                del buf[:-keep]
+    for chunk in _chunks(fd, 1 << 16):
+        buf += chunk
+        if len(buf) > 2 * keep:
+            del buf[:-keep]
     out[0] = bytes(buf[-keep:]) if len(buf) > keep else bytes(buf)
     out[1] = len(buf) > keep
 
@@ -215,22 +218,18 @@ def _tail_reader(fd, keep, out):
 def _result_reader(fd, cap, out, imported):
     """Read the result pipe, up to ``cap`` bytes (more is an error); flag the IMPT frame."""
     buf = bytearray()
-    with os.fdopen(fd, "rb", buffering=0) as f:
-        while True:
-            chunk = f.read(1 << 20)
-            if not chunk:
-                break
-            if len(buf) + len(chunk) > cap:
-                out[1] = True          # too much: stop keeping it, but drain so the child is not stuck
-                continue
-            buf += chunk
-            if not imported.is_set() and len(buf) >= 16:
-                try:
-                    first = channel.split_frames(bytes(buf[:16 + int.from_bytes(buf[8:16], "big")]))
-                except channel.ChannelError:
-                    first = []
-                if first and first[0][0] == b"IMPT":
-                    imported.set()
+    for chunk in _chunks(fd, 1 << 20):
+        if len(buf) + len(chunk) > cap:
+            out[1] = True          # too much: stop keeping it, but drain so the child is not stuck
+            continue
+        buf += chunk
+        if not imported.is_set() and len(buf) >= 16:
+            try:
+                first = channel.split_frames(bytes(buf[:16 + int.from_bytes(buf[8:16], "big")]))
+            except channel.ChannelError:
+                first = []
+            if first and first[0][0] == b"IMPT":
+                imported.set()
     out[0] = bytes(buf)
 
 
