@@ -59,6 +59,23 @@ def closest(directions, candidates, axis=(0.0, 0.0, 1.0), threshold=1e-6, **bins
     return best
 
 
+def hemisphere_hint(directions, normal, uniform):
+    """Why directions about ``normal`` are not cosine-weighted, or None.
+
+    A diagnosis, not a test: ``uniform`` if they fit directions uniform over the hemisphere
+    (p above 1e-6), else a wrong azimuth's feedback (:func:`azimuth_hint`).
+
+    Parameters
+    ----------
+    directions : ndarray of shape (N, 3)
+    normal : array_like of shape (3,)
+    uniform : str
+        The feedback for uniform directions.
+    """
+    p = direction_pvalue(directions, lambda v: np.where(v[:, 2] > 0, 1 / (2 * np.pi), 0.0), normal)
+    return uniform if p > 1e-6 else azimuth_hint(directions, COSINE, normal)
+
+
 def describe_cos_theta(directions, pdf, axis=(0.0, 0.0, 1.0), what="the axis", n_bands=8):
     """Where the distribution of cos θ about ``axis`` differs most from the density's.
 

@@ -10,7 +10,7 @@ over the hemisphere would block (1 − c) / 2 instead, so the test tells the two
 import numpy as np
 
 from .. import render_checks
-from ..checks import CosCDF, azimuth_hint, direction_pvalue, mean_pvalue
+from ..checks import CosCDF, azimuth_hint, direction_pvalue, hemisphere_hint, mean_pvalue
 from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
@@ -164,13 +164,9 @@ def _(out, seed, ctx):
     p = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0), NORMAL)
 
     def why():
-        uni = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, 1 / (2 * np.pi), 0.0), NORMAL)
-        if uni > 1e-6:
-            return "the rays are uniform over the hemisphere, not cosine-weighted (density cos θ / π about the normal)"
-        hint = azimuth_hint(d, CosCDF(lambda z: np.clip(z, 0, 1) ** 2), NORMAL)
-        if hint:
-            return hint
-        return f"the rays are not cosine-weighted about the normal (chi-square p = {p:.2g})"
+        return (hemisphere_hint(d, NORMAL, "the rays are uniform over the hemisphere, not cosine-weighted (density "
+                                           "cos θ / π about the normal)")
+                or f"the rays are not cosine-weighted about the normal (chi-square p = {p:.2g})")
 
     ctx.require(p, why, "directions")
     return f"cosine-weighted about the normal (p = {p:.2g})"

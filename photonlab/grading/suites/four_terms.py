@@ -11,7 +11,7 @@ a margin of several times, so it needs no statistical level.
 import numpy as np
 
 from .. import render_checks
-from ..checks import CosCDF, azimuth_hint, direction_pvalue, mean_pvalue, multinomial_pvalue
+from ..checks import CosCDF, azimuth_hint, direction_pvalue, hemisphere_hint, mean_pvalue, multinomial_pvalue
 from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
@@ -292,14 +292,10 @@ def _(out, seed, ctx):
     p_dir = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0), NORMAL_G)
 
     def why_dir():
-        uniform = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, 1 / (2 * np.pi), 0.0), NORMAL_G)
-        if uniform > 1e-6:
-            return ("the gather rays are uniform over the hemisphere, not cosine-weighted: E = π/N Σ L needs "
-                    "directions of density cos θ / π (the cosine warp of lesson 01)")
-        hint = azimuth_hint(d, COSINE, NORMAL_G)
-        if hint:
-            return hint
-        return f"the gather directions are not cosine-weighted about the normal (chi-square p = {p_dir:.2g})"
+        return (hemisphere_hint(d, NORMAL_G, "the gather rays are uniform over the hemisphere, not cosine-weighted: "
+                                             "E = π/N Σ L needs directions of density cos θ / π (the cosine warp of "
+                                             "lesson 01)")
+                or f"the gather directions are not cosine-weighted about the normal (chi-square p = {p_dir:.2g})")
 
     ctx.require(p_dir, why_dir, "gather directions")
     p = mean_pvalue(ratio, 1.0)
