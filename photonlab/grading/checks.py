@@ -161,6 +161,69 @@ def multinomial_pvalue(counts, probabilities, min_expected=MIN_EXPECTED):
     return chi_square(counts, counts.sum() * np.asarray(probabilities, dtype=float), min_expected).p_value
 
 
+def grid_counts(unit, cells):
+    """How many points fall in each of the ``cells``^d equal cells of the unit cube [0, 1]^d.
+
+    Parameters
+    ----------
+    unit : ndarray of shape (d, N)
+        The points' coordinates in [0, 1], one row an axis (a value of 1 counts in the last
+        cell).
+    cells : int
+        Cells along each axis.
+
+    Returns
+    -------
+    ndarray of shape (cells^d,)
+        Row-major: the first axis varies slowest.
+    """
+    idx = np.clip((unit * cells).astype(int), 0, cells - 1)
+    return np.bincount(np.ravel_multi_index(tuple(idx), (cells,) * len(idx)), minlength=cells ** len(idx))
+
+
+def uniform_pvalue(counts):
+    """Chi-square p-value of counts against equal probabilities (points uniform over cells)."""
+    return multinomial_pvalue(counts, np.full(len(counts), 1 / len(counts)))
+
+
+def require_uniform(ctx, counts, what, uneven, other=None):
+    """The judge of points that must be uniform over equal cells (a chi-square test).
+
+    Fails (through ``ctx.require``) with ``other()`` if that gives a diagnosis, and else
+    with ``uneven`` about the cell farthest from its share.
+
+    Parameters
+    ----------
+    ctx : the judge's context
+    counts : ndarray of shape (K,)
+        The points in each cell (:func:`grid_counts`).
+    what : str
+        The comparison's name for ``ctx.require``.
+    uneven : str
+        The feedback, a format string with the fields ``p``, ``cells`` (K), ``count`` (the
+        farthest cell's) and ``expected`` (a cell's share).
+    other : callable, optional
+        ``other() -> str or None``, a diagnosis of the lesson's own.
+
+    Returns
+    -------
+    float
+        The p-value.
+    """
+    p = uniform_pvalue(counts)
+
+    def why():
+        hint = other() if other is not None else None
+        if hint:
+            return hint
+        expected = counts.sum() / len(counts)
+        worst = int(np.argmax(np.abs(counts - expected)))
+        return uneven.format(p=p, cells=len(counts), count=counts[worst], expected=expected)
+
+    ctx.require(p, why, what)
+    return p
+
+
 def percent(x):
     return f"{100 * x:.1f}%"
 

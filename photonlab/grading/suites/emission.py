@@ -4,7 +4,7 @@ import numpy as np
 
 from .. import scenes
 from ..checks import (COSINE, CosCDF, azimuth_hint, closest, describe_cos_theta, describe_voxels, direction_pvalue,
-                      homogeneity_pvalue, multinomial_pvalue, require_cosine)
+                      grid_counts, homogeneity_pvalue, require_cosine, require_uniform, uniform_pvalue)
 from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
@@ -114,20 +114,16 @@ def _(out, seed, ctx):
             raise Fail(f"photons start outside the square: s and t range over [{st.min():.3g}, {st.max():.3g}]; "
                        "both must be uniform in [0, 1)")
         raise Fail(f"photons start outside the square: s, t from {st.min():.3g} to {st.max():.3g}")
-    cells = 8
-    idx = np.clip((st * cells).astype(int), 0, cells - 1)
-    counts = np.bincount(idx[0] * cells + idx[1], minlength=cells**2)
-    p = multinomial_pvalue(counts, np.full(cells**2, 1 / cells**2))
 
-    def why():
+    def correlated():
         if abs(np.corrcoef(s, t)[0, 1]) > 0.5:
             return ("the two coordinates on the square are correlated (s ≈ t): draw two independent numbers "
                     "for p = corner + s·edge_u + t·edge_v")
-        worst = int(np.argmax(np.abs(counts - len(s) / cells**2)))
-        return (f"photons do not start uniformly on the square (chi-square p = {p:.2g}): one of the {cells**2} "
-                f"equal cells holds {counts[worst]} where {len(s) / cells**2:.0f} are expected")
+        return None
 
-    ctx.require(p, why, "square origins")
+    p = require_uniform(ctx, grid_counts(st, 8), "square origins",
+                        "photons do not start uniformly on the square (chi-square p = {p:.2g}): one of the {cells} "
+                        "equal cells holds {count} where {expected:.0f} are expected", correlated)
     return f"uniform on the square (chi-square p = {p:.2g})"
 
 
@@ -308,13 +304,12 @@ def _(out, seed, ctx):
             raise Fail(f"photons start outside a parallelogram light (edges of lengths {lengths[0]:.3g} and "
                        f"{lengths[1]:.3g}, not perpendicular): in its coordinates s, t range over "
                        f"[{st.min():.3g}, {st.max():.3g}]; use p = corner + s·edge_u + t·edge_v with s, t in [0, 1)")
-        idx = np.clip((st * cells).astype(int), 0, cells - 1)
-        counts += np.bincount(idx[0] * cells + idx[1], minlength=cells**2)
+        counts += grid_counts(st, cells)
         t, b = domain.frame(nrm)
         loc = np.stack([d @ t[0], d @ b[0], d @ nrm], axis=1)
         local.append(loc)
         per_light.append((nrm, loc[:, 2]))
-    p_o = multinomial_pvalue(counts, np.full(cells**2, 1 / cells**2))
+    p_o = uniform_pvalue(counts)
     ctx.require(p_o, lambda: (f"photons do not start uniformly on parallelogram lights (chi-square p = {p_o:.2g}): "
                               "p = corner + s·edge_u + t·edge_v with s, t independent and uniform in [0, 1)"),
                 "domain origins")

@@ -11,7 +11,8 @@ a margin of several times, so it needs no statistical level.
 import numpy as np
 
 from .. import render_checks
-from ..checks import CosCDF, azimuth_hint, direction_pvalue, hemisphere_hint, mean_pvalue, multinomial_pvalue
+from ..checks import (CosCDF, azimuth_hint, direction_pvalue, grid_counts, hemisphere_hint, mean_pvalue,
+                      uniform_pvalue)
 from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
@@ -568,9 +569,8 @@ def _sample_uniformity(out, lights, ctx):
             raise Fail(f"{_light_name(L)}: shadow rays end off the light (visible(x, ω, |x − y|) was called with "
                        f"points y up to {off.max():.3g} from its plane, at s, t from {st.min():.3g} to "
                        f"{st.max():.3g}): sample y = corner + s·edge_u + t·edge_v with s, t in [0, 1)")
-        idx = np.clip((st * cells).astype(int), 0, cells - 1)
-        counts += np.bincount(idx[0] * cells + idx[1], minlength=cells * cells)
-    p = multinomial_pvalue(counts, np.full(cells * cells, 1 / cells**2))
+        counts += grid_counts(st, cells)
+    p = uniform_pvalue(counts)
 
     def why():
         worst = int(np.argmax(np.abs(counts - counts.sum() / cells**2)))

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from ..checks import multinomial_pvalue
+from ..checks import grid_counts, require_uniform
 from ..framework import Fail, Suite
 
 SUITE = Suite("00_setup")
@@ -75,22 +75,18 @@ def _(out, seed, ctx):
     p = out["p"]
     if (np.abs(p) > 1).any():
         raise Fail("points outside the cube [-1, 1]³ (see the test above)")
-    cells = 5
-    idx = np.clip(((p + 1) / 2 * cells).astype(int), 0, cells - 1)
-    counts = np.bincount((idx[:, 0] * cells + idx[:, 1]) * cells + idx[:, 2], minlength=cells**3)
-    p_value = multinomial_pvalue(counts, np.full(cells**3, 1 / cells**3))
 
-    def why():
+    def correlated():
         c = np.corrcoef(p.T)
         if np.abs(c[np.triu_indices(3, 1)]).max() > 0.5:
             return ("x, y and z are strongly correlated (correlations "
                     f"{c[0, 1]:.2f}, {c[0, 2]:.2f}, {c[1, 2]:.2f}): draw three independent numbers "
                     "per point, for example rng.random((n, 3))")
-        worst = int(np.argmax(np.abs(counts - len(p) / cells**3)))
-        return (f"not uniform in the cube (chi-square p = {p_value:.2g}): one of {cells**3} equal cells holds "
-                f"{counts[worst]} points where {len(p) / cells**3:.0f} are expected")
+        return None
 
-    ctx.require(p_value, why, "uniform in the cube")
+    p_value = require_uniform(ctx, grid_counts((p.T + 1) / 2, 5), "uniform in the cube",
+                              "not uniform in the cube (chi-square p = {p:.2g}): one of {cells} equal cells holds "
+                              "{count} points where {expected:.0f} are expected", correlated)
     return f"uniform (chi-square p = {p_value:.2g})"
 
 
