@@ -32,8 +32,10 @@ def _surface(n, diffuse, specular, weights, exponent):
             np.tile(weights, (n, 1)).astype(float), np.full(n, float(exponent)))
 
 
-def _call(student, seed, d, normal, a_d, a_s, w, e):
-    return student.sample_brdf(d, normal, a_d, a_s, w, e, np.random.default_rng(seed + 1))
+def _call(student, seed, d, normal, a_d, a_s, w, e, keys=("direction", "scale", "specular")):
+    """The student's sample_brdf with the test's generator: the outputs named in ``keys``."""
+    direction, scale, specular = student.sample_brdf(d, normal, a_d, a_s, w, e, np.random.default_rng(seed + 1))
+    return {k: v for k, v in (("direction", direction), ("scale", scale), ("specular", specular)) if k in keys}
 
 
 # ---------------------------------------------------------------------------- diffuse
@@ -56,8 +58,7 @@ DIFFUSE_MISTAKES = [
 @SUITE.test("diffuse surface: reflected directions cosine-weighted about the normal", points=3,
             uses=("sample_brdf",), stats=1)
 def diffuse_directions(student, seed):
-    out, _, _ = _call(student, seed, *_diffuse_inputs(seed))
-    return {"direction": out}
+    return _call(student, seed, *_diffuse_inputs(seed), keys=("direction",))
 
 
 @diffuse_directions.judge
@@ -76,8 +77,8 @@ def _(out, seed, ctx):
 @SUITE.test("diffuse surface: the photon keeps its power (roulette has scaled it)", points=1,
             uses=("sample_brdf",))
 def diffuse_power(student, seed):
-    _, scale, spec = _call(student, seed, *_diffuse_inputs(seed))
-    return {"scale": scale[:2000], "specular": spec}
+    out = _call(student, seed, *_diffuse_inputs(seed), keys=("scale", "specular"))
+    return dict(out, scale=out["scale"][:2000])
 
 
 @diffuse_power.judge
@@ -108,8 +109,7 @@ def _mixed_inputs(seed, n=N):
 @SUITE.test("diffuse + mirror: the specular component is taken with probability w2/(w1 + w2)", points=2,
             uses=("sample_brdf",), stats=1)
 def choice_frequency(student, seed):
-    _, _, spec = _call(student, seed, *_mixed_inputs(seed))
-    return {"specular": spec}
+    return _call(student, seed, *_mixed_inputs(seed), keys=("specular",))
 
 
 @choice_frequency.judge
@@ -137,8 +137,7 @@ def _(out, seed, ctx):
 @SUITE.test("diffuse + mirror: the chosen component's power is its share over its probability", points=2,
             uses=("sample_brdf",), stats=1)
 def choice_power(student, seed):
-    _, scale, spec = _call(student, seed, *_mixed_inputs(seed))
-    return {"scale": scale, "specular": spec}
+    return _call(student, seed, *_mixed_inputs(seed), keys=("scale", "specular"))
 
 
 @choice_power.judge
@@ -183,8 +182,7 @@ def _mirror_inputs(seed, n=5000):
 
 @SUITE.test("perfect mirror: the mirror direction, every photon specular", points=1, uses=("sample_brdf",))
 def mirror(student, seed):
-    out, scale, spec = _call(student, seed, *_mirror_inputs(seed))
-    return {"direction": out, "scale": scale, "specular": spec}
+    return _call(student, seed, *_mirror_inputs(seed))
 
 
 @mirror.judge
@@ -231,8 +229,8 @@ def _head_on_inputs(seed):
             uses=("sample_brdf",), stats=2)
 def glossy_lobe(student, seed):
     # A narrow lobe (n = 40) at 45° shows its axis; a wide one (n = 3) head-on, its shape.
-    narrow, _, _ = _call(student, seed, *_glossy_inputs(seed))
-    wide, _, _ = _call(student, seed + 17, *_head_on_inputs(seed))
+    narrow = _call(student, seed, *_glossy_inputs(seed))["direction"]
+    wide = _call(student, seed + 17, *_head_on_inputs(seed))["direction"]
     return {"direction": narrow, "wide": wide}
 
 

@@ -49,6 +49,12 @@ def uniform_plane(seed, n=200_000, behind=False):
     return position, direction, power, 2.0 * UNIT_POWER
 
 
+def plane_truth(photons, points):
+    """What the estimate at each query point should be on a :func:`uniform_plane`: its
+    value, the same everywhere. Returns an ndarray of shape (len(points), 3)."""
+    return np.tile(photons[3], (len(points), 1))
+
+
 H = 1.0
 N_EMIT = 400_000
 
@@ -144,10 +150,10 @@ def uniform_density(student, seed):
 
 @uniform_density.judge
 def _(out, seed, ctx):
+    L = out["L"]
     photons = uniform_plane(seed)
     points = _grid(0.1, 0.9, 20)
-    L = out["L"]
-    truth = np.tile(photons[3], (len(points), 1))
+    truth = plane_truth(photons, points)
     hint = _diagnose(L, photons[0], points, K, photons[2][0, 0])
     if hint:
         raise Fail(hint)
@@ -208,8 +214,7 @@ def behind(student, seed):
 @behind.judge
 def _(out, seed, ctx):
     photons = uniform_plane(seed, 100_000, behind=True)
-    points = _grid(0.1, 0.9, 20)
-    truth = np.tile(photons[3], (len(points), 1))
+    truth = plane_truth(photons, _grid(0.1, 0.9, 20))
     ratio = _channels(out["L"], truth)
     p = mean_pvalue(ratio - K / (K - 1), 0.0)
 
@@ -244,7 +249,7 @@ def _(out, seed, ctx):
     photons = _sparse(seed)
     points = _grid(0.05, 0.95, 20)
     L = out["L"]
-    truth = np.tile(photons[3], (len(points), 1))
+    truth = plane_truth(photons, points)
     ratio = _channels(L, truth) if np.abs(L).max() > 0 else np.zeros(len(points))
     n = len(photons[0])
     # The estimate of each disk is count·Φ/(πR²).
@@ -296,8 +301,7 @@ def _filter_test(kind, cone_k, title, points):
 
     def judge(out, seed, ctx):
         photons = uniform_plane(seed)
-        pts = _grid(0.1, 0.9, 20)
-        truth = np.tile(photons[3], (len(pts), 1))
+        truth = plane_truth(photons, _grid(0.1, 0.9, 20))
         ratio = _channels(out["L"], truth)
         want = _filtered_mean(kind, K, cone_k)
         p = mean_pvalue(ratio - want, 0.0)
