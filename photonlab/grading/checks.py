@@ -76,6 +76,24 @@ def hemisphere_hint(directions, normal, uniform):
     return uniform if p > 1e-6 else azimuth_hint(directions, COSINE, normal)
 
 
+def bernoulli_hint(events, candidates, threshold=1e-6):
+    """The message of the first candidate probability that the events follow, or None.
+
+    A diagnosis, not a test: a wrong implementation whose events fit a known mistake's
+    probabilities (Bernoulli p above ``threshold``) gets that mistake's feedback.
+
+    Parameters
+    ----------
+    events : ndarray of bool, shape (N,)
+    candidates : list of (str, ndarray of shape (N,))
+        ``(feedback, probability of each event)`` pairs; probabilities are clipped to [0, 1].
+    """
+    for message, prob in candidates:
+        if bernoulli_pvalue(events, np.clip(prob, 0, 1)) > threshold:
+            return message
+    return None
+
+
 def describe_cos_theta(directions, pdf, axis=(0.0, 0.0, 1.0), what="the axis", n_bands=8):
     """Where the distribution of cos θ about ``axis`` differs most from the density's.
 

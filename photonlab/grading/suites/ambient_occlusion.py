@@ -164,8 +164,8 @@ def _(out, seed, ctx):
     p = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0), NORMAL)
 
     def why():
-        return (hemisphere_hint(d, NORMAL, "the rays are uniform over the hemisphere, not cosine-weighted (density "
-                                           "cos θ / π about the normal)")
+        uniform = "the rays are uniform over the hemisphere, not cosine-weighted (density cos θ / π about the normal)"
+        return (hemisphere_hint(d, NORMAL, uniform)
                 or f"the rays are not cosine-weighted about the normal (chi-square p = {p:.2g})")
 
     ctx.require(p, why, "directions")

@@ -4,8 +4,9 @@ power of the chosen component, the mirror and the glossy lobe, and reflections i
 import numpy as np
 
 from .. import scenes
-from ..checks import (COSINE, CosCDF, azimuth_hint, bernoulli_pvalue, closest, describe_cos_theta, describe_voxels,
-                      direction_pvalue, homogeneity_pvalue, mean_pvalue, multinomial_pvalue, require_cosine, z_pvalue)
+from ..checks import (COSINE, CosCDF, azimuth_hint, bernoulli_hint, bernoulli_pvalue, closest, describe_cos_theta,
+                      describe_voxels, direction_pvalue, homogeneity_pvalue, mean_pvalue, multinomial_pvalue,
+                      require_cosine, z_pvalue)
 from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
@@ -120,15 +121,13 @@ def _(out, seed, ctx):
     p = bernoulli_pvalue(spec, prob)
 
     def why():
-        if bernoulli_pvalue(spec, np.clip(1 - w[:, 0], 0, 1)) > 1e-6:
-            return ("a mixture not normalised by w1 + w2: the weights need not sum to one, so draw "
-                    "r = random()·(w1 + w2) and take the diffuse component when r < w1")
-        if bernoulli_pvalue(spec, 1 - prob) > 1e-6:
-            return "the components are swapped: take the diffuse one when r < w1, the specular one otherwise"
-        if bernoulli_pvalue(spec, np.clip(w[:, 1], 0, 1)) > 1e-6:
-            return "the specular component is taken with probability w2, not w2/(w1 + w2)"
-        return (f"{100 * spec.mean():.1f}% of photons took the specular component where "
-                f"{100 * prob.mean():.1f}% (w2/(w1 + w2) on average) are expected")
+        return bernoulli_hint(spec, [
+            ("a mixture not normalised by w1 + w2: the weights need not sum to one, so draw r = random()·(w1 + w2) "
+             "and take the diffuse component when r < w1", 1 - w[:, 0]),
+            ("the components are swapped: take the diffuse one when r < w1, the specular one otherwise", 1 - prob),
+            ("the specular component is taken with probability w2, not w2/(w1 + w2)", w[:, 1]),
+        ]) or (f"{100 * spec.mean():.1f}% of photons took the specular component where "
+               f"{100 * prob.mean():.1f}% (w2/(w1 + w2) on average) are expected")
 
     ctx.require(p, why, "choice frequency")
     return f"components chosen by weight (p = {p:.2g})"

@@ -293,9 +293,9 @@ def _(out, seed, ctx):
     p_dir = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0), NORMAL_G)
 
     def why_dir():
-        return (hemisphere_hint(d, NORMAL_G, "the gather rays are uniform over the hemisphere, not cosine-weighted: "
-                                             "E = π/N Σ L needs directions of density cos θ / π (the cosine warp of "
-                                             "lesson 01)")
+        uniform = ("the gather rays are uniform over the hemisphere, not cosine-weighted: E = π/N Σ L needs "
+                   "directions of density cos θ / π (the cosine warp of lesson 01)")
+        return (hemisphere_hint(d, NORMAL_G, uniform)
                 or f"the gather directions are not cosine-weighted about the normal (chi-square p = {p_dir:.2g})")
 
     ctx.require(p_dir, why_dir, "gather directions")

@@ -4,7 +4,7 @@ stored in a closed box, Φ/(1 − ρ)."""
 import numpy as np
 
 from .. import scenes
-from ..checks import bernoulli_pvalue, mean_pvalue, z_pvalue
+from ..checks import bernoulli_hint, bernoulli_pvalue, mean_pvalue, z_pvalue
 from ..domain import declare_xi_test
 from ..framework import Fail, Suite
 
@@ -25,9 +25,9 @@ def _freq(event, which, mask):
 
 def _probability_hint(reflect, prob, others):
     """Which wrong survival probability the reflections follow, if one fits."""
-    for message, alt in others:
-        if bernoulli_pvalue(reflect, np.clip(alt, 0, 1)) > 1e-6:
-            return message
+    hint = bernoulli_hint(reflect, others)
+    if hint:
+        return hint
     lo = prob < np.quantile(prob, 0.2)
     hi = prob > np.quantile(prob, 0.8)
     return (f"photons reflect with the wrong probability: where P_R ≈ {prob[lo].mean():.2f} they reflect "
@@ -402,11 +402,9 @@ def _(out, seed, ctx):
                   np.minimum(trans.mean(axis=1) / np.maximum(refl.max(axis=1) + trans.mean(axis=1), 1), 1 - pr)),
                  ("photons are transmitted with the red channel of T only: P_T = max(T_r, T_g, T_b)",
                   np.minimum(trans[:, 0] / np.maximum(refl.max(axis=1) + trans[:, 0], 1), 1 - pr))]
-        for message, alt in hints:
-            if bernoulli_pvalue(t, np.clip(alt, 0, 1)) > 1e-6:
-                return message
-        return (f"photons are transmitted {100 * t.mean():.2f}% of the time where {100 * pt.mean():.2f}% is expected "
-                "(P_T = max(T), both probabilities divided by P_R + P_T where that is over one)")
+        return bernoulli_hint(t, hints) or (
+            f"photons are transmitted {100 * t.mean():.2f}% of the time where {100 * pt.mean():.2f}% is expected "
+            "(P_T = max(T), both probabilities divided by P_R + P_T where that is over one)")
 
     ctx.require(p_t, why_t, "domain transmit")
     return f"reflect (p = {p_r:.2g}) and transmit (p = {p_t:.2g}) with the right probabilities, power exact"
