@@ -76,6 +76,25 @@ def hemisphere_hint(directions, normal, uniform):
     return uniform if p > 1e-6 else azimuth_hint(directions, COSINE, normal)
 
 
+def known_mistake(value, known, tol):
+    """The feedback of the first known mistake that gives about ``value``, or None.
+
+    A diagnosis, not a test: a mean (of estimates, of AO values) within ``tol`` of what a
+    known mistake gives gets that mistake's feedback.
+
+    Parameters
+    ----------
+    value : float
+    known : list of (float, str)
+        ``(what the mistake gives, feedback)`` pairs.
+    tol : float
+    """
+    for want, message in known:
+        if abs(value - want) < tol:
+            return message
+    return None
+
+
 def bernoulli_hint(events, candidates, threshold=1e-6):
     """The message of the first candidate probability that the events follow, or None.
 

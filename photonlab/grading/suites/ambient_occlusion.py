@@ -10,7 +10,7 @@ over the hemisphere would block (1 − c) / 2 instead, so the test tells the two
 import numpy as np
 
 from .. import render_checks
-from ..checks import CosCDF, azimuth_hint, direction_pvalue, hemisphere_hint, mean_pvalue
+from ..checks import CosCDF, azimuth_hint, direction_pvalue, hemisphere_hint, known_mistake, mean_pvalue
 from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
@@ -90,11 +90,9 @@ def _(out, seed, ctx):
                             "max_distance (1 on an open plane)"),
                  ((1 - c) / 2, "AO counts the blocked rays, and of uniform directions: count the rays that hit "
                                "nothing, and draw them cosine-weighted")]
-        for value, message in known:
-            if abs(mean - value) < 0.01:
-                return message
-        return (f"next to a wall at distance D with max_distance 2D, AO is {mean:.4f} on average where "
-                f"{want:.4f} is expected (p = {p:.2g})")
+        return known_mistake(mean, known, 0.01) or (
+            f"next to a wall at distance D with max_distance 2D, AO is {mean:.4f} on average where {want:.4f} is "
+            f"expected (p = {p:.2g})")
 
     ctx.require(p, why, "wall")
     return f"AO = {ao.mean():.4f} next to the wall, {want:.4f} expected (p = {p:.2g})"
@@ -297,11 +295,12 @@ def _(out, seed, ctx):
     def why_mean():
         ceilings = np.concatenate([c[g * M_EACH:(g + 1) * M_EACH][kind[g * M_EACH:(g + 1) * M_EACH] == 2]
                                    for g in range(len(RAY_COUNTS))])
-        if abs(diffs.mean() + (ceilings**2).mean()) < 0.01:
-            return ("under a ceiling every ray finds it at some distance, and AO comes out 0: a ray is occluded only "
-                    "if it hits something within max_distance (t < max_distance)")
-        return (f"under a ceiling at distance c·max_distance, where a fraction c² of cosine-weighted rays "
-                f"escapes, AO is {diffs.mean():+.4f} from c² on average (p = {p:.2g})")
+        # AO = 0 under every ceiling: the mean difference from c² is −mean(c²).
+        zero = ("under a ceiling every ray finds it at some distance, and AO comes out 0: a ray is occluded only if it "
+                "hits something within max_distance (t < max_distance)")
+        return known_mistake(diffs.mean(), [(-(ceilings**2).mean(), zero)], 0.01) or (
+            f"under a ceiling at distance c·max_distance, where a fraction c² of cosine-weighted rays escapes, AO is "
+            f"{diffs.mean():+.4f} from c² on average (p = {p:.2g})")
 
     ctx.require(p, why_mean, "ao domain mean")
     return f"exact where fully open or blocked, c² under ceilings (p = {p:.2g}), directions right (p = {p_dir:.2g})"

@@ -11,7 +11,7 @@ a margin of several times, so it needs no statistical level.
 import numpy as np
 
 from .. import render_checks
-from ..checks import (CosCDF, azimuth_hint, direction_pvalue, grid_counts, hemisphere_hint, mean_pvalue,
+from ..checks import (CosCDF, azimuth_hint, direction_pvalue, grid_counts, hemisphere_hint, known_mistake, mean_pvalue,
                       uniform_pvalue)
 from ..domain import declare_stream_test
 from ..framework import Fail, Suite
@@ -228,11 +228,11 @@ def _(out, seed, ctx):
     p_beyond = mean_pvalue(beyond, 1.0)
 
     def why_beyond():
-        if abs(beyond.mean() - 0.5) < 0.05:
-            return ("an occluder beyond the light shadows it: pass visible(x, ω, |x − y|), the distance to the "
+        shadowed = ("an occluder beyond the light shadows it: pass visible(x, ω, |x − y|), the distance to the "
                     "light's sample, so that only surfaces between the point and the light block it")
-        return (f"with an occluder beyond the light the irradiance is {beyond.mean():.3f} times the unshadowed one, "
-                f"where 1 is expected (p = {p_beyond:.2g})")
+        return known_mistake(beyond.mean(), [(0.5, shadowed)], 0.05) or (
+            f"with an occluder beyond the light the irradiance is {beyond.mean():.3f} times the unshadowed one, "
+            f"where 1 is expected (p = {p_beyond:.2g})")
 
     if np.allclose(half, beyond, rtol=1e-9) and abs(half.mean() - 1) < 0.05:
         raise Fail("an occluder over half the light changes nothing: multiply each shadow ray's contribution by "
@@ -302,13 +302,12 @@ def _(out, seed, ctx):
     p = mean_pvalue(ratio, 1.0)
 
     def why_mean():
-        if abs(ratio.mean() - 1 / np.pi) < 0.02:
-            return ("the gathered irradiance is π times too small: with cosine-weighted directions (pdf cos θ / π) "
-                    "E = π/N Σ L_i")
-        if abs(ratio.mean() - 2 / 3) < 0.02:
-            return "the gathered irradiance is 2/3 of the truth: is cos θ counted twice, π/N Σ L cos θ?"
-        return (f"the gathered irradiance is {ratio.mean():.4f} times ∫ L cos θ dω on average, where 1 is expected "
-                f"(p = {p:.2g}): E = π/N Σ L_i over cosine-weighted directions")
+        known = [(1 / np.pi, "the gathered irradiance is π times too small: with cosine-weighted directions "
+                             "(pdf cos θ / π) E = π/N Σ L_i"),
+                 (2 / 3, "the gathered irradiance is 2/3 of the truth: is cos θ counted twice, π/N Σ L cos θ?")]
+        return known_mistake(ratio.mean(), known, 0.02) or (
+            f"the gathered irradiance is {ratio.mean():.4f} times ∫ L cos θ dω on average, where 1 is expected "
+            f"(p = {p:.2g}): E = π/N Σ L_i over cosine-weighted directions")
 
     ctx.require(p, why_mean, "gather mean")
     return f"cosine-weighted (p = {p_dir:.2g}), E = ∫ L cos θ dω (ratio {ratio.mean():.4f}, p = {p:.2g})"
