@@ -39,6 +39,22 @@ def _call(student, seed, d, normal, a_d, a_s, w, e, keys=("direction", "scale", 
     return {k: v for k, v in (("direction", direction), ("scale", scale), ("specular", specular)) if k in keys}
 
 
+def _sampling_test(title, inputs, keys=("direction", "scale", "specular"), *, points, stats=0):
+    """Declare the test that samples the BRDF at ``inputs(seed)`` and keeps the outputs
+    ``keys``; the function it decorates is the test's judge, and names it."""
+
+    def declare(judge):
+        def collect(student, seed):
+            return _call(student, seed, *inputs(seed), keys=keys)
+
+        collect.__name__ = judge.__name__
+        test = SUITE.test(title, points=points, uses=("sample_brdf",), stats=stats)(collect)
+        test.judge(judge)
+        return test
+
+    return declare
+
+
 # ---------------------------------------------------------------------------- diffuse
 
 def _diffuse_inputs(seed):
@@ -56,14 +72,9 @@ DIFFUSE_MISTAKES = [
 ]
 
 
-@SUITE.test("diffuse surface: reflected directions cosine-weighted about the normal", points=3,
-            uses=("sample_brdf",), stats=1)
-def diffuse_directions(student, seed):
-    return _call(student, seed, *_diffuse_inputs(seed), keys=("direction",))
-
-
-@diffuse_directions.judge
-def _(out, seed, ctx):
+@_sampling_test("diffuse surface: reflected directions cosine-weighted about the normal", _diffuse_inputs,
+                ("direction",), points=3, stats=1)
+def diffuse_directions(out, seed, ctx):
     d = out["direction"]
 
     def other():
@@ -107,14 +118,9 @@ def _mixed_inputs(seed, n=N):
     return d, normal, a_d, a_s, w, np.full(n, np.inf)
 
 
-@SUITE.test("diffuse + mirror: the specular component is taken with probability w2/(w1 + w2)", points=2,
-            uses=("sample_brdf",), stats=1)
-def choice_frequency(student, seed):
-    return _call(student, seed, *_mixed_inputs(seed), keys=("specular",))
-
-
-@choice_frequency.judge
-def _(out, seed, ctx):
+@_sampling_test("diffuse + mirror: the specular component is taken with probability w2/(w1 + w2)", _mixed_inputs,
+                ("specular",), points=2, stats=1)
+def choice_frequency(out, seed, ctx):
     *_, w, _ = _mixed_inputs(seed)
     spec = out["specular"]
     prob = w[:, 1] / w.sum(axis=1)
@@ -133,14 +139,9 @@ def _(out, seed, ctx):
     return f"components chosen by weight (p = {p:.2g})"
 
 
-@SUITE.test("diffuse + mirror: the chosen component's power is its share over its probability", points=2,
-            uses=("sample_brdf",), stats=1)
-def choice_power(student, seed):
-    return _call(student, seed, *_mixed_inputs(seed), keys=("scale", "specular"))
-
-
-@choice_power.judge
-def _(out, seed, ctx):
+@_sampling_test("diffuse + mirror: the chosen component's power is its share over its probability", _mixed_inputs,
+                ("scale", "specular"), points=2, stats=1)
+def choice_power(out, seed, ctx):
     _, _, a_d, a_s, w, _ = _mixed_inputs(seed)
     scale, spec = out["scale"], out["specular"]
     total = a_d + a_s
@@ -179,13 +180,8 @@ def _mirror_inputs(seed, n=5000):
     return (d, normal) + _surface(n, [0, 0, 0], [0.9, 0.9, 0.9], [0.0, 1.0], np.inf)
 
 
-@SUITE.test("perfect mirror: the mirror direction, every photon specular", points=1, uses=("sample_brdf",))
-def mirror(student, seed):
-    return _call(student, seed, *_mirror_inputs(seed))
-
-
-@mirror.judge
-def _(out, seed, ctx):
+@_sampling_test("perfect mirror: the mirror direction, every photon specular", _mirror_inputs, points=1)
+def mirror(out, seed, ctx):
     d, n, *_ = _mirror_inputs(seed)
     want = d - 2 * _dot(d, n)[:, None] * n
     if not out["specular"].all():
