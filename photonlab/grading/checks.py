@@ -59,6 +59,60 @@ def closest(directions, candidates, axis=(0.0, 0.0, 1.0), threshold=1e-6, **bins
     return best
 
 
+def hemisphere_hint(directions, normal, uniform):
+    """Why directions about ``normal`` are not cosine-weighted, or None.
+
+    A diagnosis, not a test: ``uniform`` if they fit directions uniform over the hemisphere
+    (p above 1e-6), else a wrong azimuth's feedback (:func:`azimuth_hint`).
+
+    Parameters
+    ----------
+    directions : ndarray of shape (N, 3)
+    normal : array_like of shape (3,)
+    uniform : str
+        The feedback for uniform directions.
+    """
+    p = direction_pvalue(directions, lambda v: np.where(v[:, 2] > 0, 1 / (2 * np.pi), 0.0), normal)
+    return uniform if p > 1e-6 else azimuth_hint(directions, COSINE, normal)
+
+
+def known_mistake(value, known, tol):
+    """The feedback of the first known mistake that gives about ``value``, or None.
+
+    A diagnosis, not a test: a mean (of estimates, of AO values) within ``tol`` of what a
+    known mistake gives gets that mistake's feedback.
+
+    Parameters
+    ----------
+    value : float
+    known : list of (float, str)
+        ``(what the mistake gives, feedback)`` pairs.
+    tol : float
+    """
+    for want, message in known:
+        if abs(value - want) < tol:
+            return message
+    return None
+
+
+def bernoulli_hint(events, candidates, threshold=1e-6):
+    """The message of the first candidate probability that the events follow, or None.
+
+    A diagnosis, not a test: a wrong implementation whose events fit a known mistake's
+    probabilities (Bernoulli p above ``threshold``) gets that mistake's feedback.
+
+    Parameters
+    ----------
+    events : ndarray of bool, shape (N,)
+    candidates : list of (str, ndarray of shape (N,))
+        ``(feedback, probability of each event)`` pairs; probabilities are clipped to [0, 1].
+    """
+    for message, prob in candidates:
+        if bernoulli_pvalue(events, np.clip(prob, 0, 1)) > threshold:
+            return message
+    return None
+
+
 def describe_cos_theta(directions, pdf, axis=(0.0, 0.0, 1.0), what="the axis", n_bands=8):
     """Where the distribution of cos θ about ``axis`` differs most from the density's.
 
@@ -142,6 +196,69 @@ def multinomial_pvalue(counts, probabilities, min_expected=MIN_EXPECTED):
     """Chi-square p-value of counts against known probabilities (summing to one)."""
     counts = np.asarray(counts, dtype=float)
     return chi_square(counts, counts.sum() * np.asarray(probabilities, dtype=float), min_expected).p_value
+
+
+def grid_counts(unit, cells):
+    """How many points fall in each of the ``cells``^d equal cells of the unit cube [0, 1]^d.
+
+    Parameters
+    ----------
+    unit : ndarray of shape (d, N)
+        The points' coordinates in [0, 1], one row an axis (a value of 1 counts in the last
+        cell).
+    cells : int
+        Cells along each axis.
+
+    Returns
+    -------
+    ndarray of shape (cells^d,)
+        Row-major: the first axis varies slowest.
+    """
+    idx = np.clip((unit * cells).astype(int), 0, cells - 1)
+    return np.bincount(np.ravel_multi_index(tuple(idx), (cells,) * len(idx)), minlength=cells ** len(idx))
+
+
+def uniform_pvalue(counts):
+    """Chi-square p-value of counts against equal probabilities (points uniform over cells)."""
+    return multinomial_pvalue(counts, np.full(len(counts), 1 / len(counts)))
+
+
+def require_uniform(ctx, counts, what, uneven, other=None):
+    """The judge of points that must be uniform over equal cells (a chi-square test).
+
+    Fails (through ``ctx.require``) with ``other()`` if that gives a diagnosis, and else
+    with ``uneven`` about the cell farthest from its share.
+
+    Parameters
+    ----------
+    ctx : the judge's context
+    counts : ndarray of shape (K,)
+        The points in each cell (:func:`grid_counts`).
+    what : str
+        The comparison's name for ``ctx.require``.
+    uneven : str
+        The feedback, a format string with the fields ``p``, ``cells`` (K), ``count`` (the
+        farthest cell's) and ``expected`` (a cell's share).
+    other : callable, optional
+        ``other() -> str or None``, a diagnosis of the lesson's own.
+
+    Returns
+    -------
+    float
+        The p-value.
+    """
+    p = uniform_pvalue(counts)
+
+    def why():
+        hint = other() if other is not None else None
+        if hint:
+            return hint
+        expected = counts.sum() / len(counts)
+        worst = int(np.argmax(np.abs(counts - expected)))
+        return uneven.format(p=p, cells=len(counts), count=counts[worst], expected=expected)
+
+    ctx.require(p, why, what)
+    return p
 
 
 def percent(x):

@@ -52,6 +52,34 @@ def frame(normal):
     return t, np.cross(normal, t)
 
 
+def local_directions(direction, normal, rays):
+    """Directions in the frame (t, b, n) of each one's own normal, after checking that none
+    points below its surface.
+
+    Parameters
+    ----------
+    direction, normal : ndarray of shape (N, 3)
+        Unit directions, and the normal of the point each one leaves.
+    rays : str
+        What the directions are, in the feedback ("the AO rays").
+
+    Returns
+    -------
+    ndarray of shape (N, 3)
+        ``(d · t, d · b, d · n)`` with :func:`frame`'s t and b.
+    """
+    cos = np.einsum("ij,ij->i", direction, normal)
+    below = cos < -1e-9
+    if below.any():
+        bad = normal[below]
+        names = {AXIS_NAMES[k] for k in range(6) if np.all(np.isclose(bad, AXES[k]), axis=1).any()}
+        where = f" (among them normals along {', '.join(sorted(names))})" if names else ""
+        raise Fail(f"{100 * below.mean():.1f}% of {rays} point below the surface{where}: rotate the local "
+                   "directions into the frame of each point's own normal")
+    t, b = frame(normal)
+    return np.stack([np.einsum("ij,ij->i", direction, t), np.einsum("ij,ij->i", direction, b), cos], axis=1)
+
+
 def parallelogram(rng, normal, scale):
     """A parallelogram light facing ``normal``: unequal, non-perpendicular edges of size
     about ``scale`` whose cross product points along ``normal``.
@@ -83,6 +111,29 @@ def _same_then_different(out, differ, same):
         raise Fail(same)
 
 
+def _declare(suite, name, title, uses, inputs, call, points, visibility, differ, same, passed):
+    """Declare the test of three calls ``call(student, arg)``, the args tagged a, b and c by
+    ``inputs(seed) -> [(tag, arg)]``, judged by :func:`_same_then_different`; ``passed`` is
+    the message of a pass."""
+
+    def collect(student, seed):
+        out = {}
+        for tag, arg in inputs(seed):
+            for k, v in call(student, arg).items():
+                out[f"{tag}_{k}"] = v
+        return out
+
+    collect.__name__ = name
+    test = suite.test(title, points=points, uses=uses, visibility=visibility)(collect)
+
+    @test.judge
+    def _(out, seed, ctx):
+        _same_then_different(out, differ, same)
+        return passed
+
+    return test
+
+
 def declare_stream_test(suite, name, title, uses, call, *, points=1, visibility="hidden", what="results"):
     """Declare the test that a stochastic function draws from the generator it is given.
 
@@ -91,27 +142,17 @@ def declare_stream_test(suite, name, title, uses, call, *, points=1, visibility=
     (code that draws from ``np.random`` or ``random`` does not), the third must differ.
     """
 
-    def collect(student, seed):
-        out = {}
-        for tag, s in (("a", seed), ("b", seed), ("c", seed + 1)):
-            for k, v in call(student, np.random.default_rng(s)).items():
-                out[f"{tag}_{k}"] = v
-        return out
+    def inputs(seed):
+        return [(tag, np.random.default_rng(s)) for tag, s in (("a", seed), ("b", seed), ("c", seed + 1))]
 
-    collect.__name__ = name
-    test = suite.test(title, points=points, uses=uses, visibility=visibility)(collect)
-
-    @test.judge
-    def _(out, seed, ctx):
-        _same_then_different(
-            out, f"two calls with generators of the same seed gave different {what}: draw every random number "
-                 "from the rng argument (rng.random(...)), not from np.random or the random module, so that "
-                 "a run can be repeated",
-            f"generators of different seeds gave the same {what}: the random numbers must come from "
-            "the rng argument")
-        return "the same stream gives the same results, another stream other results"
-
-    return test
+    return _declare(
+        suite, name, title, uses, inputs, call, points, visibility,
+        f"two calls with generators of the same seed gave different {what}: draw every random number "
+        "from the rng argument (rng.random(...)), not from np.random or the random module, so that "
+        "a run can be repeated",
+        f"generators of different seeds gave the same {what}: the random numbers must come from "
+        "the rng argument",
+        "the same stream gives the same results, another stream other results")
 
 
 def declare_xi_test(suite, name, title, uses, call, *, points=1, visibility="hidden"):
@@ -120,23 +161,13 @@ def declare_xi_test(suite, name, title, uses, call, *, points=1, visibility="hid
     Calls with the same ``xi`` must agree; ``xi`` and ``1 − xi`` must give other events.
     """
 
-    def collect(student, seed):
+    def inputs(seed):
         xi = np.random.default_rng(seed).random(20_000)
-        out = {}
-        for tag, x in (("a", xi), ("b", xi.copy()), ("c", np.nextafter(1.0, 0.0) - xi)):
-            for k, v in call(student, x).items():
-                out[f"{tag}_{k}"] = v
-        return out
+        return [("a", xi), ("b", xi.copy()), ("c", np.nextafter(1.0, 0.0) - xi)]
 
-    collect.__name__ = name
-    test = suite.test(title, points=points, uses=uses, visibility=visibility)(collect)
-
-    @test.judge
-    def _(out, seed, ctx):
-        _same_then_different(
-            out, "two calls with the same xi gave different events: the choice must be made with the uniform "
-                 "numbers xi you are given, not with numbers drawn from np.random or the random module",
-            "xi and 1 − xi gave the same events: the choice must depend on the xi you are given")
-        return "the events follow the xi given"
-
-    return test
+    return _declare(
+        suite, name, title, uses, inputs, call, points, visibility,
+        "two calls with the same xi gave different events: the choice must be made with the uniform "
+        "numbers xi you are given, not with numbers drawn from np.random or the random module",
+        "xi and 1 − xi gave the same events: the choice must depend on the xi you are given",
+        "the events follow the xi given")

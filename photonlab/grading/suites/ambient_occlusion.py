@@ -9,7 +9,9 @@ over the hemisphere would block (1 − c) / 2 instead, so the test tells the two
 
 import numpy as np
 
-from ..checks import CosCDF, azimuth_hint, direction_pvalue, mean_pvalue
+from .. import render_checks
+from ..checks import CosCDF, azimuth_hint, direction_pvalue, hemisphere_hint, known_mistake, mean_pvalue
+from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
 SUITE = Suite("09_ambient_occlusion")
@@ -88,11 +90,9 @@ def _(out, seed, ctx):
                             "max_distance (1 on an open plane)"),
                  ((1 - c) / 2, "AO counts the blocked rays, and of uniform directions: count the rays that hit "
                                "nothing, and draw them cosine-weighted")]
-        for value, message in known:
-            if abs(mean - value) < 0.01:
-                return message
-        return (f"next to a wall at distance D with max_distance 2D, AO is {mean:.4f} on average where "
-                f"{want:.4f} is expected (p = {p:.2g})")
+        return known_mistake(mean, known, 0.01) or (
+            f"next to a wall at distance D with max_distance 2D, AO is {mean:.4f} on average where {want:.4f} is "
+            f"expected (p = {p:.2g})")
 
     ctx.require(p, why, "wall")
     return f"AO = {ao.mean():.4f} next to the wall, {want:.4f} expected (p = {p:.2g})"
@@ -162,13 +162,9 @@ def _(out, seed, ctx):
     p = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0), NORMAL)
 
     def why():
-        uni = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, 1 / (2 * np.pi), 0.0), NORMAL)
-        if uni > 1e-6:
-            return "the rays are uniform over the hemisphere, not cosine-weighted (density cos θ / π about the normal)"
-        hint = azimuth_hint(d, CosCDF(lambda z: np.clip(z, 0, 1) ** 2), NORMAL)
-        if hint:
-            return hint
-        return f"the rays are not cosine-weighted about the normal (chi-square p = {p:.2g})"
+        uniform = "the rays are uniform over the hemisphere, not cosine-weighted (density cos θ / π about the normal)"
+        return (hemisphere_hint(d, NORMAL, uniform)
+                or f"the rays are not cosine-weighted about the normal (chi-square p = {p:.2g})")
 
     ctx.require(p, why, "directions")
     return f"cosine-weighted about the normal (p = {p:.2g})"
@@ -197,20 +193,9 @@ def _(out, seed, ctx):
 
 # ----------------------------------------------------------------- in the real renderer
 
-@SUITE.test("the Box rendered by ambient occlusion with your ambient_occlusion, as the reference's", points=2, uses=("ambient_occlusion",), stats=1, timeout=40)
-def render_ao(student, seed):
-    from .. import render_checks
-
-    check = render_checks.CHECKS["ao"]
-    return {"numbers": render_checks.render_check(check, {"ambient_occlusion": student.ambient_occlusion}, seed)}
-
-
-@render_ao.judge
-def _(out, seed, ctx):
-    from .. import render_checks
-
-    return render_checks.judge(render_checks.CHECKS["ao"], out["numbers"], ctx,
-                               "look at the ray directions (cosine-weighted about the normal) and the max_distance test")
+render_checks.declare_test(SUITE, "render_ao", "ao",
+                           "the Box rendered by ambient occlusion with your ambient_occlusion, as the reference's",
+                           "look at the ray directions (cosine-weighted about the normal) and the max_distance test")
 
 
 # ------------------------------------------------------------- the whole domain (hidden)
@@ -297,15 +282,7 @@ def _(out, seed, ctx):
         if not np.allclose(ao * n_rays, np.round(ao * n_rays), atol=1e-9):
             raise Fail(f"with n_rays = {n_rays} AO is not a fraction of the rays, k / n_rays")
         which, d = rays[:, 0].astype(int), rays[:, 1:]
-        cos = np.einsum("ij,ij->i", d, nrm[which])
-        if (cos < -1e-9).any():
-            bad = nrm[which[cos < -1e-9]]
-            names = {domain.AXIS_NAMES[i] for i in range(6) if np.all(np.isclose(bad, domain.AXES[i]), axis=1).any()}
-            where = f" (among them normals along {', '.join(sorted(names))})" if names else ""
-            raise Fail(f"{100 * (cos < -1e-9).mean():.1f}% of the AO rays point below the surface{where}: rotate the "
-                       "local directions into the frame of each point's own normal")
-        t, b = domain.frame(nrm[which])
-        local.append(np.stack([np.einsum("ij,ij->i", d, t), np.einsum("ij,ij->i", d, b), cos], axis=1))
+        local.append(domain.local_directions(d, nrm[which], "the AO rays"))
         ceil = k == 2
         diffs.append(ao[ceil] - c[sel][ceil] ** 2)
     local = np.concatenate(local)
@@ -318,11 +295,12 @@ def _(out, seed, ctx):
     def why_mean():
         ceilings = np.concatenate([c[g * M_EACH:(g + 1) * M_EACH][kind[g * M_EACH:(g + 1) * M_EACH] == 2]
                                    for g in range(len(RAY_COUNTS))])
-        if abs(diffs.mean() + (ceilings**2).mean()) < 0.01:
-            return ("under a ceiling every ray finds it at some distance, and AO comes out 0: a ray is occluded only "
-                    "if it hits something within max_distance (t < max_distance)")
-        return (f"under a ceiling at distance c·max_distance, where a fraction c² of cosine-weighted rays "
-                f"escapes, AO is {diffs.mean():+.4f} from c² on average (p = {p:.2g})")
+        # AO = 0 under every ceiling: the mean difference from c² is −mean(c²).
+        zero = ("under a ceiling every ray finds it at some distance, and AO comes out 0: a ray is occluded only if it "
+                "hits something within max_distance (t < max_distance)")
+        return known_mistake(diffs.mean(), [(-(ceilings**2).mean(), zero)], 0.01) or (
+            f"under a ceiling at distance c·max_distance, where a fraction c² of cosine-weighted rays escapes, AO is "
+            f"{diffs.mean():+.4f} from c² on average (p = {p:.2g})")
 
     ctx.require(p, why_mean, "ao domain mean")
     return f"exact where fully open or blocked, c² under ceilings (p = {p:.2g}), directions right (p = {p_dir:.2g})"
@@ -333,11 +311,5 @@ def _ao_stream(student, rng):
     return {"ao": student.ambient_occlusion(point, normal, _wall(1.0), 5, D_MAX, rng)}
 
 
-def _declare_streams():
-    from ..domain import declare_stream_test
-
-    declare_stream_test(SUITE, "ao_stream", "ambient occlusion: random numbers from the rng it is given",
-                        ("ambient_occlusion",), _ao_stream, what="occlusion")
-
-
-_declare_streams()
+declare_stream_test(SUITE, "ao_stream", "ambient occlusion: random numbers from the rng it is given",
+                    ("ambient_occlusion",), _ao_stream, what="occlusion")

@@ -4,8 +4,10 @@ power of the chosen component, the mirror and the glossy lobe, and reflections i
 import numpy as np
 
 from .. import scenes
-from ..checks import (COSINE, CosCDF, azimuth_hint, bernoulli_pvalue, closest, describe_cos_theta, describe_voxels,
-                      direction_pvalue, homogeneity_pvalue, mean_pvalue, multinomial_pvalue, require_cosine, z_pvalue)
+from ..checks import (COSINE, CosCDF, azimuth_hint, bernoulli_hint, bernoulli_pvalue, closest, describe_cos_theta,
+                      describe_voxels, direction_pvalue, homogeneity_pvalue, mean_pvalue, multinomial_pvalue,
+                      require_cosine, z_pvalue)
+from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
 SUITE = Suite("04_brdf")
@@ -31,8 +33,26 @@ def _surface(n, diffuse, specular, weights, exponent):
             np.tile(weights, (n, 1)).astype(float), np.full(n, float(exponent)))
 
 
-def _call(student, seed, d, normal, a_d, a_s, w, e):
-    return student.sample_brdf(d, normal, a_d, a_s, w, e, np.random.default_rng(seed + 1))
+def _call(student, seed, d, normal, a_d, a_s, w, e, keys=("direction", "scale", "specular")):
+    """The student's sample_brdf with the test's generator: the outputs named in ``keys``."""
+    direction, scale, specular = student.sample_brdf(d, normal, a_d, a_s, w, e, np.random.default_rng(seed + 1))
+    return {k: v for k, v in (("direction", direction), ("scale", scale), ("specular", specular)) if k in keys}
+
+
+def _sampling_test(title, inputs, keys=("direction", "scale", "specular"), *, points, stats=0):
+    """Declare the test that samples the BRDF at ``inputs(seed)`` and keeps the outputs
+    ``keys``; the function it decorates is the test's judge, and names it."""
+
+    def declare(judge):
+        def collect(student, seed):
+            return _call(student, seed, *inputs(seed), keys=keys)
+
+        collect.__name__ = judge.__name__
+        test = SUITE.test(title, points=points, uses=("sample_brdf",), stats=stats)(collect)
+        test.judge(judge)
+        return test
+
+    return declare
 
 
 # ---------------------------------------------------------------------------- diffuse
@@ -52,15 +72,9 @@ DIFFUSE_MISTAKES = [
 ]
 
 
-@SUITE.test("diffuse surface: reflected directions cosine-weighted about the normal", points=3,
-            uses=("sample_brdf",), stats=1)
-def diffuse_directions(student, seed):
-    out, _, _ = _call(student, seed, *_diffuse_inputs(seed))
-    return {"direction": out}
-
-
-@diffuse_directions.judge
-def _(out, seed, ctx):
+@_sampling_test("diffuse surface: reflected directions cosine-weighted about the normal", _diffuse_inputs,
+                ("direction",), points=3, stats=1)
+def diffuse_directions(out, seed, ctx):
     d = out["direction"]
 
     def other():
@@ -75,8 +89,8 @@ def _(out, seed, ctx):
 @SUITE.test("diffuse surface: the photon keeps its power (roulette has scaled it)", points=1,
             uses=("sample_brdf",))
 def diffuse_power(student, seed):
-    _, scale, spec = _call(student, seed, *_diffuse_inputs(seed))
-    return {"scale": scale[:2000], "specular": spec}
+    out = _call(student, seed, *_diffuse_inputs(seed), keys=("scale", "specular"))
+    return dict(out, scale=out["scale"][:2000])
 
 
 @diffuse_power.judge
@@ -104,44 +118,30 @@ def _mixed_inputs(seed, n=N):
     return d, normal, a_d, a_s, w, np.full(n, np.inf)
 
 
-@SUITE.test("diffuse + mirror: the specular component is taken with probability w2/(w1 + w2)", points=2,
-            uses=("sample_brdf",), stats=1)
-def choice_frequency(student, seed):
-    _, _, spec = _call(student, seed, *_mixed_inputs(seed))
-    return {"specular": spec}
-
-
-@choice_frequency.judge
-def _(out, seed, ctx):
+@_sampling_test("diffuse + mirror: the specular component is taken with probability w2/(w1 + w2)", _mixed_inputs,
+                ("specular",), points=2, stats=1)
+def choice_frequency(out, seed, ctx):
     *_, w, _ = _mixed_inputs(seed)
     spec = out["specular"]
     prob = w[:, 1] / w.sum(axis=1)
     p = bernoulli_pvalue(spec, prob)
 
     def why():
-        if bernoulli_pvalue(spec, np.clip(1 - w[:, 0], 0, 1)) > 1e-6:
-            return ("a mixture not normalised by w1 + w2: the weights need not sum to one, so draw "
-                    "r = random()·(w1 + w2) and take the diffuse component when r < w1")
-        if bernoulli_pvalue(spec, 1 - prob) > 1e-6:
-            return "the components are swapped: take the diffuse one when r < w1, the specular one otherwise"
-        if bernoulli_pvalue(spec, np.clip(w[:, 1], 0, 1)) > 1e-6:
-            return "the specular component is taken with probability w2, not w2/(w1 + w2)"
-        return (f"{100 * spec.mean():.1f}% of photons took the specular component where "
-                f"{100 * prob.mean():.1f}% (w2/(w1 + w2) on average) are expected")
+        return bernoulli_hint(spec, [
+            ("a mixture not normalised by w1 + w2: the weights need not sum to one, so draw r = random()·(w1 + w2) "
+             "and take the diffuse component when r < w1", 1 - w[:, 0]),
+            ("the components are swapped: take the diffuse one when r < w1, the specular one otherwise", 1 - prob),
+            ("the specular component is taken with probability w2, not w2/(w1 + w2)", w[:, 1]),
+        ]) or (f"{100 * spec.mean():.1f}% of photons took the specular component where "
+               f"{100 * prob.mean():.1f}% (w2/(w1 + w2) on average) are expected")
 
     ctx.require(p, why, "choice frequency")
     return f"components chosen by weight (p = {p:.2g})"
 
 
-@SUITE.test("diffuse + mirror: the chosen component's power is its share over its probability", points=2,
-            uses=("sample_brdf",), stats=1)
-def choice_power(student, seed):
-    _, scale, spec = _call(student, seed, *_mixed_inputs(seed))
-    return {"scale": scale, "specular": spec}
-
-
-@choice_power.judge
-def _(out, seed, ctx):
+@_sampling_test("diffuse + mirror: the chosen component's power is its share over its probability", _mixed_inputs,
+                ("scale", "specular"), points=2, stats=1)
+def choice_power(out, seed, ctx):
     _, _, a_d, a_s, w, _ = _mixed_inputs(seed)
     scale, spec = out["scale"], out["specular"]
     total = a_d + a_s
@@ -180,14 +180,8 @@ def _mirror_inputs(seed, n=5000):
     return (d, normal) + _surface(n, [0, 0, 0], [0.9, 0.9, 0.9], [0.0, 1.0], np.inf)
 
 
-@SUITE.test("perfect mirror: the mirror direction, every photon specular", points=1, uses=("sample_brdf",))
-def mirror(student, seed):
-    out, scale, spec = _call(student, seed, *_mirror_inputs(seed))
-    return {"direction": out, "scale": scale, "specular": spec}
-
-
-@mirror.judge
-def _(out, seed, ctx):
+@_sampling_test("perfect mirror: the mirror direction, every photon specular", _mirror_inputs, points=1)
+def mirror(out, seed, ctx):
     d, n, *_ = _mirror_inputs(seed)
     want = d - 2 * _dot(d, n)[:, None] * n
     if not out["specular"].all():
@@ -230,8 +224,8 @@ def _head_on_inputs(seed):
             uses=("sample_brdf",), stats=2)
 def glossy_lobe(student, seed):
     # A narrow lobe (n = 40) at 45° shows its axis; a wide one (n = 3) head-on, its shape.
-    narrow, _, _ = _call(student, seed, *_glossy_inputs(seed))
-    wide, _, _ = _call(student, seed + 17, *_head_on_inputs(seed))
+    narrow = _call(student, seed, *_glossy_inputs(seed))["direction"]
+    wide = _call(student, seed + 17, *_head_on_inputs(seed))["direction"]
     return {"direction": narrow, "wide": wide}
 
 
@@ -484,11 +478,5 @@ def _brdf_stream(student, rng):
     return {"direction": out, "specular": spec}
 
 
-def _declare_streams():
-    from ..domain import declare_stream_test
-
-    declare_stream_test(SUITE, "brdf_stream", "sample_brdf: random numbers from the rng it is given",
-                        ("sample_brdf",), _brdf_stream, what="directions")
-
-
-_declare_streams()
+declare_stream_test(SUITE, "brdf_stream", "sample_brdf: random numbers from the rng it is given",
+                    ("sample_brdf",), _brdf_stream, what="directions")

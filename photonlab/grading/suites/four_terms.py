@@ -10,7 +10,10 @@ a margin of several times, so it needs no statistical level.
 
 import numpy as np
 
-from ..checks import CosCDF, azimuth_hint, direction_pvalue, mean_pvalue, multinomial_pvalue
+from .. import render_checks
+from ..checks import (CosCDF, azimuth_hint, direction_pvalue, grid_counts, hemisphere_hint, known_mistake, mean_pvalue,
+                      uniform_pvalue)
+from ..domain import declare_stream_test
 from ..framework import Fail, Suite
 
 SUITE = Suite("07_four_terms")
@@ -225,11 +228,11 @@ def _(out, seed, ctx):
     p_beyond = mean_pvalue(beyond, 1.0)
 
     def why_beyond():
-        if abs(beyond.mean() - 0.5) < 0.05:
-            return ("an occluder beyond the light shadows it: pass visible(x, ω, |x − y|), the distance to the "
+        shadowed = ("an occluder beyond the light shadows it: pass visible(x, ω, |x − y|), the distance to the "
                     "light's sample, so that only surfaces between the point and the light block it")
-        return (f"with an occluder beyond the light the irradiance is {beyond.mean():.3f} times the unshadowed one, "
-                f"where 1 is expected (p = {p_beyond:.2g})")
+        return known_mistake(beyond.mean(), [(0.5, shadowed)], 0.05) or (
+            f"with an occluder beyond the light the irradiance is {beyond.mean():.3f} times the unshadowed one, "
+            f"where 1 is expected (p = {p_beyond:.2g})")
 
     if np.allclose(half, beyond, rtol=1e-9) and abs(half.mean() - 1) < 0.05:
         raise Fail("an occluder over half the light changes nothing: multiply each shadow ray's contribution by "
@@ -290,26 +293,21 @@ def _(out, seed, ctx):
     p_dir = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0), NORMAL_G)
 
     def why_dir():
-        uniform = direction_pvalue(d, lambda v: np.where(v[:, 2] > 0, 1 / (2 * np.pi), 0.0), NORMAL_G)
-        if uniform > 1e-6:
-            return ("the gather rays are uniform over the hemisphere, not cosine-weighted: E = π/N Σ L needs "
-                    "directions of density cos θ / π (the cosine warp of lesson 01)")
-        hint = azimuth_hint(d, COSINE, NORMAL_G)
-        if hint:
-            return hint
-        return f"the gather directions are not cosine-weighted about the normal (chi-square p = {p_dir:.2g})"
+        uniform = ("the gather rays are uniform over the hemisphere, not cosine-weighted: E = π/N Σ L needs "
+                   "directions of density cos θ / π (the cosine warp of lesson 01)")
+        return (hemisphere_hint(d, NORMAL_G, uniform)
+                or f"the gather directions are not cosine-weighted about the normal (chi-square p = {p_dir:.2g})")
 
     ctx.require(p_dir, why_dir, "gather directions")
     p = mean_pvalue(ratio, 1.0)
 
     def why_mean():
-        if abs(ratio.mean() - 1 / np.pi) < 0.02:
-            return ("the gathered irradiance is π times too small: with cosine-weighted directions (pdf cos θ / π) "
-                    "E = π/N Σ L_i")
-        if abs(ratio.mean() - 2 / 3) < 0.02:
-            return "the gathered irradiance is 2/3 of the truth: is cos θ counted twice, π/N Σ L cos θ?"
-        return (f"the gathered irradiance is {ratio.mean():.4f} times ∫ L cos θ dω on average, where 1 is expected "
-                f"(p = {p:.2g}): E = π/N Σ L_i over cosine-weighted directions")
+        known = [(1 / np.pi, "the gathered irradiance is π times too small: with cosine-weighted directions "
+                             "(pdf cos θ / π) E = π/N Σ L_i"),
+                 (2 / 3, "the gathered irradiance is 2/3 of the truth: is cos θ counted twice, π/N Σ L cos θ?")]
+        return known_mistake(ratio.mean(), known, 0.02) or (
+            f"the gathered irradiance is {ratio.mean():.4f} times ∫ L cos θ dω on average, where 1 is expected "
+            f"(p = {p:.2g}): E = π/N Σ L_i over cosine-weighted directions")
 
     ctx.require(p, why_mean, "gather mean")
     return f"cosine-weighted (p = {p_dir:.2g}), E = ∫ L cos θ dω (ratio {ratio.mean():.4f}, p = {p:.2g})"
@@ -376,38 +374,13 @@ def _(out, seed, ctx):
 
 # ----------------------------------------------------------------- in the real renderer
 
-@SUITE.test("the Box's direct light rendered with your direct_irradiance, as the reference's", points=2, uses=("direct_irradiance",), stats=1, timeout=40)
-def render_direct(student, seed):
-    from .. import render_checks
+render_checks.declare_test(SUITE, "render_direct", "direct",
+                           "the Box's direct light rendered with your direct_irradiance, as the reference's",
+                           "look at the shadow rays' two cosines, the light's area A and that it emits to one side only")
 
-    check = render_checks.CHECKS["direct"]
-    return {"numbers": render_checks.render_check(check, {"direct_irradiance": student.direct_irradiance}, seed)}
-
-
-@render_direct.judge
-def _(out, seed, ctx):
-    from .. import render_checks
-
-    return render_checks.judge(render_checks.CHECKS["direct"], out["numbers"], ctx,
-                               "look at the shadow rays' two cosines, the light's area A and that it emits to one side only")
-
-
-# ----------------------------------------------------------------- in the real renderer
-
-@SUITE.test("the Box's indirect light rendered with your final_gather, as the reference's", points=2, uses=("final_gather",), stats=1, timeout=40)
-def render_gather(student, seed):
-    from .. import render_checks
-
-    check = render_checks.CHECKS["gather"]
-    return {"numbers": render_checks.render_check(check, {"final_gather": student.final_gather}, seed)}
-
-
-@render_gather.judge
-def _(out, seed, ctx):
-    from .. import render_checks
-
-    return render_checks.judge(render_checks.CHECKS["gather"], out["numbers"], ctx,
-                               "look at the gather directions (cosine-weighted about each point's own normal) and E = π/N Σ L")
+render_checks.declare_test(SUITE, "render_gather", "gather",
+                           "the Box's indirect light rendered with your final_gather, as the reference's",
+                           "look at the gather directions (cosine-weighted about each point's own normal) and E = π/N Σ L")
 
 
 # ------------------------------------------------------------- the whole domain (hidden)
@@ -595,9 +568,8 @@ def _sample_uniformity(out, lights, ctx):
             raise Fail(f"{_light_name(L)}: shadow rays end off the light (visible(x, ω, |x − y|) was called with "
                        f"points y up to {off.max():.3g} from its plane, at s, t from {st.min():.3g} to "
                        f"{st.max():.3g}): sample y = corner + s·edge_u + t·edge_v with s, t in [0, 1)")
-        idx = np.clip((st * cells).astype(int), 0, cells - 1)
-        counts += np.bincount(idx[0] * cells + idx[1], minlength=cells * cells)
-    p = multinomial_pvalue(counts, np.full(cells * cells, 1 / cells**2))
+        counts += grid_counts(st, cells)
+    p = uniform_pvalue(counts)
 
     def why():
         worst = int(np.argmax(np.abs(counts - counts.sum() / cells**2)))
@@ -727,15 +699,7 @@ def _(out, seed, ctx):
     if len(rays) == 0:
         raise Fail("final_gather never called incoming(origin, direction)")
     which, d = rays[:, 0].astype(int), rays[:, 1:]
-    cos = np.einsum("ij,ij->i", d, normal[which])
-    if (cos < -1e-9).any():
-        bad = normal[which[cos < -1e-9]]
-        names = {domain.AXIS_NAMES[k] for k in range(6) if np.all(np.isclose(bad, domain.AXES[k]), axis=1).any()}
-        where = f" (among them normals along {', '.join(sorted(names))})" if names else ""
-        raise Fail(f"{100 * (cos < -1e-9).mean():.1f}% of the gather rays point below the surface{where}: rotate "
-                   "the local directions into the frame of each point's own normal")
-    t, b = domain.frame(normal[which])
-    local = np.stack([np.einsum("ij,ij->i", d, t), np.einsum("ij,ij->i", d, b), cos], axis=1)
+    local = domain.local_directions(d, normal[which], "the gather rays")
     p_dir = direction_pvalue(local, lambda v: np.where(v[:, 2] > 0, v[:, 2] / np.pi, 0.0))
     ctx.require(p_dir, lambda: azimuth_hint(local, COSINE) or (
         f"the gather directions are not cosine-weighted about each point's normal when the normals point along every "
@@ -762,13 +726,7 @@ def _gather_stream(student, rng):
     return {"E": student.final_gather(point, np.tile(NORMAL_G, (100, 1)), incoming, 4, rng)}
 
 
-def _declare_streams():
-    from ..domain import declare_stream_test
-
-    declare_stream_test(SUITE, "direct_stream", "direct light: random numbers from the rng it is given",
-                        ("direct_irradiance",), _direct_stream, what="irradiance")
-    declare_stream_test(SUITE, "gather_stream", "final gathering: random numbers from the rng it is given",
-                        ("final_gather",), _gather_stream, what="irradiance")
-
-
-_declare_streams()
+declare_stream_test(SUITE, "direct_stream", "direct light: random numbers from the rng it is given",
+                    ("direct_irradiance",), _direct_stream, what="irradiance")
+declare_stream_test(SUITE, "gather_stream", "final gathering: random numbers from the rng it is given",
+                    ("final_gather",), _gather_stream, what="irradiance")

@@ -4,12 +4,19 @@ stored in a closed box, Φ/(1 − ρ)."""
 import numpy as np
 
 from .. import scenes
-from ..checks import bernoulli_pvalue, mean_pvalue, z_pvalue
+from ..checks import bernoulli_hint, bernoulli_pvalue, mean_pvalue, z_pvalue
+from ..domain import declare_xi_test
 from ..framework import Fail, Suite
 
 SUITE = Suite("03_roulette")
 N = 200_000
 ABSORB, REFLECT, TRANSMIT = 0, 1, 2
+
+
+def _roulette(student, refl, trans, xi, keys=("event", "scale")):
+    """The student's roulette on these inputs: the outputs named in ``keys``."""
+    event, scale = student.russian_roulette(refl, trans, xi)
+    return {k: v for k, v in (("event", event), ("scale", scale)) if k in keys}
 
 
 def _freq(event, which, mask):
@@ -18,9 +25,9 @@ def _freq(event, which, mask):
 
 def _probability_hint(reflect, prob, others):
     """Which wrong survival probability the reflections follow, if one fits."""
-    for message, alt in others:
-        if bernoulli_pvalue(reflect, np.clip(alt, 0, 1)) > 1e-6:
-            return message
+    hint = bernoulli_hint(reflect, others)
+    if hint:
+        return hint
     lo = prob < np.quantile(prob, 0.2)
     hi = prob > np.quantile(prob, 0.8)
     return (f"photons reflect with the wrong probability: where P_R ≈ {prob[lo].mean():.2f} they reflect "
@@ -39,9 +46,7 @@ def _grey(seed):
 
 @SUITE.test("grey surface: a photon reflects with probability R", points=2, uses=("russian_roulette",), stats=1)
 def grey_probability(student, seed):
-    refl, trans, xi = _grey(seed)
-    event, _ = student.russian_roulette(refl, trans, xi)
-    return {"event": event}
+    return _roulette(student, *_grey(seed), keys=("event",))
 
 
 @grey_probability.judge
@@ -66,20 +71,18 @@ def _(out, seed, ctx):
 
 @SUITE.test("grey surface: a surviving photon keeps its power", points=1, uses=("russian_roulette",))
 def grey_power(student, seed):
-    refl, trans, xi = _grey(seed)
-    event, scale = student.russian_roulette(refl, trans, xi)
-    return {"event": event, "scale": scale}
+    return _roulette(student, *_grey(seed))
 
 
 @grey_power.judge
 def _(out, seed, ctx):
-    refl, _, _ = _grey(seed)
     s = out["event"] == REFLECT
     if not s.any():
         raise Fail("no photon survived, so none kept its power")
     scale = out["scale"][s]
     if np.allclose(scale, 1.0, atol=1e-9):
         return "survivors keep their power"
+    refl, _, _ = _grey(seed)
     if np.allclose(scale, refl[s], atol=1e-9):
         raise Fail("survivors' power was multiplied by R: with a grey reflectance P_R = R and the survivor keeps "
                    "its power, R/P_R = 1 ('reflect 100 photons of 2 W instead of 200 photons of 1 W')")
@@ -102,9 +105,7 @@ LUMA = np.array([0.2126, 0.7152, 0.0722])
 @SUITE.test("coloured surface: a photon survives with probability P_R = max(R_r, R_g, R_b)", points=2,
             uses=("russian_roulette",), stats=1)
 def colour_probability(student, seed):
-    refl, trans, xi = _colour(seed)
-    event, _ = student.russian_roulette(refl, trans, xi)
-    return {"event": event}
+    return _roulette(student, *_colour(seed), keys=("event",))
 
 
 @colour_probability.judge
@@ -129,9 +130,7 @@ def _(out, seed, ctx):
 @SUITE.test("coloured surface: the expected reflected power is R·Φ per channel, with the right variance",
             points=2, uses=("russian_roulette",), stats=2)
 def colour_power(student, seed):
-    refl, trans, xi = _colour(seed)
-    event, scale = student.russian_roulette(refl, trans, xi)
-    return {"event": event, "scale": scale}
+    return _roulette(student, *_colour(seed))
 
 
 @colour_power.judge
@@ -182,9 +181,7 @@ def _glass(seed):
 @SUITE.test("glass: reflect with probability R, transmit with T, absorb the rest", points=2,
             uses=("russian_roulette",), stats=2)
 def glass_events(student, seed):
-    refl, trans, xi = _glass(seed)
-    event, scale = student.russian_roulette(refl, trans, xi)
-    return {"event": event, "scale": scale}
+    return _roulette(student, *_glass(seed))
 
 
 @glass_events.judge
@@ -280,8 +277,7 @@ def over_one(student, seed):
     rng = np.random.default_rng(seed)
     refl = np.tile([0.9, 0.6, 0.3], (N, 1))
     trans = np.tile([0.5, 0.5, 0.5], (N, 1))
-    event, scale = student.russian_roulette(refl, trans, rng.random(N))
-    return {"event": event, "scale": scale}
+    return _roulette(student, refl, trans, rng.random(N))
 
 
 @over_one.judge
@@ -368,9 +364,7 @@ def _scale_feedback(i, scale, comp, other, name, sym, pr, pt):
 @SUITE.test("coloured reflectance and transmittance, P_R + P_T above and below one: events and power per channel",
             points=2, uses=("russian_roulette",), stats=2, visibility="hidden")
 def domain_events(student, seed):
-    refl, trans, xi = _domain(seed)
-    event, scale = student.russian_roulette(refl, trans, xi)
-    return {"event": event, "scale": scale}
+    return _roulette(student, *_domain(seed))
 
 
 @domain_events.judge
@@ -408,11 +402,9 @@ def _(out, seed, ctx):
                   np.minimum(trans.mean(axis=1) / np.maximum(refl.max(axis=1) + trans.mean(axis=1), 1), 1 - pr)),
                  ("photons are transmitted with the red channel of T only: P_T = max(T_r, T_g, T_b)",
                   np.minimum(trans[:, 0] / np.maximum(refl.max(axis=1) + trans[:, 0], 1), 1 - pr))]
-        for message, alt in hints:
-            if bernoulli_pvalue(t, np.clip(alt, 0, 1)) > 1e-6:
-                return message
-        return (f"photons are transmitted {100 * t.mean():.2f}% of the time where {100 * pt.mean():.2f}% is expected "
-                "(P_T = max(T), both probabilities divided by P_R + P_T where that is over one)")
+        return bernoulli_hint(t, hints) or (
+            f"photons are transmitted {100 * t.mean():.2f}% of the time where {100 * pt.mean():.2f}% is expected "
+            "(P_T = max(T), both probabilities divided by P_R + P_T where that is over one)")
 
     ctx.require(p_t, why_t, "domain transmit")
     return f"reflect (p = {p_r:.2g}) and transmit (p = {p_t:.2g}) with the right probabilities, power exact"
@@ -422,14 +414,7 @@ def _xi_call(student, xi):
     n = len(xi)
     refl = np.tile([0.5, 0.3, 0.2], (n, 1))
     trans = np.tile([0.1, 0.3, 0.2], (n, 1))
-    event, scale = student.russian_roulette(refl, trans, xi)
-    return {"event": event, "scale": scale}
+    return _roulette(student, refl, trans, xi)
 
 
-def _declare_streams():
-    from ..domain import declare_xi_test
-
-    declare_xi_test(SUITE, "xi_stream", "the events are chosen with the xi given", ("russian_roulette",), _xi_call)
-
-
-_declare_streams()
+declare_xi_test(SUITE, "xi_stream", "the events are chosen with the xi given", ("russian_roulette",), _xi_call)
