@@ -20,11 +20,12 @@ PACKAGE = Path(__file__).resolve().parent.parent / "photonlab"
 #: Lowest first. A module belongs to the layer of the longest prefix that names it; the
 #: command-line modules (``*.cli``) sit at the top with the commands they run.
 LAYERS = (
-    ("utilities", ("photonlab.errors", "photonlab.files")),
+    ("utilities", ("photonlab.errors", "photonlab.files", "photonlab.cluster")),
     ("stages", ("photonlab.stages", "photonlab.pipeline", "photonlab.stats")),
     ("scenes", ("photonlab.scenes",)),
     ("geometry", ("photonlab.geometry",)),
-    ("tracer and photon maps", ("photonlab.tracer", "photonlab.photonmap", "photonlab.io", "photonlab.tracing_cost")),
+    ("tracer and photon maps", ("photonlab.tracer", "photonlab.photonmap", "photonlab.io", "photonlab.tracing_cost",
+                                "photonlab.trace_chunks")),
     ("render", ("photonlab.render",)),
     # The figures draw the photon maps with the 3D viewer.
     ("grading, figures, viewer", ("photonlab.grading", "photonlab.figures", "photonlab.viewer",

@@ -4,6 +4,10 @@ The workers are forked from the process that built the integrator and receive it
 argument: a forked child inherits the parent's memory, so the photon maps and their trees
 are never pickled and no module holds them. Only the small tasks and the finished rows travel
 through queues. Where ``fork`` is missing (or with one worker) the tasks run in-process.
+
+On a Dask cluster (``client``) the integrator is pickled once and sent to every worker
+(:func:`photonlab.cluster.map_on_cluster`); each task then sends only its rows' seed and
+brings back its rows.
 """
 
 from __future__ import annotations
@@ -37,7 +41,11 @@ def _serve(integrator, tasks, results):
             results.put((i, None, (exc, traceback.format_exc())))
 
 
-def run_tasks(integrator, tasks, workers, done=None):
+def _render_one(integrator, task):
+    return integrator.render_task(task)
+
+
+def run_tasks(integrator, tasks, workers, done=None, client=None):
     """Render every task; call ``done(result)`` as each finishes. Returns the results.
 
     Parameters
@@ -45,8 +53,15 @@ def run_tasks(integrator, tasks, workers, done=None):
     integrator : photonlab.render.integrators.base.Integrator
     tasks : list of Task
     workers : int
+        Forked processes (ignored with ``client``).
     done : callable, optional
+    client : distributed.Client, optional
+        Render the tasks on this Dask cluster instead.
     """
+    if client is not None:
+        from ..cluster import map_on_cluster
+
+        return map_on_cluster(client, _render_one, integrator, tasks, done)
     if workers <= 1 or len(tasks) <= 1 or not hasattr(os, "fork"):
         out = []
         for task in tasks:

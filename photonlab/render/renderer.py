@@ -141,7 +141,12 @@ class RenderResult:
     warnings: list = field(default_factory=list)
 
 
-def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, **options):
+#: Bands of an image rendered on a Dask cluster (unless ``bands`` is given): fixed, so the
+#: image does not depend on the cluster's size.
+CLUSTER_BANDS = 16
+
+
+def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, scheduler=None, **options):
     """Render a scene by photon mapping (or path tracing, ambient occlusion, the global map).
 
     Parameters
@@ -155,6 +160,11 @@ def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, **
         rendering stage (``Pipeline(final_gather=my_gather)``) renders with it, and one with
         a replaced tracing stage traces the photon maps with it.
     progress : bool
+    scheduler : str or distributed.Client, optional
+        Trace (in seeded chunks, :mod:`photonlab.trace_chunks`) and render the bands on a Dask
+        cluster: ``"local"``, an address such as ``"tcp://host:8786"``, or a Client. The
+        image depends on the seed and ``bands`` (:data:`CLUSTER_BANDS` by default), never on
+        the workers.
     **options
         Overrides of :class:`RenderSettings` fields.
 
@@ -162,6 +172,13 @@ def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, **
     -------
     RenderResult
     """
+    if isinstance(scheduler, str):
+        from ..cluster import check_scheduler, connect
+
+        check_scheduler(scheduler)
+        with connect(scheduler) as client:
+            return render(scene, settings, maps=maps, pipeline=pipeline, progress=progress, scheduler=client,
+                          **options)
     from ..pipeline import Pipeline
     from ..scenes import load_scene
     from ..tracer import trace_photons
@@ -187,7 +204,7 @@ def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, **
                       stacklevel=2)
     workers = settings.workers or default_workers()
     if not settings.bands:
-        settings = replace(settings, bands=1 if workers == 1 else 2 * workers)
+        settings = replace(settings, bands=CLUSTER_BANDS if scheduler else 1 if workers == 1 else 2 * workers)
     timings = {}
     caught = []
     seeds = np.random.SeedSequence(settings.seed).spawn(2)
@@ -198,8 +215,14 @@ def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, **
         with warnings.catch_warnings(record=True) as w:
             warnings.simplefilter("always")
             n_caustic = settings.n_caustic if method.caustic_photons else 0
-            maps = trace_photons(scene, settings.n_global, n_caustic, rng=np.random.default_rng(seeds[0]),
-                                 pipeline=pipeline, progress=progress)
+            if scheduler is None:
+                maps = trace_photons(scene, settings.n_global, n_caustic, rng=np.random.default_rng(seeds[0]),
+                                     pipeline=pipeline, progress=progress)
+            else:
+                from ..trace_chunks import trace_photons_chunked
+
+                maps = trace_photons_chunked(scene, settings.n_global, n_caustic, seed=seeds[0],
+                                             pipeline=pipeline, scheduler=scheduler, progress=progress)
         caught += [str(x.message) for x in w]
         timings["photon tracing"] = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -218,7 +241,8 @@ def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, **
                    leave=False)
     t0 = time.perf_counter()
     try:
-        results = run_tasks(integrator, tasks, workers, done=(lambda r: bar.update(r.size)) if bar else None)
+        results = run_tasks(integrator, tasks, workers, done=(lambda r: bar.update(r.size)) if bar else None,
+                            client=scheduler)
     finally:
         if bar:
             bar.close()
