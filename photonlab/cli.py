@@ -161,14 +161,26 @@ def _cmd_trace(args):
     from .io import NPZ_FORMATS, check_output
 
     out = check_output(args.out, "--out", NPZ_FORMATS) if args.out else None
+    if args.scheduler:
+        from .cluster import check_scheduler
+
+        check_scheduler(args.scheduler)
+        if args.paths:
+            warnings.warn("--paths ignored with --scheduler: the chunks record no paths", UserWarning, stacklevel=2)
     warn_unused(args, args.scene)
     scene = load_scene(args.scene, **scene_options(args))
     pipeline = Pipeline.from_uses(args.use)
     out = out or default_output("out", scene.name, "photons", f"g{args.n_global}", f"c{args.n_caustic}",
                                      f"seed{args.seed}", suffix=".npz")
     t0 = time.perf_counter()
-    maps = trace_photons(scene, args.n_global, args.n_caustic, rng=args.seed, pipeline=pipeline,
-                         progress=not args.quiet, record_paths=args.paths)
+    if args.scheduler:
+        from .trace_chunks import trace_photons_chunked
+
+        maps = trace_photons_chunked(scene, args.n_global, args.n_caustic, seed=args.seed, pipeline=pipeline,
+                                     chunks=args.chunks, scheduler=args.scheduler, progress=not args.quiet)
+    else:
+        maps = trace_photons(scene, args.n_global, args.n_caustic, rng=args.seed, pipeline=pipeline,
+                             progress=not args.quiet, record_paths=args.paths)
     elapsed = time.perf_counter() - t0
     save_photon_maps(out, maps, scene_source=args.scene, units=scene.units)
     for name, m in (("global", maps.global_map), ("caustic", maps.caustic_map)):
@@ -260,6 +272,12 @@ def build_parser():
     p.add_argument("--paths", type=_int_in(0, 100_000, "a number of photon paths"), default=0, metavar="K",
                    help="record the paths of the first K photons of each map, for 'show --paths'")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="trace in seeded chunks on a Dask cluster: 'local' (one on this machine) or a "
+                        "scheduler's address, tcp://HOST:8786; the maps depend on the seed and --chunks, "
+                        'not on the workers (needs pip install "photonlab[dask]")')
+    p.add_argument("--chunks", type=_int_in(1, 100_000, "a number of chunks"), default=16, metavar="K",
+                   help="with --scheduler: chunks per map, each its own task and stream (default: 16)")
     add_scene_options(p)
     p.set_defaults(func=_cmd_trace)
 
@@ -276,9 +294,10 @@ def build_parser():
     p.set_defaults(func=_cmd_show)
 
     p = sub.add_parser("bench", help="benchmarks that print their figures")
-    p.add_argument("what", choices=["trace", "scenes", "render", "accel", "knn"],
+    p.add_argument("what", choices=["trace", "scenes", "render", "accel", "knn", "dask"],
                    help="what to measure: trace (photon-bounces/s), scenes (cost per photon ray in every "
-                        "lecture scene and against triangle count), render, accel (BVH), knn")
+                        "lecture scene and against triangle count), render, accel (BVH), knn, dask (tracing "
+                        "and class grading on 1, 2 and more Dask workers)")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.add_argument("--figure", metavar="OUT.png", default=None,

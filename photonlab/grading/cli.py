@@ -42,6 +42,30 @@ def register(sub):
     p.add_argument("--jobs", type=_positive, default=None, help="tests run at once (default: CPUs)")
     p.set_defaults(func=_cmd_grade)
 
+    p = sub.add_parser(
+        "grade-class", help="grade a class folder (one submission folder per student) into a gradebook CSV",
+        description="Grade every student folder of SUBMISSIONS_DIR as 'photonlab grade' grades one, each "
+                    "(student, lesson) a task, here or on a Dask cluster; write a gradebook CSV "
+                    "(student,total,max, one column per lesson, note). A failing or hostile submission "
+                    "only costs its own row.")
+    p.add_argument("submissions", metavar="SUBMISSIONS_DIR", help="a folder holding one submission folder per "
+                                                                  "student (the folder's name is the student)")
+    p.add_argument("--gradebook", metavar="grades.csv", required=True, help="the gradebook to write (CSV)")
+    p.add_argument("--results-dir", metavar="DIR",
+                   help="also write each student's Gradescope results.json to DIR/STUDENT/results.json "
+                        "(DIR must be new or empty)")
+    p.add_argument("--lessons", metavar="LIST", help="comma-separated lessons to grade; a listed lesson "
+                                                     "missing from a submission scores zero (default: every "
+                                                     "lesson found in each submission, as 'grade')")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="grade on a Dask cluster: 'local' (one on this machine) or a scheduler's address, "
+                        'tcp://HOST:8786 (needs pip install "photonlab[dask]")')
+    p.add_argument("--seed", type=_seed, default=None,
+                   help="base seed (default: a fresh secret one, printed, so that --seed N regrades exactly)")
+    p.add_argument("--jobs", type=_positive, default=None,
+                   help="sandboxed tests at once per task (default: CPUs here; 1 per worker with --scheduler)")
+    p.set_defaults(func=_cmd_grade_class)
+
 
 def _positive(text):
     from ..cli import _positive_int
@@ -241,6 +265,53 @@ def _cmd_grade(args):
               "the reference implementations do NOT get full marks: the grader or its data is broken")
     # As `check`: 0 when every test passed, 1 when some failed (2: bad input, an error).
     return 0 if full else 1
+
+
+def _cmd_grade_class(args):
+    from pathlib import Path
+
+    from ..errors import OptionError
+    from ..io import check_output
+    from .catalog import LESSONS, find_lesson
+    from .classroom import grade_class, write_gradebook, write_results
+
+    root = Path(args.submissions)
+    if not root.is_dir():
+        raise OptionError(f"no such folder: {root}")
+    chosen = [find_lesson(x) for x in args.lessons.split(",") if x.strip()] if args.lessons else None
+    book = Path(check_output(args.gradebook, "--gradebook", {".csv": "the gradebook (CSV)"}))
+    results_dir = Path(args.results_dir) if args.results_dir else None
+    if results_dir is not None:
+        if results_dir.exists() and (not results_dir.is_dir() or any(results_dir.iterdir())):
+            raise OptionError(f"--results-dir {results_dir}: exists and is not an empty folder; give a new "
+                              "folder, so no earlier results.json is overwritten")
+    if args.scheduler:
+        from ..cluster import check_scheduler
+
+        check_scheduler(args.scheduler)
+    integrity, isolation = _prepare()
+    seed = fresh_seed() if args.seed is None else args.seed
+    # What the children must not see: the gradebook, the results, the other students' folders.
+    masks = [str(p.resolve()) for p in (book.parent, results_dir, root) if p]
+
+    def done(task):
+        student, folder, result, error = task
+        _progress(f"{student} {folder}: " + (error or f"{result.score:g}/{result.max_score:g}"))
+
+    grades = grade_class(root, chosen, seed=seed, jobs=args.jobs, masks=masks, scheduler=args.scheduler,
+                         done=done)
+    if not grades:
+        raise OptionError(f"{root} holds no student folder")
+    lessons = [l.folder for l in (chosen or LESSONS)
+               if chosen or any(r.lesson == l.folder for g in grades for r in g.results)]
+    write_gradebook(book, grades, lessons)
+    if results_dir is not None:
+        write_results(results_dir, grades, seed, {"grader": integrity, "sandbox": isolation})
+    for g in grades:
+        print(f"{g.student}: {g.total:g}/{g.max_score:g}")
+    print(f"seed {seed} (photonlab grade-class ... --seed {seed} regrades exactly)")
+    print(f"wrote {book}" + (f" and {results_dir}/STUDENT/results.json" if results_dir else ""))
+    return 0
 
 
 def _not_submitted(lesson, extra):

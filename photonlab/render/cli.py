@@ -112,6 +112,10 @@ def register(sub):
     p.add_argument("--ao-distance", type=_float_in(1e-6, 100, "the AO ray length"),
                    help="AO ray length, as a fraction of the scene size (default 0.2)")
     p.add_argument("--workers", type=_workers, help="worker processes (default: the machine's cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="trace and render on a Dask cluster: 'local' (one on this machine) or a scheduler's "
+                        "address, tcp://HOST:8786; the image depends on the seed, not on the workers "
+                        '(needs pip install "photonlab[dask]")')
     p.add_argument("--out", metavar="IMG.png",
                    help="tone-mapped sRGB image (default: out/SCENE_METHOD_TERMS_WxH_QUALITY_seedS.png, "
                         "never overwritten)")
@@ -183,6 +187,10 @@ def _cmd_render(args):
         except ImportError:
             raise OptionError(f"--hdr {args.hdr}: writing .exr needs the OpenEXR package "
                               "(pip install OpenEXR); or give a .npy file") from None
+    if args.scheduler:
+        from ..cluster import check_scheduler
+
+        check_scheduler(args.scheduler)
     _warn_unused(args)
     warn_unused(args, args.scene)
     from ..pipeline import Pipeline
@@ -216,7 +224,7 @@ def _cmd_render(args):
     t0 = time.perf_counter()
     if pipeline.replaced:
         print(f"using your {', '.join(pipeline.replaced)}")
-    result = render(scene, settings, pipeline=pipeline, progress=not args.quiet)
+    result = render(scene, settings, pipeline=pipeline, progress=not args.quiet, scheduler=args.scheduler)
     exposure = args.exposure or auto_exposure(result.image)
     written = [save_png(out, to_srgb(result.image, exposure))]
     if args.hdr:

@@ -1,0 +1,214 @@
+"""A whole class graded at once (``photonlab grade-class``): one task per (student, lesson).
+
+Each task is exactly what ``photonlab grade`` does for one lesson of one submission
+(:func:`photonlab.grading.runner.run_lesson`, hidden tests included, every test's code in
+the sandbox), with the same base seed: a student's scores in the gradebook are the ones
+``photonlab grade STUDENT --seed N`` gives them alone. The tasks run one after another
+here, or on a Dask cluster (``scheduler``), where each worker starts the sandboxed children
+on its own machine.
+
+Whatever a submission does, only its own cells suffer: a grader error in a task becomes a
+zero for that lesson with the error in the student's ``note``, and the class goes on.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+@dataclass
+class StudentGrades:
+    """One student's lessons: ``results`` (LessonResult, in lesson order) and what went wrong."""
+
+    student: str
+    results: list = field(default_factory=list)
+    problems: list = field(default_factory=list)
+    elapsed: float = 0.0
+
+    @property
+    def total(self):
+        return sum(r.score for r in self.results)
+
+    @property
+    def max_score(self):
+        return sum(r.max_score for r in self.results)
+
+
+def student_folders(root):
+    """The submission folders of a class folder, one per student, sorted by name."""
+    return sorted((p for p in Path(root).iterdir() if p.is_dir() and not p.name.startswith((".", "__"))),
+                  key=lambda p: p.name)
+
+
+def class_jobs(root, lessons=None):
+    """The tasks ``(student, lesson folder, exercise path or None)`` of a class.
+
+    As ``photonlab grade``: with ``lessons`` given, a lesson missing from a submission is a
+    task that scores zero ("not submitted"); without, only the lessons found are graded.
+    """
+    from .catalog import LESSONS
+    from .cli import find_in_submission
+
+    jobs = []
+    for folder in student_folders(root):
+        for lesson in lessons or LESSONS:
+            path = find_in_submission(folder, lesson)
+            if path is not None or lessons:
+                jobs.append((folder.name, lesson.folder, None if path is None else str(path)))
+    return jobs
+
+
+def grade_task(options, job):
+    """Grade one lesson of one student (the task a worker runs); never raises.
+
+    Parameters
+    ----------
+    options : dict
+        ``seed``, ``jobs`` (sandboxed tests at once) and ``masks`` (host folders hidden from the
+        children): the same for every task.
+    job : (str, str, str or None)
+        Student, lesson folder, exercise file (None: not submitted).
+
+    Returns
+    -------
+    (str, str, LessonResult or None, str)
+        Student, lesson, the result, and the grader's error (``""`` when it ran).
+    """
+    from .catalog import find_lesson
+    from .cli import _not_submitted
+    from .runner import run_lesson
+
+    student, folder, path = job
+    try:
+        lesson = find_lesson(folder)
+        if path is None:
+            return student, folder, _not_submitted(lesson, ()), ""
+        return student, folder, run_lesson(lesson, path, hidden=True, seed=options["seed"], jobs=options["jobs"],
+                                           masks=options["masks"]), ""
+    except Exception as exc:  # noqa: BLE001 - one student's task must not stop the class
+        last = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        return student, folder, None, f"{folder}: the grader failed ({last})"
+
+
+def grade_class(root, lessons=None, *, seed, jobs=None, masks=(), scheduler=None, done=None):
+    """Grade every student folder of ``root``; return a StudentGrades per student, by name.
+
+    Parameters
+    ----------
+    root : str or Path
+        The class: one submission folder per student.
+    lessons : list of Lesson, optional
+        The lessons graded (default: every lesson found in each submission).
+    seed : int
+        Base seed of every test, as ``photonlab grade --seed``.
+    jobs : int, optional
+        Sandboxed tests at once within a task (default: the CPUs here, 1 on a cluster,
+        whose workers are one per core already).
+    masks : sequence of str
+    scheduler : str or distributed.Client, optional
+    done : callable, optional
+        Called with each task's ``(student, lesson, result, error)`` as it finishes.
+
+    Returns
+    -------
+    list of StudentGrades
+    """
+    jobs_list = class_jobs(root, lessons)
+    options = {"seed": seed, "jobs": jobs or (1 if scheduler else None), "masks": list(masks)}
+    if scheduler is None:
+        outcomes = []
+        for job in jobs_list:
+            outcomes.append(grade_task(options, job))
+            if done:
+                done(outcomes[-1])
+    else:
+        from ..cluster import connect, map_on_cluster
+
+        with connect(scheduler) as client:
+            outcomes = map_on_cluster(client, grade_task, options, jobs_list, done)
+    grades = {f.name: StudentGrades(f.name) for f in student_folders(root)}
+    for student, folder, result, error in outcomes:
+        g = grades[student]
+        if result is not None:
+            g.results.append(result)
+            g.elapsed += result.elapsed
+        if error:
+            g.problems.append(error)
+            g.results.append(_failed(folder, error))
+    for g in grades.values():
+        if not g.results:
+            g.problems.append("no lesson found in this folder (expected folders such as 00_setup, each with "
+                              "exercise.py)")
+    return list(grades.values())
+
+
+def _failed(folder, error):
+    """A lesson the grader could not run: every test zero, with the error as feedback."""
+    from .catalog import find_lesson
+    from .runner import LessonResult, Outcome
+
+    lesson = find_lesson(folder)
+    outcomes = [Outcome(t.lesson, t.name, t.title, t.points, 0.0, False, error, t.visibility)
+                for t in lesson.suite().tests]
+    return LessonResult(folder, "", outcomes, note="grader error")
+
+
+def note(grades):
+    """What happened to a student, in a few words: lessons not submitted, failed tests, errors."""
+    parts = list(grades.problems)
+    for r in grades.results:
+        if r.note == "not submitted":
+            parts.append(f"{r.lesson}: not submitted")
+        elif r.note != "grader error":
+            failed = [o for o in r.outcomes if not o.passed]
+            if failed:
+                first = " ".join(failed[0].feedback.split())[:80]
+                parts.append(f"{r.lesson}: {len(failed)} of {len(r.outcomes)} tests failed ({first})")
+    return "; ".join(parts)
+
+
+def _points(x):
+    return f"{x:g}"
+
+
+def gradebook_rows(grades, lessons):
+    """The gradebook's header and rows: student, total, max, one column per lesson, note."""
+    header = ["student", "total", "max", *lessons, "note"]
+    rows = []
+    for g in grades:
+        by_lesson = {r.lesson: r for r in g.results}
+        rows.append([g.student, _points(g.total), _points(g.max_score),
+                     *(_points(by_lesson[l].score) if l in by_lesson else "" for l in lessons), note(g)])
+    return header, rows
+
+
+def write_gradebook(path, grades, lessons):
+    """Write the gradebook CSV atomically (readers see the old file or the whole new one)."""
+    from ..files import atomic_write
+
+    header, rows = gradebook_rows(grades, lessons)
+    with atomic_write(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as f:
+        writer = csv.writer(f)
+        writer.writerow(header)
+        writer.writerows(rows)
+
+
+def write_results(folder, grades, seed, extra_data=None):
+    """Each student's Gradescope results.json, as ``photonlab grade --results``, in ``folder/STUDENT/``."""
+    from ..files import atomic_write
+    from .report import gradescope
+
+    written = []
+    for g in grades:
+        if not g.results:
+            continue
+        out = Path(folder) / g.student / "results.json"
+        data = {"seed": seed, **(extra_data or {})}
+        with atomic_write(out) as tmp:
+            tmp.write_text(json.dumps(gradescope(g.results, g.elapsed, extra_data=data), indent=1))
+        written.append(out)
+    return written
