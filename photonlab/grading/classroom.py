@@ -44,6 +44,32 @@ def student_folders(root):
                   key=lambda p: p.name)
 
 
+def find_in_submission(root, lesson):
+    """The lesson's exercise in a submission folder, or None."""
+    candidates = [root / lesson.folder / "exercise.py", root / "lessons" / lesson.folder / "exercise.py",
+                  root / f"{lesson.folder}.py"]
+    if root.name == lesson.folder:
+        candidates.insert(0, root / "exercise.py")
+    for c in candidates:
+        if c.is_file():
+            return c
+    return None
+
+
+def zero_marks(lesson, message, note, extra=()):
+    """Every test of a lesson scored zero with the same ``message`` (not submitted, or not run)."""
+    from .runner import LessonResult, Outcome
+
+    tests = list(lesson.suite().tests) + [t for s in extra for t in s.tests]
+    outcomes = [Outcome(t.lesson, t.name, t.title, t.points, 0.0, False, message, t.visibility) for t in tests]
+    return LessonResult(lesson.folder, "", outcomes, note=note)
+
+
+def not_submitted(lesson, extra=()):
+    """A lesson that is not in the submission: every test zero, saying so."""
+    return zero_marks(lesson, f"{lesson.folder}/exercise.py is not in the submission", "not submitted", extra)
+
+
 def class_jobs(root, lessons=None):
     """The tasks ``(student, lesson folder, exercise path or None)`` of a class.
 
@@ -51,7 +77,6 @@ def class_jobs(root, lessons=None):
     task that scores zero ("not submitted"); without, only the lessons found are graded.
     """
     from .catalog import LESSONS
-    from .cli import find_in_submission
 
     jobs = []
     for folder in student_folders(root):
@@ -79,14 +104,13 @@ def grade_task(options, job):
         Student, lesson, the result, and the grader's error (``""`` when it ran).
     """
     from .catalog import find_lesson
-    from .cli import _not_submitted
     from .runner import run_lesson
 
     student, folder, path = job
     try:
         lesson = find_lesson(folder)
         if path is None:
-            return student, folder, _not_submitted(lesson, ()), ""
+            return student, folder, not_submitted(lesson), ""
         return student, folder, run_lesson(lesson, path, hidden=True, seed=options["seed"], jobs=options["jobs"],
                                            masks=options["masks"]), ""
     except Exception as exc:  # noqa: BLE001 - one student's task must not stop the class
@@ -149,12 +173,12 @@ def grade_class(root, lessons=None, *, seed, jobs=None, masks=(), scheduler=None
 def _failed(folder, error):
     """A lesson the grader could not run: every test zero, with the error as feedback."""
     from .catalog import find_lesson
-    from .runner import LessonResult, Outcome
+    from .runner import LessonResult
 
-    lesson = find_lesson(folder)
-    outcomes = [Outcome(t.lesson, t.name, t.title, t.points, 0.0, False, error, t.visibility)
-                for t in lesson.suite().tests]
-    return LessonResult(folder, "", outcomes, note="grader error")
+    try:
+        return zero_marks(find_lesson(folder), error, "grader error")
+    except Exception:  # noqa: BLE001 - even the lesson is unknown: a row without its tests
+        return LessonResult(folder, "", [], note="grader error")
 
 
 def note(grades):

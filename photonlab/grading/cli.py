@@ -149,18 +149,6 @@ def find_exercise(lesson, file=None):
                       f"{lesson.short} path/to/exercise.py")
 
 
-def find_in_submission(root, lesson):
-    """The lesson's exercise in a submission folder, or None."""
-    candidates = [root / lesson.folder / "exercise.py", root / "lessons" / lesson.folder / "exercise.py",
-                  root / f"{lesson.folder}.py"]
-    if root.name == lesson.folder:
-        candidates.insert(0, root / "exercise.py")
-    for c in candidates:
-        if c.is_file():
-            return c
-    return None
-
-
 def _cmd_check(args):
     from .catalog import find_lesson
     from .report import format_check
@@ -211,6 +199,7 @@ def _cmd_grade(args):
     from ..errors import OptionError
     from .catalog import LESSONS, find_lesson
     from .report import format_table, gradescope
+    from .classroom import find_in_submission, not_submitted
     from .runner import run_lesson
 
     t0 = time.perf_counter()
@@ -238,7 +227,7 @@ def _cmd_grade(args):
         path = lesson.solution if args.reference else find_in_submission(root, lesson)
         if path is None:
             if chosen:
-                results.append(_not_submitted(lesson, extra.get(lesson.folder, ())))
+                results.append(not_submitted(lesson, extra.get(lesson.folder, ())))
             continue
         _progress(f"grading {lesson.folder} ...", end="")
         result = run_lesson(lesson, path, hidden=True, extra_suites=extra.get(lesson.folder, ()),
@@ -312,12 +301,3 @@ def _cmd_grade_class(args):
     print(f"seed {seed} (photonlab grade-class ... --seed {seed} regrades exactly)")
     print(f"wrote {book}" + (f" and {results_dir}/STUDENT/results.json" if results_dir else ""))
     return 0
-
-
-def _not_submitted(lesson, extra):
-    from .runner import LessonResult, Outcome
-
-    tests = list(lesson.suite().tests) + [t for s in extra for t in s.tests]
-    message = f"{lesson.folder}/exercise.py is not in the submission"
-    outcomes = [Outcome(t.lesson, t.name, t.title, t.points, 0.0, False, message, t.visibility) for t in tests]
-    return LessonResult(lesson.folder, "", outcomes, note="not submitted")
