@@ -123,6 +123,82 @@ def bench_scenes(repeats=5, n_photons=100_000, resolutions=(10, 32, 100, 200), s
     return rows, sweep
 
 
+def _noop(x):
+    return x
+
+
+def bench_dask(repeats=3, workers=(1, 2, 4), n_global=200_000, n_caustic=50_000, students=4,
+               lessons=("00_setup", "03_roulette"), progress=True):
+    """Tracing and class grading on Dask clusters of ``workers`` processes, against one process.
+
+    Every cluster is a ``LocalCluster`` of single-threaded worker processes on this machine
+    (more workers than cores shows the overhead, not a speed-up). Each figure is the median
+    of ``repeats`` runs after one warm-up run (the workers import photonlab once); the
+    cluster's start is timed apart.
+
+    Returns
+    -------
+    dict
+        ``overhead`` (seconds per no-op task, by workers), ``sizes`` (bytes sent once per
+        worker and per task), ``trace`` and ``grade`` rows (``workers`` 0 is this process
+        alone, no Dask).
+    """
+    import pickle
+
+    import distributed
+
+    from .grading.catalog import find_lesson
+    from .grading.classroom import grade_task
+    from .pipeline import Pipeline
+    from .scenes import load_scene
+    from .trace_chunks import DEFAULT_CHUNKS, chunk_jobs, trace_chunk, trace_photons_chunked
+
+    scene = load_scene("box")
+    scene_geometry(scene)
+    shared = (scene, Pipeline(), 1000)
+    jobs = chunk_jobs(scene, n_global, n_caustic, 1)
+    one_chunk = trace_chunk(shared, jobs[0])
+    tasks = [(f"student{i}", folder, str(find_lesson(folder).solution)) for i in range(students) for folder in lessons]
+    options = {"seed": 1, "jobs": 1, "masks": []}
+    sizes = {"scene + stages, once per worker": len(pickle.dumps(shared)),
+             "one tracing task (its seed)": len(pickle.dumps(jobs[0])),
+             f"one chunk's photons ({len(one_chunk[1])}), back": len(pickle.dumps(one_chunk)),
+             "one grading task": len(pickle.dumps(tasks[0]))}
+
+    def trace(scheduler):
+        return trace_photons_chunked(scene, n_global, n_caustic, seed=1, scheduler=scheduler)
+
+    def grade(client):
+        if client is None:
+            return [grade_task(options, t) for t in tasks]
+        from .cluster import map_on_cluster
+
+        return map_on_cluster(client, grade_task, options, tasks)
+
+    out = {"overhead": {}, "sizes": sizes, "trace": [], "grade": [], "chunks": DEFAULT_CHUNKS,
+           "tasks": len(tasks)}
+    _note(progress, "tracing and grading in this process...")
+    for name, fn in (("trace", trace), ("grade", grade)):
+        fn(None)
+        med, times, _ = _median_time(lambda: fn(None), repeats)
+        out[name].append({"workers": 0, "median_s": med, "times": times, "start_s": 0.0})
+    for n in workers:
+        _note(progress, f"a LocalCluster of {n} worker process(es)...")
+        t0 = time.perf_counter()
+        with distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None) \
+                as cluster, distributed.Client(cluster) as client:
+            start = time.perf_counter() - t0
+            client.gather(client.map(_noop, range(n * 4)))
+            t0 = time.perf_counter()
+            client.gather(client.map(_noop, range(1000, 1200)))
+            out["overhead"][n] = (time.perf_counter() - t0) / 200
+            for name, fn in (("trace", trace), ("grade", grade)):
+                fn(client)
+                med, times, _ = _median_time(lambda: fn(client), repeats)
+                out[name].append({"workers": n, "median_s": med, "times": times, "start_s": start})
+    return out
+
+
 def run(what, quick=False, figure=None, progress=True):
     repeats = 3 if quick else 5
     if what == "scenes":
@@ -183,6 +259,35 @@ def run(what, quick=False, figure=None, progress=True):
         cache = statistics.median(len(r.cache_points) for r in results)
         print(f"irradiance cache records: {cache:.0f}")
         print(f"target: box 512x512, all four terms, under 60 s: {'met' if total < 60 else 'NOT met'} ({total:.1f} s)")
+        return 0
+    if what == "dask":
+        import os
+
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            from .errors import OptionError
+
+            raise OptionError('bench dask needs Dask: pip install "photonlab[dask]"') from None
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+        n_global, n_caustic = (50_000, 20_000) if quick else (200_000, 50_000)
+        r = bench_dask(1 if quick else 3, (1, 2, 2 * cores), n_global, n_caustic, progress=progress)
+        print(f"Dask on this machine ({cores} cores), LocalCluster of single-threaded worker processes; "
+              f"median of {1 if quick else 3} run(s) after a warm-up")
+        print("per-task overhead (200 no-op tasks): "
+              + ", ".join(f"{n} workers {1e3 * s:.2f} ms" for n, s in r["overhead"].items()))
+        print("data sent: " + ", ".join(f"{k} {v / 1e3:,.1f} kB" for k, v in r["sizes"].items()))
+        for name, what_ in (("trace", f"trace box, {n_global} global + {n_caustic} caustic photons, "
+                                      f"{r['chunks']} chunks per map"),
+                            ("grade", f"grade {r['tasks']} (student, lesson) tasks, lessons 00 and 03, "
+                                      "1 sandboxed test at a time per task")):
+            base = r[name][0]["median_s"]
+            print(what_)
+            print(format_table([{"where": "this process, no Dask" if x["workers"] == 0 else f"{x['workers']} workers",
+                                 "median_s": x["median_s"], "speedup": base / x["median_s"], "start_s": x["start_s"]}
+                                for x in r[name]],
+                               [("where", "where", "s"), ("median_s", "median s", ".2f"),
+                                ("speedup", "x one process", ".2f"), ("start_s", "cluster start s", ".1f")]))
         return 0
     if what == "accel":
         from .geometry.bench_accel import bench_bvh_scaling, bench_triangle_set

@@ -172,8 +172,12 @@ def _probe_mode():
 
     jail_root = tempfile.mkdtemp(prefix="photonlab_probe_")
     try:
-        proc = subprocess.run([sys.executable, "-I", "-c", _BOOT, _package_root(), "probe", want, jail_root],
-                              stdin=subprocess.DEVNULL, capture_output=True, timeout=20)
+        # A uid of its own, held like a test's: the launcher kills its uid's processes when it
+        # ends, so two graders probing at once (a class on Dask workers) must not share one.
+        with claim_uid() as uid:
+            proc = subprocess.run([sys.executable, "-I", "-c", _BOOT, _package_root(), "probe", want, jail_root,
+                                   str(sandbox_uid(0) if uid is None else uid)],
+                                  stdin=subprocess.DEVNULL, capture_output=True, timeout=20)
     except (OSError, subprocess.SubprocessError):
         return "basic"
     finally:
@@ -334,15 +338,15 @@ _BOOT = ("import sys; sys.path.insert(0, sys.argv[1]); "
 
 def _launcher_main(argv):
     if argv[0] == "probe":
-        return _probe_main(argv[1], argv[2])
+        return _probe_main(*argv[1:4])
     config = json.loads(sys.stdin.buffer.readline())
     sys.exit(launch(config))
 
 
-def _probe_main(want, jail_root):
+def _probe_main(want, jail_root, uid=None):
     """Build a jail around a Python that prints one line, and report whether it worked."""
     config = {"mode": want, "argv": [sys.executable, "-I", "-c", "print('jail ok')"],
-              "uid": sandbox_uid(0) if want == "root" else None, "jail_root": jail_root, "result_fd": None,
+              "uid": (sandbox_uid(0) if uid is None else int(uid)) if want == "root" else None, "jail_root": jail_root, "result_fd": None,
               "limits": {"memory_mb": 2048, "cpu_seconds": 10, "file_mb": 1, "tmp_mb": 1, "processes": 16,
                          "open_files": 64},
               "ro": jail_paths(), "submission": None, "masks": [], "env": worker_env(), "request": "",
