@@ -133,8 +133,8 @@ def bench_dask(repeats=3, workers=(1, 2, 4), n_global=200_000, n_caustic=50_000,
 
     Every cluster is a ``LocalCluster`` of single-threaded worker processes on this machine
     (more workers than cores shows the overhead, not a speed-up). Each figure is the median
-    of ``repeats`` runs after one warm-up run (the workers import photonlab once); the
-    cluster's start is timed apart.
+    of ``repeats`` runs (tracing: after one warm-up run, in which the workers import
+    photonlab); the cluster's start is timed apart.
 
     Returns
     -------
@@ -179,7 +179,8 @@ def bench_dask(repeats=3, workers=(1, 2, 4), n_global=200_000, n_caustic=50_000,
            "tasks": len(tasks)}
     _note(progress, "tracing and grading in this process...")
     for name, fn in (("trace", trace), ("grade", grade)):
-        fn(None)
+        if name == "trace":
+            fn(None)
         med, times, _ = _median_time(lambda: fn(None), repeats)
         out[name].append({"workers": 0, "median_s": med, "times": times, "start_s": 0.0})
     for n in workers:
@@ -192,8 +193,10 @@ def bench_dask(repeats=3, workers=(1, 2, 4), n_global=200_000, n_caustic=50_000,
             t0 = time.perf_counter()
             client.gather(client.map(_noop, range(1000, 1200)))
             out["overhead"][n] = (time.perf_counter() - t0) / 200
+            client.run(__import__, "photonlab.grading.runner")
             for name, fn in (("trace", trace), ("grade", grade)):
-                fn(client)
+                if name == "trace":
+                    fn(client)  # the workers import the tracer and unpickle their first scene
                 med, times, _ = _median_time(lambda: fn(client), repeats)
                 out[name].append({"workers": n, "median_s": med, "times": times, "start_s": start})
     return out

@@ -82,7 +82,8 @@ def map_on_cluster(client, fn, shared, items, done=None):
     of ``items``, and ``done(result)`` is called as each arrives.
     """
     distributed = _distributed()
-    ref = client.scatter(shared, broadcast=True, hash=False)
+    # In a list, so that a tuple or dict is sent as one object, not scattered item by item.
+    [ref] = client.scatter([shared], broadcast=True, hash=False)
     futures = [client.submit(fn, ref, item, pure=False) for item in items]
     index = {f.key: i for i, f in enumerate(futures)}
     out = [None] * len(futures)

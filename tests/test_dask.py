@@ -108,6 +108,17 @@ def test_same_image_on_one_worker_and_on_two(one_worker, two_workers):
                           render("box", scheduler=two_workers, **kw).image)
 
 
+def _pick(shared, key):
+    return shared[key]
+
+
+def test_shared_data_goes_as_one_object_again_and_again(one_worker):
+    from photonlab.cluster import map_on_cluster
+
+    for _ in range(2):
+        assert map_on_cluster(one_worker, _pick, {"seed": 1, "jobs": 2}, ["jobs", "seed"]) == [2, 1]
+
+
 def test_trace_cli_on_a_running_scheduler(tmp_path, two_workers, capsys):
     out = tmp_path / "maps.npz"
     address = two_workers.scheduler_info()["address"]
