@@ -169,11 +169,9 @@ def bench_dask(repeats=3, workers=(1, 2, 4), n_global=200_000, n_caustic=50_000,
         return trace_photons_chunked(scene, n_global, n_caustic, seed=1, scheduler=scheduler)
 
     def grade(client):
-        if client is None:
-            return [grade_task(options, t) for t in tasks]
-        from .cluster import map_on_cluster
+        from .cluster import run_all
 
-        return map_on_cluster(client, grade_task, options, tasks)
+        return run_all(client, grade_task, options, tasks)
 
     out = {"overhead": {}, "sizes": sizes, "trace": [], "grade": [], "chunks": DEFAULT_CHUNKS,
            "tasks": len(tasks)}

@@ -96,3 +96,18 @@ def map_on_cluster(client, fn, shared, items, done=None):
         client.cancel(futures)
         client.cancel(ref)
     return out
+
+
+def run_all(scheduler, fn, shared, items, done=None):
+    """``[fn(shared, item) for item in items]``: in this process, one after another, when
+    ``scheduler`` is None, else on that cluster (:func:`connect`, :func:`map_on_cluster`).
+    The results are the same either way, in the order of ``items``."""
+    if scheduler is None:
+        out = []
+        for item in items:
+            out.append(fn(shared, item))
+            if done:
+                done(out[-1])
+        return out
+    with connect(scheduler) as client:
+        return map_on_cluster(client, fn, shared, items, done)

@@ -147,18 +147,10 @@ def trace_photons_chunked(scene, n_global, n_caustic=0, *, seed=0, pipeline=None
         bar = tqdm(total=len(jobs), unit="chunk", desc="photon chunks", leave=False)
     done = (lambda _: bar.update(1)) if bar else None
     shared = (scene, pipeline, max_bounces)
-    try:
-        if scheduler is None:
-            results = []
-            for job in jobs:
-                results.append(trace_chunk(shared, job))
-                if done:
-                    done(results[-1])
-        else:
-            from .cluster import connect, map_on_cluster
+    from .cluster import run_all
 
-            with connect(scheduler) as client:
-                results = map_on_cluster(client, trace_chunk, shared, jobs, done)
+    try:
+        results = run_all(scheduler, trace_chunk, shared, jobs, done)
     finally:
         if bar:
             bar.close()

@@ -143,17 +143,9 @@ def grade_class(root, lessons=None, *, seed, jobs=None, masks=(), scheduler=None
     """
     jobs_list = class_jobs(root, lessons)
     options = {"seed": seed, "jobs": jobs or (1 if scheduler else None), "masks": list(masks)}
-    if scheduler is None:
-        outcomes = []
-        for job in jobs_list:
-            outcomes.append(grade_task(options, job))
-            if done:
-                done(outcomes[-1])
-    else:
-        from ..cluster import connect, map_on_cluster
+    from ..cluster import run_all
 
-        with connect(scheduler) as client:
-            outcomes = map_on_cluster(client, grade_task, options, jobs_list, done)
+    outcomes = run_all(scheduler, grade_task, options, jobs_list, done)
     grades = {f.name: StudentGrades(f.name) for f in student_folders(root)}
     for student, folder, result, error in outcomes:
         g = grades[student]
