@@ -163,7 +163,7 @@ def bench_dask(repeats=3, workers=(1, 2, 4), n_global=200_000, n_caustic=50_000,
     sizes = {"scene + stages, once per worker": len(pickle.dumps(shared)),
              "one tracing task (its seed)": len(pickle.dumps(jobs[0])),
              f"one chunk's photons ({len(one_chunk[1])}), back": len(pickle.dumps(one_chunk)),
-             "one grading task": len(pickle.dumps(tasks[0]))}
+             "one grading task": len(pickle.dumps(tasks[0])) if tasks else 0}
 
     def trace(scheduler):
         return trace_photons_chunked(scene, n_global, n_caustic, seed=1, scheduler=scheduler)
