@@ -145,7 +145,7 @@ def bench_dask(repeats=3, workers=(1, 2, 4), n_global=200_000, n_caustic=50_000,
     """
     import pickle
 
-    import distributed
+    from dask import distributed
 
     from .grading.catalog import find_lesson
     from .grading.classroom import grade_task
@@ -265,7 +265,7 @@ def run(what, quick=False, figure=None, progress=True):
         import os
 
         try:
-            import distributed  # noqa: F401
+            from dask import distributed  # noqa: F401
         except ImportError:
             from .errors import OptionError
 

@@ -20,7 +20,7 @@ INSTALL = 'pip install "photonlab[dask]"  (or: pip install "dask[distributed]")'
 
 def _distributed():
     try:
-        import distributed
+        from dask import distributed
     except ImportError:
         raise OptionError(f"--scheduler needs Dask, which is not installed; install it with {INSTALL}") from None
     return distributed

@@ -20,7 +20,7 @@ from photonlab.trace_chunks import chunk_targets, merge_chunks, trace_photons_ch
 from photonlab.tracer import StoredPhotons, trace_photons
 
 ROOT = Path(__file__).resolve().parent.parent
-distributed = pytest.importorskip("distributed")
+distributed = pytest.importorskip("dask.distributed")
 
 
 @pytest.fixture(scope="module")
@@ -134,7 +134,7 @@ def test_trace_cli_on_a_running_scheduler(tmp_path, two_workers, capsys):
 def test_without_dask_the_scheduler_says_how_to_install_it(monkeypatch, tmp_path, capsys):
     from photonlab.cluster import check_scheduler
 
-    monkeypatch.setitem(sys.modules, "distributed", None)
+    monkeypatch.setitem(sys.modules, "dask", None)
     with pytest.raises(OptionError, match=r'pip install "photonlab\[dask\]"'):
         check_scheduler("local")
     assert main(["trace", "cornell", "--scheduler", "local", "--out", str(tmp_path / "m.npz")]) == 2
