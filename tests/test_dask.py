@@ -21,21 +21,24 @@ from photonlab.tracer import StoredPhotons, trace_photons
 
 ROOT = Path(__file__).resolve().parent.parent
 distributed = pytest.importorskip("dask.distributed")
+# An in-process cluster still opens a worker's web page; another cluster on the machine may
+# hold Dask's default port, and Dask then takes another one, with this warning.
+pytestmark = pytest.mark.filterwarnings("ignore:Port 8787 is already in use:UserWarning")
 
 
 @pytest.fixture(scope="module")
 def two_workers():
     """A cluster of two worker processes, one thread each (what ``--scheduler local`` starts)."""
-    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None,
-                                  worker_dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None) \
+            as cluster, distributed.Client(cluster) as client:
         yield client
 
 
 @pytest.fixture(scope="module")
 def one_worker():
     """One worker (threads in this process: quick to start, and nothing is pickled)."""
-    with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1, dashboard_address=None,
-                                  worker_dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+    with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1, dashboard_address=None) \
+            as cluster, distributed.Client(cluster) as client:
         yield client
 
 
