@@ -201,6 +201,21 @@ def test_a_failing_task_costs_only_its_own_cells(tmp_path, monkeypatch):
     assert "no lesson found" in rows["notes"]["note"]
 
 
+def test_a_task_carries_its_students_files_as_the_jail_gets_them(tmp_path):
+    from photonlab.grading.classroom import pack_submission, unpacked
+
+    root = _class(tmp_path)
+    bob = root / "bob"
+    (bob / "03_roulette" / "secret").symlink_to("/etc/hostname")
+    packed = pack_submission(bob / "03_roulette" / "exercise.py")
+    assert packed[0] == "03_roulette/exercise.py"
+    assert sorted(packed[1]) == ["00_setup/exercise.py", "03_roulette/_common.py", "03_roulette/exercise.py"]
+    with unpacked(packed) as path:
+        assert path.read_bytes() == (bob / "03_roulette" / "exercise.py").read_bytes()
+        assert (path.parent / "_common.py").is_file()
+    assert not path.exists()
+
+
 def test_grade_class_refuses_outputs_it_was_not_given(tmp_path, capsys):
     root = _class(tmp_path)
     (tmp_path / "res").mkdir()

@@ -13,8 +13,11 @@ zero for that lesson with the error in the student's ``note``, and the class goe
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
+import shutil
+import tempfile
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -87,6 +90,44 @@ def class_jobs(root, lessons=None):
     return jobs
 
 
+def pack_submission(path):
+    """The files a cluster's worker needs to grade ``path``: exactly those the jail would get.
+
+    Returns
+    -------
+    (str, dict of str to bytes)
+        The exercise's path inside the submission, and every file staged for the jail
+        (:func:`photonlab.grading.runner.stage_submission`: no links, capped sizes) by its
+        relative path. A worker on another machine needs no shared file system.
+    """
+    from .runner import JAIL_SUBMISSION, stage_submission
+
+    tmp = tempfile.mkdtemp(prefix="photonlab_pack_")
+    try:
+        staged = stage_submission(path, Path(tmp) / "s")
+        folder = Path(staged.folder)
+        files = {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+        return staged.jail_file[len(JAIL_SUBMISSION) + 1:], files
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def unpacked(packed):
+    """A packed submission written to a private temporary folder; yields the exercise's path."""
+    exercise, files = packed
+    tmp = tempfile.mkdtemp(prefix="photonlab_unpack_")
+    try:
+        root = Path(tmp) / "submission"
+        for name, data in files.items():
+            target = root / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(data)
+        yield root / exercise
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
 def grade_task(options, job):
     """Grade one lesson of one student (the task a worker runs); never raises.
 
@@ -95,8 +136,9 @@ def grade_task(options, job):
     options : dict
         ``seed``, ``jobs`` (sandboxed tests at once) and ``masks`` (host folders hidden from the
         children): the same for every task.
-    job : (str, str, str or None)
-        Student, lesson folder, exercise file (None: not submitted).
+    job : (str, str, str or tuple or None)
+        Student, lesson folder, exercise file (or its :func:`pack_submission`; None: not
+        submitted).
 
     Returns
     -------
@@ -111,8 +153,10 @@ def grade_task(options, job):
         lesson = find_lesson(folder)
         if path is None:
             return student, folder, not_submitted(lesson), ""
-        return student, folder, run_lesson(lesson, path, hidden=True, seed=options["seed"], jobs=options["jobs"],
-                                           masks=options["masks"]), ""
+        with contextlib.nullcontext(path) if isinstance(path, str) else unpacked(path) as exercise:
+            result = run_lesson(lesson, exercise, hidden=True, seed=options["seed"], jobs=options["jobs"],
+                                masks=options["masks"])
+        return student, folder, result, ""
     except Exception as exc:  # noqa: BLE001 - one student's task must not stop the class
         last = traceback.format_exception_only(type(exc), exc)[-1].strip()
         return student, folder, None, f"{folder}: the grader failed ({last})"
@@ -142,6 +186,9 @@ def grade_class(root, lessons=None, *, seed, jobs=None, masks=(), scheduler=None
     list of StudentGrades
     """
     jobs_list = class_jobs(root, lessons)
+    if scheduler is not None:
+        # The workers may be other machines: each task carries its student's files.
+        jobs_list = [(s, f, p if p is None else _packed_or_path(p)) for s, f, p in jobs_list]
     options = {"seed": seed, "jobs": jobs or (1 if scheduler else None), "masks": list(masks)}
     from ..cluster import run_all
 
@@ -160,6 +207,13 @@ def grade_class(root, lessons=None, *, seed, jobs=None, masks=(), scheduler=None
             g.problems.append("no lesson found in this folder (expected folders such as 00_setup, each with "
                               "exercise.py)")
     return list(grades.values())
+
+
+def _packed_or_path(path):
+    try:
+        return pack_submission(path)
+    except OSError:
+        return path  # unreadable here: the worker's grader says why, for this task alone
 
 
 def _failed(folder, error):
