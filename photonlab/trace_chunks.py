@@ -20,7 +20,7 @@ import warnings
 
 import numpy as np
 
-from .tracer import PhotonMaps, StoredPhotons, _check_count, _fill_map
+from .tracer import PhotonMaps, StoredPhotons, _fill_map, checked_request
 
 #: Chunks per map: enough to keep a few dozen workers busy, few enough that a chunk's
 #: overhead (a task, its scene on the worker) stays small next to its photons.
@@ -131,11 +131,8 @@ def trace_photons_chunked(scene, n_global, n_caustic=0, *, seed=0, pipeline=None
     """
     from .geometry import scene_geometry
     from .pipeline import Pipeline
-    from .scenes import load_scene
 
-    scene = load_scene(scene)
-    n_global = _check_count(n_global, "the number of global photons")
-    n_caustic = _check_count(n_caustic, "the number of caustic photons")
+    scene, n_global, n_caustic = checked_request(scene, n_global, n_caustic)
     pipeline = pipeline or Pipeline()
     jobs = chunk_jobs(scene, n_global, n_caustic, seed, chunks)
     # Built here once, and sent with the scene: no worker builds the BVH again.

@@ -433,6 +433,14 @@ def _check_count(value, name):
     return int(value)
 
 
+def checked_request(scene, n_global, n_caustic):
+    """The scene loaded (a name, a file or a Scene) and both photon counts checked."""
+    from .scenes import load_scene
+
+    return (load_scene(scene), _check_count(n_global, "the number of global photons"),
+            _check_count(n_caustic, "the number of caustic photons"))
+
+
 def trace_photons(scene, n_global, n_caustic=0, *, rng=None, pipeline=None, max_bounces=1000,
                   progress=False, record_paths=0):
     """Trace photons from the scene's lights into a global and a caustics photon map.
@@ -462,11 +470,7 @@ def trace_photons(scene, n_global, n_caustic=0, *, rng=None, pipeline=None, max_
     -------
     PhotonMaps
     """
-    from .scenes import load_scene
-
-    scene = load_scene(scene)
-    n_global = _check_count(n_global, "the number of global photons")
-    n_caustic = _check_count(n_caustic, "the number of caustic photons")
+    scene, n_global, n_caustic = checked_request(scene, n_global, n_caustic)
     rng = np.random.default_rng(rng)
     pipeline = pipeline or Pipeline()
     # Independent streams for the two passes: changing one map's size leaves the other's
