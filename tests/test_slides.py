@@ -30,7 +30,7 @@ LECTURE = [
     "Fractal Box", "Fractal Box: photon cost", "Cornell Box", "Indirect Illumination", "Little Matterhorn", "Mies house (3pm)",
     "Mies house (6pm)", "Box: Indirect Irradiance",
     # The appendix: lesson 11.
-    "Progressive photon mapping",
+    "Progressive photon mapping", "Progressive photon mapping: error against time",
 ]
 
 

@@ -122,7 +122,7 @@ FIGURES = (
          "the same house at 6 pm: lower, warmer sun, longer shadows"),
     _fig("box_indirect_irradiance", "renders", ["Box: Indirect Irradiance"], "08_irradiance_caching",
          "the Box's indirect illumination with the irradiance cache's records as dots"),
-    _fig("progressive_convergence", "convergence", ["Progressive photon mapping"], "11_progressive",
+    _fig("progressive_convergence", "convergence", ["Progressive photon mapping: error against time"], "11_progressive",
          "error against time on the Box: photon mapping plateaus at its bias, progressive photon mapping "
          "keeps falling"),
 )

@@ -94,16 +94,25 @@ def make_progressive_convergence(out_path, quality="final"):
     with timer() as t:
         curves = convergence_runs(quality)
         run = RUNS[quality]
-        fig = new_figure(9.0, 5.6)
+        fig = new_figure(11.0, 6.0)
         ax = fig.add_subplot()
         styles = {"path tracing": "o-", "photon mapping": "s-", "progressive photon mapping": "^-"}
         for name, points in curves.items():
             sec, err = np.array(points).T
-            ax.loglog(sec, 100 * err, styles[name], label=name, ms=4)
-        ax.set_xlabel("seconds")
-        ax.set_ylabel(f"mean error over {run['block']}×{run['block']} blocks (%)")
-        ax.set_title(f"the Box at {run['size']}², against path tracing at {run['ref_spp']} spp")
-        ax.legend(fontsize=8)
+            ax.loglog(sec, 100 * err, styles[name], label=name, ms=7, lw=2)
+        from matplotlib.ticker import FuncFormatter
+
+        # Plain numbers on the log axes (0.6, 2, 10), not powers of ten.
+        plain = FuncFormatter(lambda v, _: f"{v:g}")
+        some = FuncFormatter(lambda v, _: f"{v:g}" if f"{v:g}"[0] in "236" else "")
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_major_formatter(plain)
+            axis.set_minor_formatter(some)
+        ax.tick_params(labelsize=16, which="both")
+        ax.set_xlabel("seconds", fontsize=17)
+        ax.set_ylabel(f"mean error over {run['block']}×{run['block']} blocks (%)", fontsize=17)
+        ax.set_title(f"the Box at {run['size']}², against path tracing at {run['ref_spp']} spp", fontsize=18)
+        ax.legend(fontsize=16)
         ax.grid(True, which="both", lw=0.3)
         save_figure(fig, out_path, quality)
     return {"photons": {"global": run["photons"][-1], "progressive": run["passes"] * run["per_pass"]},
