@@ -94,7 +94,7 @@ def make_progressive_convergence(out_path, quality="final"):
     with timer() as t:
         curves = convergence_runs(quality)
         run = RUNS[quality]
-        fig = new_figure(11.0, 6.0)
+        fig = new_figure(9.5, 5.2)
         ax = fig.add_subplot()
         styles = {"path tracing": "o-", "photon mapping": "s-", "progressive photon mapping": "^-"}
         for name, points in curves.items():
@@ -108,13 +108,13 @@ def make_progressive_convergence(out_path, quality="final"):
         for axis in (ax.xaxis, ax.yaxis):
             axis.set_major_formatter(plain)
             axis.set_minor_formatter(some)
-        ax.tick_params(labelsize=16, which="both")
-        ax.set_xlabel("seconds", fontsize=17)
-        ax.set_ylabel(f"mean error over {run['block']}×{run['block']} blocks (%)", fontsize=17)
-        ax.set_title(f"the Box at {run['size']}², against path tracing at {run['ref_spp']} spp", fontsize=18)
-        ax.legend(fontsize=16)
+        ax.tick_params(labelsize=15, which="both")
+        ax.set_xlabel("seconds", fontsize=16)
+        ax.set_ylabel(f"mean error over {run['block']}×{run['block']} blocks (%)", fontsize=16)
+        ax.set_title(f"the Box at {run['size']}², against path tracing at {run['ref_spp']} spp", fontsize=17)
+        ax.legend(fontsize=15)
         ax.grid(True, which="both", lw=0.3)
-        save_figure(fig, out_path, quality)
+        save_figure(fig, out_path, quality, floor=16)
     return {"photons": {"global": run["photons"][-1], "progressive": run["passes"] * run["per_pass"]},
             "seconds": t["seconds"]}
 
