@@ -39,6 +39,9 @@ def _expectations(path):
 
 
 SUBMISSIONS = sorted(p for lesson in LESSONS for p in (WRONG / lesson.folder).glob("[!_]*.py"))
+#: Submissions whose pure-Python kd-tree searches take 10-30 s each on the grader's large
+#: cases: run with ``-m slow`` (the lesson keeps its other wrong and right implementations).
+SLOW_SUBMISSIONS = {"05_storage/prune_delta2_with_r", "05_storage/ok_recursive", "05_storage/pads_with_repeats"}
 
 
 # ----------------------------------------------------------------------------- the reference
@@ -143,7 +146,9 @@ def _graded(path, names=None):
     return _outcomes[key]
 
 
-@pytest.mark.parametrize("path", SUBMISSIONS, ids=lambda p: f"{p.parent.name}/{p.stem}")
+@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow)
+                                  if f"{p.parent.name}/{p.stem}" in SLOW_SUBMISSIONS else p for p in SUBMISSIONS],
+                         ids=lambda p: f"{p.parent.name}/{p.stem}")
 def test_submission_with_known_outcome(path):
     expect = _expectations(path)
     # A correct variant must pass everything; a wrong one is graded on the tests it names.

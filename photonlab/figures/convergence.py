@@ -18,8 +18,8 @@ from .common import new_figure, save_figure, timer
 #: Per quality: image side, reference spp, path-tracing spp, photon-mapping global photons,
 #: progressive passes (and photons per pass, eye samples per pixel), block side.
 RUNS = {
-    "draft": dict(size=8, ref_spp=64, path_spp=(4, 16), photons=(2000, 8000), passes=4,
-                  per_pass=2000, sppm_spp=1, block=4),
+    "draft": dict(size=8, ref_spp=16, path_spp=(2, 4), photons=(2000,), passes=2,
+                  per_pass=1000, sppm_spp=1, block=4),
     "final": dict(size=64, ref_spp=4096, path_spp=(16, 64, 256, 1024), photons=(25_000, 50_000, 100_000, 200_000,
                                                                                   400_000),
                   passes=256, per_pass=100_000, sppm_spp=16, block=8),
