@@ -126,7 +126,7 @@ class _Wrapped:
         self.checked = Checked(self.stage, fn)
 
     def __call__(self, *args):
-        args = tuple(_copy(a) for a in args)
+        # Checked copies the arguments, so an input the student writes into stays the grader's.
         WATCH.enter()
         try:
             return self.checked(*args)

@@ -45,9 +45,12 @@ class PrecomputedIrradiance:
     light_samples : int
         Shadow rays per point and square light.
     rng : numpy.random.Generator, optional
+    pipeline : photonlab.pipeline.Pipeline, optional
+        Whose ``direct_irradiance`` stage computes the direct part (the reference by default).
     """
 
-    def __init__(self, global_map, k=100, max_radius=np.inf, stride=4, scene=None, light_samples=16, rng=None):
+    def __init__(self, global_map, k=100, max_radius=np.inf, stride=4, scene=None, light_samples=16, rng=None,
+                 pipeline=None):
         from scipy.spatial import cKDTree
 
         g = global_map
@@ -65,7 +68,7 @@ class PrecomputedIrradiance:
                 from .direct import irradiance_direct
 
                 self.irradiance += irradiance_direct(scene, self.points, self.normals,
-                                                     np.random.default_rng(rng), light_samples)
+                                                     np.random.default_rng(rng), light_samples, pipeline=pipeline)
             self.tree = cKDTree(self.points)
         else:
             self.irradiance, self.radius, self.tree = np.zeros((0, 3)), np.zeros(0), None

@@ -95,7 +95,7 @@ class PhotonMapping(Integrator):
             # per gather ray instead of one k-nearest search.
             self.precomputed = PrecomputedIrradiance(maps.global_map, settings.global_k,
                                                      settings.global_radius * scene.scale,
-                                                     settings.precompute_stride, scene=scene, rng=rng)
+                                                     settings.precompute_stride, scene=scene, rng=rng, pipeline=pipeline)
 
     def render_task(self, task):
         scene, s, stages = self.scene, self.settings, self.pipeline
