@@ -40,3 +40,19 @@ def plane_with_point_light(height, flux, half_size=1000.0, albedo=0.5):
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+#: Modules whose tests share an expensive module-level fixture (a render, every figure's
+#: draft, an installed grader) or fixed resources (the hostile tests' folder, port and uid
+#: range): under pytest-xdist all their tests run on one worker, so the fixture is made once.
+SHARED_FIXTURE_MODULES = {
+    "test_against_path_tracing", "test_dask", "test_exercises", "test_figures", "test_hostile",
+    "test_lesson_stubs", "test_slides", "test_viewer", "test_viewer_html",
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        module = item.path.stem
+        if module in SHARED_FIXTURE_MODULES:
+            item.add_marker(pytest.mark.xdist_group(module))

@@ -44,6 +44,10 @@ SUBMISSIONS = sorted(p for lesson in LESSONS for p in (WRONG / lesson.folder).gl
 SLOW_SUBMISSIONS = {"05_storage/prune_delta2_with_r", "05_storage/ok_recursive", "05_storage/pads_with_repeats"}
 
 
+def _slow(path):
+    return f"{path.parent.name}/{path.stem}" in SLOW_SUBMISSIONS
+
+
 # ----------------------------------------------------------------------------- the reference
 
 def test_reference_gets_full_marks_through_the_sandbox(tmp_path, capsys):
@@ -146,8 +150,7 @@ def _graded(path, names=None):
     return _outcomes[key]
 
 
-@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow)
-                                  if f"{p.parent.name}/{p.stem}" in SLOW_SUBMISSIONS else p for p in SUBMISSIONS],
+@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow) if _slow(p) else p for p in SUBMISSIONS],
                          ids=lambda p: f"{p.parent.name}/{p.stem}")
 def test_submission_with_known_outcome(path):
     expect = _expectations(path)
@@ -160,9 +163,13 @@ def test_submission_with_known_outcome(path):
             assert expect[o.name] in o.feedback, f"{o.name}: {o.feedback!r} lacks {expect[o.name]!r}"
 
 
-@pytest.mark.parametrize("lesson", LESSONS, ids=lambda l: l.folder)
-def test_each_lesson_has_three_wrong_implementations_with_their_own_feedback(lesson):
-    wrong = [p for p in SUBMISSIONS if p.parent.name == lesson.folder and _expectations(p)]
+@pytest.mark.parametrize("lesson, slow", [(l, False) for l in LESSONS] + [
+    pytest.param(l, True, marks=pytest.mark.slow) for l in LESSONS if any(_slow(p) for p in SUBMISSIONS
+                                                                           if p.parent.name == l.folder)],
+    ids=lambda x: x.folder if hasattr(x, "folder") else ("with the slow ones" if x else ""))
+def test_each_lesson_has_three_wrong_implementations_with_their_own_feedback(lesson, slow):
+    # The fast run leaves out the slow submissions (pure-Python kd-trees), which -m slow adds.
+    wrong = [p for p in SUBMISSIONS if p.parent.name == lesson.folder and _expectations(p) and (slow or not _slow(p))]
     assert len(wrong) >= 3
     first = {}
     for p in wrong:

@@ -266,9 +266,13 @@ def test_shared_edge_of_two_triangles_in_space():
 # ---------------------------------------------------------------- BVH against brute force
 
 
-def check_bvh(v0, v1, v2, o, d, t_max=None, **kw):
+def check_bvh(v0, v1, v2, o, d, t_max=None, every=1, **kw):
+    """The BVH's hits of every ray, checked against brute force on every ``every``-th ray
+    (brute force costs rays x triangles)."""
     bvh = BVH(v0, v1, v2, small=0, **kw)
-    t, idx = bvh.intersect(o, d, t_max)
+    t_every, idx_every = bvh.intersect(o, d, t_max)
+    o, d, t, idx = o[::every], d[::every], t_every[::every], idx_every[::every]
+    t_max = None if t_max is None else t_max[::every]
     t_ref, idx_ref = TriangleSet(v0, v1, v2).intersect(o, d, t_max)
     # Ties between triangles: accept any triangle hit at the same distance.
     diff = np.flatnonzero(idx != idx_ref)
@@ -278,7 +282,7 @@ def check_bvh(v0, v1, v2, o, d, t_max=None, **kw):
         t_all = np.full((len(o), len(v0)), np.inf)
         t_all[diff] = sub
     assert_same_hits(t, idx, t_ref, idx_ref, t_all)
-    return bvh, t, idx
+    return bvh, t_every, idx_every
 
 
 @pytest.mark.parametrize("T", [65, 300, 3000])
@@ -295,7 +299,7 @@ def test_bvh_matches_brute_force_on_triangle_soup(T):
 def test_bvh_matches_brute_force_on_heightfield(T, leaf):
     v0, v1, v2 = heightfield_mesh(T, seed=T)
     o, d = rays_at_mesh(v0, v1, v2, 3000, seed=2)
-    _, t, idx = check_bvh(v0, v1, v2, o, d, leaf_size=leaf)
+    _, t, idx = check_bvh(v0, v1, v2, o, d, leaf_size=leaf, every=1 if T < 10000 else 8)
     assert (idx >= 0).mean() > 0.9
 
 
@@ -692,7 +696,10 @@ def test_occluded_agrees_with_closest_hit(T):
     t, idx = bvh.intersect(o, d, t_max)
     np.testing.assert_array_equal(blocked, idx >= 0)
     assert 0.1 < blocked.mean() < 0.9  # both answers occur
-    np.testing.assert_array_equal(TriangleSet(v0, v1, v2).occluded(o, d, t_max), blocked)
+    # Brute force on every 10th ray of the big mesh: its cost is rays x triangles.
+    every = 1 if T < 10000 else 10
+    np.testing.assert_array_equal(TriangleSet(v0, v1, v2).occluded(o[::every], d[::every], t_max[::every]),
+                                  blocked[::every])
 
 
 def test_scene_geometry_occluded_covers_spheres_and_mesh():

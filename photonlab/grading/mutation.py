@@ -428,7 +428,7 @@ class Verdict:
     seconds: float
 
 
-def grade(lesson, tree, mutant, folder, order=None, seed=0):
+def grade(lesson, tree, mutant, folder, order=None, seed=0, time_scale=1.0):
     """Grade one mutant; stop at the first failing test.
 
     Parameters
@@ -442,6 +442,9 @@ def grade(lesson, tree, mutant, folder, order=None, seed=0):
         Where the mutant's file is written.
     order : list of GradedTest, optional
         Tests in the order to try them (the quickest killers first).
+    time_scale : float, optional
+        Multiplies every time limit: on a loaded machine an unmutated bundle must not be
+        "killed" by the clock.
     """
     from .runner import run_one, test_seed
     from .student import Student, StudentError, load_module
@@ -454,7 +457,7 @@ def grade(lesson, tree, mutant, folder, order=None, seed=0):
     old = signal.signal(signal.SIGALRM, _alarm)
     try:
         try:
-            signal.setitimer(signal.ITIMER_REAL, TEST_TIMEOUT)
+            signal.setitimer(signal.ITIMER_REAL, TEST_TIMEOUT * time_scale)
             module = load_module(path)
         except StudentError as exc:
             return Verdict(mutant, True, "import", str(exc), time.perf_counter() - t0)
@@ -464,7 +467,7 @@ def grade(lesson, tree, mutant, folder, order=None, seed=0):
             signal.setitimer(signal.ITIMER_REAL, 0)
         for t in tests:
             try:
-                limit = t.timeout if t.timeout > 15 else TEST_TIMEOUT
+                limit = (t.timeout if t.timeout > 15 else TEST_TIMEOUT) * time_scale
                 signal.setitimer(signal.ITIMER_REAL, limit)
                 o = run_one(t, path, test_seed(t, seed), sandbox=False, student=Student(path, t.uses, module=module))
                 passed, feedback = o.passed, o.feedback
@@ -497,7 +500,7 @@ def load_equivalent(path=EQUIVALENT_FILE):
     return out
 
 
-def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None, only=None):
+def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None, only=None, time_scale=1.0):
     """Grade every mutant of a lesson; return its list of :class:`Verdict`.
 
     Parameters
@@ -533,7 +536,7 @@ def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None, only=Non
             if 1 <= other.number <= 5:
                 teachers.append((other, reachable(bundle(other), set(other.functions))))
     with tempfile.TemporaryDirectory(prefix="photonlab_mutants_") as tmp:
-        base = grade(lesson, tree, None, tmp, tests, seed)
+        base = grade(lesson, tree, None, tmp, tests, seed, time_scale)
         if base.killed:
             raise RuntimeError(f"{lesson.folder}: the unmutated bundle fails {base.by}: {base.feedback}")
         verdicts, kills = [], {t.name: 0 for t in tests}
@@ -543,14 +546,14 @@ def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None, only=Non
             # The tests that killed most mutants so far go first: survivors cost a full run
             # anyway, and most mutants die in the first test tried.
             order = sorted((t for t in tests if m.function in sees[t.name]), key=lambda t: -kills[t.name])
-            v = grade(lesson, tree, m, tmp, order, seed)
+            v = grade(lesson, tree, m, tmp, order, seed, time_scale)
             if v.killed and v.by in kills:
                 kills[v.by] += 1
             for other, functions in teachers:
                 if v.killed:
                     break
                 if m.function in functions:
-                    w = grade(lesson, tree, m, tmp, list(other.suite().tests), seed)
+                    w = grade(lesson, tree, m, tmp, list(other.suite().tests), seed, time_scale)
                     if w.killed:
                         v = Verdict(m, True, f"{other.folder}/{w.by}", w.feedback, v.seconds + w.seconds)
             verdicts.append(v)
@@ -600,7 +603,11 @@ def main(argv=None):
     parser.add_argument("--ids", metavar="FILE", help="grade only the mutants listed in FILE as 'lesson | mutant id' "
                                                       "lines (the survivors of an earlier run, say)")
     parser.add_argument("-v", "--verbose", action="store_true", help="print every mutant's verdict")
+    parser.add_argument("--time-scale", type=float, default=1.0,
+                        help="multiply every time limit (a loaded machine; default 1)")
     args = parser.parse_args(argv)
+    if not args.time_scale > 0:
+        parser.error(f"--time-scale must be a positive number, not {args.time_scale}")
     if args.list:
         lesson = find_lesson(args.list)
         for m in mutants(lesson):
@@ -634,7 +641,8 @@ def main(argv=None):
     for lesson in lessons:
         t1 = time.perf_counter()
         results[lesson.folder] = run_lesson(lesson, seed=args.seed, verbose=args.verbose, limit=args.limit,
-                                            only=None if wanted is None else wanted[lesson.folder])
+                                            only=None if wanted is None else wanted[lesson.folder],
+                                            time_scale=args.time_scale)
         v = results[lesson.folder]
         print(f"{lesson.folder}: {sum(x.killed for x in v)}/{len(v)} killed in {time.perf_counter() - t1:.0f} s",
               flush=True)
