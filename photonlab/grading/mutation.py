@@ -500,7 +500,18 @@ def load_equivalent(path=EQUIVALENT_FILE):
     return out
 
 
-def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None, only=None, time_scale=1.0):
+def _by_teachers(lesson, tree, m, folder, teachers, seed, time_scale):
+    """The verdict of the first teaching lesson's suite that kills mutant ``m``, or None."""
+    for other, functions in teachers:
+        if m.function in functions:
+            w = grade(lesson, tree, m, folder, list(other.suite().tests), seed, time_scale)
+            if w.killed:
+                return Verdict(m, True, f"{other.folder}/{w.by}", w.feedback, w.seconds)
+    return None
+
+
+def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None, only=None, time_scale=1.0,
+               teachers_first=False):
     """Grade every mutant of a lesson; return its list of :class:`Verdict`.
 
     Parameters
@@ -509,6 +520,10 @@ def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None, only=Non
         Grade only every ``len / limit``-th mutant (a fixed, spread sample).
     only : set of str, optional
         Grade only the mutants with these ids (say, the survivors of an earlier run).
+    teachers_first : bool, optional
+        Lesson 10: try the suites of the lessons that teach the mutated stage before its own
+        (Box) suite. The same mutants die either way; only the verdicts' attribution and
+        the time differ (the teaching suites are cheaper).
 
     Lesson 10's functions are the stages of lessons 01-05: a mutant that its own suite (the
     Box, traced and rendered) does not kill is graded by the suite of the lesson that
@@ -543,19 +558,18 @@ def run_lesson(lesson, *, seed=0, verbose=False, log=print, limit=None, only=Non
         # A test can only see a mutant in a function its own functions run.
         sees = {t.name: reachable(tree, set(t.uses)) for t in tests}
         for m in found:
-            # The tests that killed most mutants so far go first: survivors cost a full run
-            # anyway, and most mutants die in the first test tried.
-            order = sorted((t for t in tests if m.function in sees[t.name]), key=lambda t: -kills[t.name])
-            v = grade(lesson, tree, m, tmp, order, seed, time_scale)
-            if v.killed and v.by in kills:
-                kills[v.by] += 1
-            for other, functions in teachers:
-                if v.killed:
-                    break
-                if m.function in functions:
-                    w = grade(lesson, tree, m, tmp, list(other.suite().tests), seed, time_scale)
-                    if w.killed:
-                        v = Verdict(m, True, f"{other.folder}/{w.by}", w.feedback, v.seconds + w.seconds)
+            v = None
+            if teachers_first:
+                v = _by_teachers(lesson, tree, m, tmp, teachers, seed, time_scale)
+            if v is None:
+                # The tests that killed most mutants so far go first: survivors cost a full
+                # run anyway, and most mutants die in the first test tried.
+                order = sorted((t for t in tests if m.function in sees[t.name]), key=lambda t: -kills[t.name])
+                v = grade(lesson, tree, m, tmp, order, seed, time_scale)
+                if v.killed and v.by in kills:
+                    kills[v.by] += 1
+                if not v.killed and not teachers_first:
+                    v = _by_teachers(lesson, tree, m, tmp, teachers, seed, time_scale) or v
             verdicts.append(v)
             if verbose:
                 log(f"  {'killed' if v.killed else 'SURVIVED'} {m.id}" + (f"  <- {v.by}" if v.killed else ""))
@@ -603,6 +617,9 @@ def main(argv=None):
     parser.add_argument("--ids", metavar="FILE", help="grade only the mutants listed in FILE as 'lesson | mutant id' "
                                                       "lines (the survivors of an earlier run, say)")
     parser.add_argument("-v", "--verbose", action="store_true", help="print every mutant's verdict")
+    parser.add_argument("--teachers-first", action="store_true",
+                        help="lesson 10: grade a mutant with the suite of the lesson that teaches its stage "
+                             "before lesson 10's own (same kills, less time)")
     parser.add_argument("--time-scale", type=float, default=1.0,
                         help="multiply every time limit (a loaded machine; default 1)")
     args = parser.parse_args(argv)
@@ -642,7 +659,7 @@ def main(argv=None):
         t1 = time.perf_counter()
         results[lesson.folder] = run_lesson(lesson, seed=args.seed, verbose=args.verbose, limit=args.limit,
                                             only=None if wanted is None else wanted[lesson.folder],
-                                            time_scale=args.time_scale)
+                                            time_scale=args.time_scale, teachers_first=args.teachers_first)
         v = results[lesson.folder]
         print(f"{lesson.folder}: {sum(x.killed for x in v)}/{len(v)} killed in {time.perf_counter() - t1:.0f} s",
               flush=True)
