@@ -8,6 +8,7 @@ import pytest
 from photonlab.photonmap import (BACKENDS, BalancedKDTree, PhotonMap,
                                  benchmark_knn, left_subtree_size)
 from photonlab.photonmap import kdtree as kdtree_module
+from photonlab.photonmap.packing import DIRECTION_ERROR, PHOTON_DTYPE, RGBE_REL_ERROR
 
 
 # ---------------------------------------------------------------- helpers
@@ -238,11 +239,27 @@ def test_photon_map_attributes():
     pm = PhotonMap(pos, dirn, power, backend="kdtree")
     assert len(pm) == 20
     assert pm.backend == "kdtree"
-    for got, want in ((pm.position, pos), (pm.direction, dirn), (pm.power, power)):
-        assert got.shape == (20, 3) and got.dtype == np.float64
-        np.testing.assert_array_equal(got, want)
-        assert not got.flags.writeable
-        assert got is not want                     # private copy
+    # The map keeps Jensen's compact photons (photonmap/packing.py), private and read-only,
+    # and decodes what is read, within the format's bounds.
+    assert pm.records.dtype == PHOTON_DTYPE and pm.records.nbytes == 20 * 24
+    assert not pm.records.flags.writeable
+    for got in (pm.position, pm.direction, pm.power):
+        assert got.shape == (20, 3) and np.asarray(got).dtype == np.float64
+    np.testing.assert_array_equal(pm.position, pos.astype(np.float32))
+    unit = dirn / np.linalg.norm(dirn, axis=1, keepdims=True)
+    d = np.asarray(pm.direction)
+    angle = np.arctan2(np.linalg.norm(np.cross(d, unit), axis=1), np.einsum("ij,ij->i", d, unit))
+    assert angle.max() <= DIRECTION_ERROR
+    assert np.all(np.abs(np.asarray(pm.power) - power) <= RGBE_REL_ERROR * power.max(axis=1, keepdims=True))
+    # Indexing decodes only the rows asked for, with NumPy's meaning of the index.
+    whole = np.asarray(pm.power)
+    idx = rng.integers(0, 20, (4, 5))
+    np.testing.assert_array_equal(pm.power[idx], whole[idx])
+    np.testing.assert_array_equal(pm.power[idx, 1], whole[idx, 1])
+    np.testing.assert_array_equal(pm.power[3], whole[3])
+    np.testing.assert_array_equal(pm.power[whole[:, 0] > 0.5], whole[whole[:, 0] > 0.5])
+    np.testing.assert_array_equal(pm.power.sum(axis=0), whole.sum(axis=0))
+    np.testing.assert_array_equal(pm.power * 2, whole * 2)
     assert PhotonMap(pos, dirn, power).backend == "ckdtree"
 
 

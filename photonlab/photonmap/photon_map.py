@@ -6,8 +6,11 @@ it was travelling*, and *how much flux* it carries.  The rendering pass then
 asks, at every shaded point, for the ``k`` photons nearest to it, and
 estimates the reflected radiance from their flux.
 
-:class:`PhotonMap` stores the photons and answers those nearest-neighbour
-questions with one of two interchangeable backends:
+:class:`PhotonMap` keeps every photon as one 24-byte record, as Jensen does
+(:mod:`~photonlab.photonmap.packing`: float32 position, RGBE power, θ/φ bytes
+for the direction and the normal), and decodes only the rows a query reads:
+``photon_map.power[index]`` decodes those photons' power.  It answers the
+nearest-neighbour questions with one of two interchangeable backends:
 
 ``"kdtree"``
     :class:`~photonlab.photonmap.kdtree.BalancedKDTree`, Jensen's balanced
@@ -24,25 +27,78 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .kdtree import BalancedKDTree
+from .packing import DECODERS, pack_photons
 from .validate import _as_points, _check_k, _check_radius, _squared_distance
 
-__all__ = ["PhotonMap", "BACKENDS", "benchmark_knn"]
+__all__ = ["PhotonMap", "PackedColumn", "BACKENDS", "benchmark_knn"]
 
 #: Names accepted by the ``backend`` argument of :class:`PhotonMap`.
 BACKENDS = ("ckdtree", "kdtree")
 
 
 def _as_attribute(name, array, n):
-    """Validate a per-photon (n, 3) attribute array and return a read-only copy."""
+    """Validate a per-photon (n, 3) attribute array: finite, one row per photon."""
     out = _as_points(name, array)
     if len(out) != n:
         raise ValueError(
             f"{name} must have one row per photon: position has {n} rows "
             f"but {name} has {len(out)}."
         )
-    out = np.array(out, dtype=np.float64)        # private copy
-    out.flags.writeable = False
     return out
+
+
+class PackedColumn(np.lib.mixins.NDArrayOperatorsMixin):
+    """One attribute of a map's packed photons, read like an array, decoded when read.
+
+    ``column[rows]`` decodes only the records of ``rows`` (any NumPy index: an int, a
+    slice, a mask, an (m, k) array of photon indices), so a radiance estimate decodes the
+    k photons it sums and no float copy of the whole map is kept. Everything else an array
+    does (``np.asarray(column)``, ``column.sum(axis=0)``, ``column * 2``) works on the
+    whole column, decoded for that call.
+
+    Parameters
+    ----------
+    records : ndarray of PHOTON_DTYPE, shape (n,)
+    field : str
+        A field of the records: ``"position"``, ``"direction"``, ``"power"``,
+        ``"normal"``, ``"surface"``.
+    """
+
+    def __init__(self, records, field):
+        self.records, self.field = records, field
+        vector = records.dtype[field].shape != ()
+        self.shape = (len(records), 3) if vector else (len(records),)
+        self.ndim = len(self.shape)
+        self.dtype = np.dtype(np.float64 if vector else np.int64)
+
+    def __len__(self):
+        return self.shape[0]
+
+    def __getitem__(self, key):
+        rows, rest = (key[0], key[1:]) if isinstance(key, tuple) else (key, ())
+        out = DECODERS[self.field](self.records[self.field][rows])
+        if rest:
+            # The row index may have added axes ((m, k) indices): keep those, then the rest.
+            out = out[(slice(None),) * (out.ndim - self.ndim + 1) + rest]
+        return out
+
+    def __array__(self, dtype=None, copy=None):
+        out = DECODERS[self.field](self.records[self.field])
+        return out if dtype is None else out.astype(dtype)
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        inputs = tuple(np.asarray(a) if isinstance(a, PackedColumn) else a for a in inputs)
+        return getattr(ufunc, method)(*inputs, **kwargs)
+
+    def __getattr__(self, name):
+        # Array methods (sum, mean, copy, ...) of the decoded column. Private names are not
+        # forwarded: unpickling looks some up before __init__ has run.
+        if name.startswith("_") or name in ("records", "field"):
+            raise AttributeError(name)
+        return getattr(np.asarray(self), name)
+
+    def __repr__(self):
+        return f"PackedColumn({self.field!r}, shape={self.shape})"
 
 
 class PhotonMap:
@@ -51,35 +107,51 @@ class PhotonMap:
     Parameters
     ----------
     position : array_like, shape (n, 3)
-        Where each photon hit a surface.
+        Where each photon hit a surface.  Kept as float32, Jensen's
+        ``float x, y, z`` (7 significant digits).
     direction : array_like, shape (n, 3)
         Direction each photon was *travelling* when it arrived (pointing
         into the surface, i.e. the negative of the usual "incoming
-        direction" ``omega_i`` that points away from the surface).  Stored as
-        given; normalise it yourself if you need unit vectors.
+        direction" ``omega_i`` that points away from the surface).  Kept as
+        Jensen's θ/φ bytes: a unit vector within 1.05° of the given
+        direction (a zero vector stays zero).
     power : array_like, shape (n, 3)
-        RGB flux carried by each photon, in watts.
+        RGB flux carried by each photon, in watts, ``>= 0``.  Kept as RGBE:
+        every channel within 1/255.5 of the photon's largest channel.
     backend : {"ckdtree", "kdtree"}, optional
         Nearest-neighbour structure.  ``"ckdtree"`` (default) is SciPy's
         compiled tree; ``"kdtree"`` is this package's NumPy implementation
         of Jensen's balanced kd-tree.
+    normal : array_like, shape (n, 3), optional
+        The surface normal at each photon, on the side it arrived from,
+        kept like ``direction``.  It lets the radiance estimate leave out
+        photons on other surfaces (a wall meeting the floor).
+    surface : array_like, shape (n,) int, optional
+        The object each photon was stored on (``-1 ... 32767``).
 
     Attributes
     ----------
-    position, direction, power : ndarray of float64, shape (n, 3)
-        Read-only copies of the inputs.  Read-only because the search
-        structure indexes into ``position``: changing it after the build
-        would silently give wrong neighbours.
+    records : ndarray of PHOTON_DTYPE, shape (n,)
+        The photons, 24 bytes each (:mod:`~photonlab.photonmap.packing`).
+        Read-only, because the search structure indexes into them.
+    position, direction, power : PackedColumn, shape (n, 3)
+        The records' fields, decoded to float64 when read: ``power[index]``
+        decodes those rows only.
+    normal : PackedColumn of shape (n, 3), or None
+    surface : PackedColumn of shape (n,) (int64), or None
     backend : str
         The backend in use.
     tree : BalancedKDTree or scipy.spatial.cKDTree
-        The search structure itself, for the curious.
+        The search structure itself, for the curious.  It holds the stored
+        (float32) positions as float64, so the neighbours found are those of
+        the photons as stored.
 
     Raises
     ------
     ValueError
         If an array does not have shape (n, 3), the three arrays disagree on
-        ``n``, any value is NaN or infinite, or ``backend`` is unknown.
+        ``n``, any value is NaN or infinite, a power is negative, or
+        ``backend`` is unknown.
 
     Examples
     --------
@@ -87,8 +159,8 @@ class PhotonMap:
     >>> n = 1000
     >>> pm = PhotonMap(rng.random((n, 3)), -np.tile([0, 0, 1.0], (n, 1)),
     ...                np.full((n, 3), 1.0 / n), backend="kdtree")
-    >>> len(pm)
-    1000
+    >>> len(pm), pm.records.itemsize
+    (1000, 24)
     >>> dist2, index = pm.nearest(np.array([[0.5, 0.5, 0.5]]), k=20,
     ...                           max_radius=0.2)
     >>> flux = pm.power[index[index >= 0]].sum(axis=0)   # padding is -1
@@ -101,24 +173,28 @@ class PhotonMap:
             )
         position = _as_points("position", position)
         n = len(position)
-        self.position = _as_attribute("position", position, n)
-        self.direction = _as_attribute("direction", direction, n)
-        self.power = _as_attribute("power", power, n)
-        # Optional: the surface normal at each photon, which lets the radiance estimate
-        # leave out photons on other surfaces (a wall meeting the floor).
-        self.normal = None if normal is None else _as_attribute("normal", normal, n)
-        # Optional: the object each photon was stored on; an estimate for a point of one
-        # object then never takes photons of another (the wall's far side, the ground
-        # under a room's floor).
-        self.surface = None if surface is None else np.asarray(surface, dtype=np.int64).reshape(n)
+        direction = _as_attribute("direction", direction, n)
+        power = _as_attribute("power", power, n)
+        normal = None if normal is None else _as_attribute("normal", normal, n)
+        # The object each photon was stored on: an estimate for a point of one object then
+        # never takes photons of another (the wall's far side, the ground under a floor).
+        surface = None if surface is None else np.asarray(surface).reshape(n)
+        self.records = pack_photons(position, direction, power, normal, surface)
+        self.records.flags.writeable = False
+        self.position, self.direction, self.power = (PackedColumn(self.records, f)
+                                                     for f in ("position", "direction", "power"))
+        self.normal = None if normal is None else PackedColumn(self.records, "normal")
+        self.surface = None if surface is None else PackedColumn(self.records, "surface")
         self.backend = backend
+        # Both trees search the photons as stored (float32 positions, in float64: exact).
+        stored = np.asarray(self.position)
         if backend == "kdtree":
-            self.tree = BalancedKDTree(self.position)
+            self.tree = BalancedKDTree(stored)
         else:
-            self.tree = cKDTree(self.position)
+            self.tree = cKDTree(stored)
 
     def __len__(self):
-        return len(self.position)
+        return len(self.records)
 
     def __repr__(self):
         return f"PhotonMap(n={len(self)}, backend={self.backend!r})"
@@ -213,7 +289,7 @@ class PhotonMap:
         # Recompute the squared distances with the same formula as the
         # NumPy tree, so both backends agree to the last bit.
         safe = np.where(valid, idx, 0)
-        d2 = _squared_distance(points[:, None, :], self.position[safe])
+        d2 = _squared_distance(points[:, None, :], self.tree.data[safe])
         valid &= d2 <= r * r
         d2 = np.where(valid, d2, np.inf)
         idx = np.where(valid, idx, -1)
