@@ -1,21 +1,25 @@
-"""Photon maps on disk: the NPZ format of ``photonlab trace --out``.
+"""Photon maps on disk: the NPZ format of ``photonlab trace --out`` (docs/photon-maps.md).
 
-For each map ``<map>`` in ``global``, ``caustic``:
+Format version 2 keeps each photon as one 24-byte record, Jensen's compact photon
+(:data:`~photonlab.photonmap.packing.PHOTON_DTYPE`: float32 position, RGBE power, θ/φ bytes
+for the direction and the normal, the object, the bounces). For each map ``<map>`` in
+``global``, ``caustic``:
 
-==========================  ==============  ===============================================
-key                         shape           meaning
-==========================  ==============  ===============================================
-``<map>_position``          (n, 3) float64  where the photon was stored
-``<map>_direction``         (n, 3) float64  its direction of travel as it arrived (incoming)
-``<map>_power``             (n, 3) float64  RGB flux, ``Φ_light / N_emitted`` × scattering
-``<map>_emitted``           ()     int64    photons emitted to fill this map
-``<map>_normal``            (n, 3) float64  surface normal on the side the photon arrived
-``<map>_bounces``           (n,)   int32    bounces before it was stored (0: direct hit)
-==========================  ==============  ===============================================
+==========================  ==================  ===========================================
+key                         shape               meaning
+==========================  ==================  ===========================================
+``<map>_photons``           (n,) PHOTON_DTYPE   the photons, 24 bytes each
+``<map>_emitted``           ()   int64          photons emitted to fill this map
+==========================  ==================  ===========================================
 
-and ``scene`` (the scene's name), ``scene_source`` (the built-in name or file path it was
-loaded from), ``units``. Optional ``paths_<map>_start``, ``paths_<map>_end`` (m, 3) and
-``paths_<map>_photon`` (m,) hold recorded path segments for the 3D view.
+and ``format`` (``"photonlab photon maps"``), ``version`` (2), ``scene`` (the scene's name),
+``scene_source`` (the built-in name or file path it was loaded from), ``units``. Optional
+``paths_<map>_start``, ``paths_<map>_end`` (m, 3) and ``paths_<map>_photon`` (m,) hold
+recorded path segments for the 3D view. The archive is not compressed: the records are
+already small, and compressing them cost more time than writing them (docs/photon-maps.md).
+
+Files of version 1 (float64 ``<map>_position``, ``_direction``, ``_power``, ``_normal``
+arrays and ``_bounces``, no ``version``) still load.
 
 Power is in the scene's units: the power of the photons landing on a small patch divided by
 the patch's area estimates the irradiance there.
@@ -160,69 +164,120 @@ def save_npy(path, array):
     return Path(path)
 
 
+#: What every photon-map file says it is, beside its ``version``.
+FORMAT_NAME = "photonlab photon maps"
+
+
 def save_photon_maps(path, maps, scene_source="", units=""):
-    """Write :class:`~photonlab.tracer.PhotonMaps` to ``path`` (.npz), atomically."""
-    data = {"scene": np.array(maps.scene_name), "scene_source": np.array(str(scene_source)),
-            "units": np.array(units)}
+    """Write :class:`~photonlab.tracer.PhotonMaps` to ``path`` (.npz, format version 2), atomically.
+
+    Each map's photons are packed into 24-byte records
+    (:func:`~photonlab.photonmap.packing.pack_photons`) and written uncompressed.
+    """
+    from .photonmap.packing import FORMAT_VERSION, pack_photons
+
+    data = {"format": np.array(FORMAT_NAME), "version": np.array(FORMAT_VERSION, dtype=np.int64),
+            "scene": np.array(maps.scene_name), "scene_source": np.array(str(scene_source)), "units": np.array(units)}
     for name, m in zip(MAPS, (maps.global_map, maps.caustic_map)):
-        data[f"{name}_position"] = m.position
-        data[f"{name}_direction"] = m.direction
-        data[f"{name}_power"] = m.power
+        data[f"{name}_photons"] = pack_photons(m.position, m.direction, m.power, m.normal, m.surface, m.bounces)
         data[f"{name}_emitted"] = np.array(m.emitted, dtype=np.int64)
-        data[f"{name}_normal"] = m.normal
-        data[f"{name}_bounces"] = m.bounces
     for name, p in maps.paths.items():
         for key, value in p.items():
             data[f"paths_{name}_{key}"] = value
     with atomic_write(path) as tmp:
-        np.savez_compressed(tmp, **data)
+        np.savez(tmp, **data)
     return Path(path)
 
 
 def load_photon_maps(path):
-    """Read an NPZ written by :func:`save_photon_maps`.
+    """Read an NPZ written by :func:`save_photon_maps` (format version 2, or 1).
 
     Returns
     -------
     maps : PhotonMaps
+        Their photons decoded to float64 (positions as stored in float32, directions and
+        normals at their bins' centres, powers from RGBE): what the viewer and the renderer
+        read.
     scene_source : str
 
     Raises
     ------
     PhotonlabError
-        If the file is missing, empty, truncated, not an ``.npz`` or not photon maps.
+        If the file is missing, empty, truncated, not an ``.npz``, not photon maps, or of a
+        format version this photonlab does not know (the message says how to trace it anew).
     """
-    from .tracer import PhotonMaps, StoredPhotons
+    from .photonmap.packing import FORMAT_VERSION
 
     what = "photon maps written by 'photonlab trace --out'"
-    required = {}
-    for m in MAPS:
-        required.update({f"{m}_position": 2, f"{m}_direction": 2, f"{m}_power": 2, f"{m}_emitted": 0})
-    optional = [f"{m}_{k}" for m in MAPS for k in ("normal", "bounces")]
+    optional = ["format", "version", "scene", "scene_source", "units"]
+    optional += [f"{m}_{k}" for m in MAPS for k in ("photons", "position", "direction", "power", "normal", "bounces")]
     optional += [f"paths_{m}_{k}" for m in MAPS for k in ("start", "end", "photon")]
-    optional += ["scene", "scene_source", "units"]
-    f = read_npz(path, required, what, optional=optional)
-    stored = []
-    for m in MAPS:
-        n = len(f[f"{m}_position"])
-        for k, ndim in (("position", 2), ("direction", 2), ("power", 2), ("normal", 2), ("bounces", 1)):
-            a = f.get(f"{m}_{k}")
-            if a is None:
-                continue
-            if a.shape[:1] != (n,) or a.ndim != ndim or (ndim == 2 and a.shape[1] != 3):
-                raise PhotonlabError(f"{path}: array '{m}_{k}' has shape {a.shape}, expected "
-                                     f"({n}{', 3' if ndim == 2 else ''}); the file is not {what}")
-            if a.dtype.kind == "f" and not np.isfinite(a).all():
-                raise PhotonlabError(f"{path}: array '{m}_{k}' holds NaN or infinite values")
-        emitted = f[f"{m}_emitted"]
-        if emitted.dtype.kind not in "iu" or int(emitted) < 0:
-            raise PhotonlabError(f"{path}: '{m}_emitted' must be a non-negative whole number, got {emitted}")
-        stored.append(StoredPhotons(f[f"{m}_position"], f[f"{m}_direction"], f[f"{m}_power"], int(emitted),
-                                    f.get(f"{m}_normal"), f.get(f"{m}_bounces")))
+    f = read_npz(path, {f"{m}_emitted": 0 for m in MAPS}, what, optional=optional)
+    version = f.get("version")
+    if version is not None and (version.dtype.kind not in "iu" or version.ndim != 0):
+        raise PhotonlabError(f"{path}: 'version' must be a whole number, got {version!r}; the file is not {what}")
+    version = 1 if version is None else int(version)
+    if version > FORMAT_VERSION or version < 1:
+        raise PhotonlabError(f"{path}: photon maps of format version {version}, which this photonlab (format "
+                             f"{FORMAT_VERSION}) cannot read; update photonlab, or trace the maps again with "
+                             f"'photonlab trace SCENE --out {Path(path).name}'")
+    read = _photons_v2 if version == 2 else _photons_v1
+    stored = [read(path, f, m, what) for m in MAPS]
     paths = {}
     for m in MAPS:
         if f"paths_{m}_start" in f:
             paths[m] = {k: f[f"paths_{m}_{k}"] for k in ("start", "end", "photon") if f"paths_{m}_{k}" in f}
     scene = str(f["scene"]) if "scene" in f else ""
     source = str(f["scene_source"]) if "scene_source" in f else scene
+    from .tracer import PhotonMaps
+
     return PhotonMaps(stored[0], stored[1], scene, 0, paths), source
+
+
+def _emitted(path, f, m):
+    emitted = f[f"{m}_emitted"]
+    if emitted.dtype.kind not in "iu" or int(emitted) < 0:
+        raise PhotonlabError(f"{path}: '{m}_emitted' must be a non-negative whole number, got {emitted}")
+    return int(emitted)
+
+
+def _photons_v2(path, f, m, what):
+    """One map's StoredPhotons from its 24-byte records."""
+    from .photonmap.packing import DECODERS, PHOTON_DTYPE
+    from .tracer import StoredPhotons
+
+    key = f"{m}_photons"
+    if key not in f:
+        raise PhotonlabError(f"{path}: not {what}: the array {key} is missing")
+    rec = f[key]
+    if rec.dtype != PHOTON_DTYPE or rec.ndim != 1:
+        raise PhotonlabError(f"{path}: array '{key}' holds {rec.dtype} of shape {rec.shape}, not photonlab's "
+                             f"24-byte photons (docs/photon-maps.md); the file is not {what}")
+    if not np.isfinite(rec["position"]).all():
+        raise PhotonlabError(f"{path}: array '{key}' holds NaN or infinite positions")
+    position, direction, power, normal, surface, bounces = (
+        DECODERS[k](rec[k]) for k in ("position", "direction", "power", "normal", "surface", "bounces"))
+    return StoredPhotons(position, direction, power, _emitted(path, f, m), normal, bounces, surface)
+
+
+def _photons_v1(path, f, m, what):
+    """One map's StoredPhotons from a version-1 file's float64 arrays."""
+    from .tracer import StoredPhotons
+
+    missing = [f"{m}_{k}" for k in ("position", "direction", "power") if f"{m}_{k}" not in f]
+    if missing:
+        raise PhotonlabError(f"{path}: not {what}: the arrays {', '.join(missing)} are missing")
+    n = len(f[f"{m}_position"])
+    for k, ndim in (("position", 2), ("direction", 2), ("power", 2), ("normal", 2), ("bounces", 1)):
+        a = f.get(f"{m}_{k}")
+        if a is None:
+            continue
+        if a.dtype.kind not in "biuf":
+            raise PhotonlabError(f"{path}: array '{m}_{k}' holds {a.dtype}, not numbers")
+        if a.shape[:1] != (n,) or a.ndim != ndim or (ndim == 2 and a.shape[1] != 3):
+            raise PhotonlabError(f"{path}: array '{m}_{k}' has shape {a.shape}, expected "
+                                 f"({n}{', 3' if ndim == 2 else ''}); the file is not {what}")
+        if a.dtype.kind == "f" and not np.isfinite(a).all():
+            raise PhotonlabError(f"{path}: array '{m}_{k}' holds NaN or infinite values")
+    return StoredPhotons(f[f"{m}_position"], f[f"{m}_direction"], f[f"{m}_power"], _emitted(path, f, m),
+                         f.get(f"{m}_normal"), f.get(f"{m}_bounces"))

@@ -69,7 +69,7 @@ def test_trace_writes_atomically_and_names_the_file(tmp_path, capsys):
     out.write_bytes(b"old")
     code, text, _ = run(["trace", "box", "--global", "200", "--caustic", "20", "--quiet", "--out", str(out)], capsys)
     assert code == 0 and f"wrote {out}" in text
-    assert np.load(out)["global_position"].shape == (200, 3)
+    assert np.load(out)["global_photons"].shape == (200,)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["maps.npz"]
 
 

@@ -71,14 +71,17 @@ def test_trace_command_writes_the_documented_npz(tmp_path, capsys):
     assert main(["trace", "box", "--global", "3000", "--caustic", "1000", "--seed", "4", "--out", str(out),
                  "--quiet", "--paths", "5"]) == 0
     f = np.load(out)
+    assert str(f["format"]) == "photonlab photon maps" and int(f["version"]) == 2
     for m, n in (("global", 3000), ("caustic", 1000)):
-        assert f[f"{m}_position"].shape == (n, 3) and f[f"{m}_direction"].shape == (n, 3)
-        assert f[f"{m}_power"].shape == (n, 3) and int(f[f"{m}_emitted"]) >= 1
+        photons = f[f"{m}_photons"]
+        assert photons.shape == (n,) and photons.dtype.itemsize == 24
+        assert photons.dtype.names == ("position", "power", "direction", "normal", "surface", "bounces")
+        assert photons["position"].shape == (n, 3) and int(f[f"{m}_emitted"]) >= 1
     assert str(f["scene"]) == "box"
     assert "paths_global_start" in f
     again = tmp_path / "again.npz"
     main(["trace", "box", "--global", "3000", "--caustic", "1000", "--seed", "4", "--out", str(again), "--quiet"])
-    assert np.array_equal(np.load(again)["global_power"], f["global_power"])
+    assert np.load(again)["global_photons"].tobytes() == f["global_photons"].tobytes()
 
 
 @pytest.mark.parametrize("argv,message", [

@@ -99,27 +99,31 @@ def encode_rgbe(power):
         ``2^127`` (≈ 1.7e38) or more, which no RGBE byte can hold.
     """
     power = _rows("power", power)
-    bad = ~np.isfinite(power).all(axis=1) | (power < 0).any(axis=1)
+    # Column by column: NumPy reduces an axis of length 3 many times slower than it
+    # combines three columns.
+    r, g, b = power[:, 0], power[:, 1], power[:, 2]
+    top = np.maximum(np.maximum(r, g), b)
+    low = np.minimum(np.minimum(r, g), b)
+    bad = ~(low >= 0) | ~np.isfinite(top)           # NaN fails both comparisons
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise ValueError(f"power must be finite and >= 0 in every channel (it is a flux), but {int(bad.sum())} "
                          f"row(s) are not (first bad row: {i}, {power[i]}); fix the photons' power before storing")
-    top = power.max(axis=1) if len(power) else np.zeros(0)
-    _, e = np.frexp(top)                          # top = f · 2^e, f in [0.5, 1)
-    scaled = np.ldexp(power, (8 - e)[:, None])    # the top channel in [128, 256)
-    # A top channel of 255.5 or more rounds to 256: one exponent more (top step 128).
-    up = np.rint(scaled.max(axis=1, initial=0.0)) > 255
-    if up.any():
-        e = e + up
-        scaled[up] = np.ldexp(power[up], (8 - e[up])[:, None])
+    _, e = np.frexp(top)                           # top = f · 2^e, f in [0.5, 1)
+    # 2^(8 − e) puts the top channel in [128, 256); a top of 255.5 or more rounds to 256,
+    # so it takes one exponent more (its mantissa is then 128).
+    e = np.maximum(e, _E_MIN - 1)                  # tiny powers, flushed to zero below
+    up = np.rint(np.ldexp(top, 8 - e)) > 255
+    e += up
     if (e > _E_MAX).any():
         i = int(np.flatnonzero(e > _E_MAX)[0])
         raise ValueError(f"power {power[i]} (row {i}) is too large for RGBE, which holds channels below 2^127 "
                          f"(1.7e38); express the scene's light in smaller units")
-    out = np.zeros((len(power), 4), dtype=np.uint8)
     live = (top > 0) & (e >= _E_MIN)               # zero and tiny powers stay all-zero
-    out[live, :3] = np.rint(scaled[live])
-    out[live, 3] = e[live] + _E_BIAS
+    scale = np.ldexp(np.where(live, 1.0, 0.0), 8 - e)   # exact: a power of two, or 0
+    out = np.empty((len(power), 4), dtype=np.uint8)
+    out[:, :3] = np.rint(power * scale[:, None])
+    out[:, 3] = np.where(live, e + _E_BIAS, 0)
     return out
 
 
@@ -136,9 +140,9 @@ def decode_rgbe(rgbe):
         Zero where ``E = 0``.
     """
     rgbe = np.asarray(rgbe)
-    exponent = rgbe[..., 3:].astype(np.int32) - (_E_BIAS + 8)
-    # An exponent byte of 0 comes with zero mantissas, so it decodes to 0 as it is.
-    return np.ldexp(rgbe[..., :3].astype(np.float64), exponent)
+    # One power of two per photon, 2^(E − 136); E = 0 comes with zero mantissas.
+    scale = np.ldexp(1.0, rgbe[..., 3].astype(np.int32) - (_E_BIAS + 8))
+    return rgbe[..., :3] * scale[..., None]
 
 
 def encode_direction(direction):
@@ -178,14 +182,22 @@ def encode_direction(direction):
     if not np.isfinite(d).all():
         i = int(np.flatnonzero(~np.isfinite(d).all(axis=1))[0])
         raise ValueError(f"direction must be finite, but row {i} is {d[i]}; fix it before storing the photons")
-    # Scaled by the largest component first, so that vectors of 1e-300 or 1e300 do not
-    # underflow or overflow on the way to their length.
-    big = np.abs(d).max(axis=1, initial=0.0)
-    zero = big == 0
-    u = d / np.where(zero, 1.0, big)[:, None]
-    length = np.sqrt(np.einsum("ij,ij->i", u, u))
-    theta = np.arccos(np.clip(u[:, 2] / np.where(zero, 1.0, length), -1.0, 1.0))
-    phi = np.arctan2(u[:, 1], u[:, 0])
+    x, y, z = d[:, 0], d[:, 1], d[:, 2]
+    with np.errstate(over="ignore", under="ignore"):
+        length = np.sqrt(x * x + y * y + z * z)
+    # Vectors near 1e-300 or 1e300 underflow or overflow on the way to their length: those
+    # few rows (and zero vectors) are scaled by their largest component, which leaves
+    # z / |d| as it is.
+    odd = ~((length > 1e-150) & (length < 1e150))
+    if odd.any():
+        big = np.abs(d[odd]).max(axis=1)
+        u = d[odd] / np.where(big > 0, big, 1.0)[:, None]
+        z = z.copy()
+        z[odd] = u[:, 2]
+        length[odd] = np.sqrt((u * u).sum(axis=1))
+    zero = length == 0
+    theta = np.arccos(np.clip(z / np.where(zero, 1.0, length), -1.0, 1.0))
+    phi = np.arctan2(y, x)
     i = np.minimum(np.floor(theta * (256 / np.pi)), 255).astype(np.uint8)
     j = (np.floor((phi + np.pi) * (128 / np.pi)).astype(np.int64) % 256).astype(np.uint8)
     j[(i == 0) & (j == 0)] = 1
