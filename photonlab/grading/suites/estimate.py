@@ -19,6 +19,15 @@ RHO = np.array([0.8, 0.5, 0.2])
 UNIT_POWER = np.array([1.0, 0.5, 0.25])
 
 
+def stored_power(power):
+    """``power`` as a photon map keeps it: RGBE, each channel within 1/255.5 of the largest
+    (:mod:`photonlab.photonmap.packing`). The maps handed to an estimate hold these values, so
+    the photons below carry them and the analytic truths are computed from them."""
+    from ...photonmap.packing import decode_rgbe, encode_rgbe
+
+    return decode_rgbe(encode_rgbe(np.atleast_2d(power))).reshape(np.shape(power))
+
+
 def _down(rng, n):
     """Directions of travel arriving at a z = 0 plane from above (z < 0)."""
     d = rng.standard_normal((n, 3))
@@ -33,20 +42,21 @@ def _grid(lo, hi, count, z=0.0):
 
 
 def uniform_plane(seed, n=200_000, behind=False):
-    """Photons uniform on the unit square of the z = 0 plane, irradiance 2·UNIT_POWER.
+    """Photons uniform on the unit square of the z = 0 plane, irradiance 2·UNIT_POWER (as
+    stored: n times the photons' power, within 0.4 % of it).
 
     With ``behind`` as many again arrive from below (they lit the other side).
     """
     rng = np.random.default_rng(seed)
     position = np.column_stack([rng.random(n), rng.random(n), np.zeros(n)])
     direction = _down(rng, n)
-    power = np.tile(UNIT_POWER * 2.0 / n, (n, 1))
+    power = np.tile(stored_power(UNIT_POWER * 2.0 / n), (n, 1))
     if behind:
         back = np.column_stack([rng.random(n), rng.random(n), np.zeros(n)])
         d = _down(rng, n) * [1, 1, -1]
         position, direction, power = (np.concatenate([a, b]) for a, b in
                                       ((position, back), (direction, d), (power, power)))
-    return position, direction, power, 2.0 * UNIT_POWER
+    return position, direction, power, n * power[0]
 
 
 def plane_truth(photons, points):
@@ -62,7 +72,8 @@ N_EMIT = 400_000
 def point_light(seed):
     """The direct hits of a point light of flux 4π·UNIT_POWER at height H over z = 0.
 
-    The irradiance is E(x) = Φ H / (4π (H² + |x|²)^{3/2}), UNIT_POWER right below the light.
+    The irradiance is E(x) = Φ H / (4π (H² + |x|²)^{3/2}), UNIT_POWER right below the light
+    (Φ as stored: N_EMIT times the photons' power).
     """
     rng = np.random.default_rng(seed)
     d = rng.standard_normal((N_EMIT, 3))
@@ -73,13 +84,17 @@ def point_light(seed):
     position = light + t[:, None] * d
     position[:, 2] = 0.0
     keep = np.hypot(position[:, 0], position[:, 1]) < 6.0
-    flux = 4 * np.pi * UNIT_POWER
-    return position[keep], d[keep], np.tile(flux / N_EMIT, (int(keep.sum()), 1))
+    return position[keep], d[keep], np.tile(_point_flux() / N_EMIT, (int(keep.sum()), 1))
+
+
+def _point_flux():
+    """The point light's flux 4π·UNIT_POWER, as N_EMIT photons of stored power carry it."""
+    return N_EMIT * stored_power(4 * np.pi * UNIT_POWER / N_EMIT)
 
 
 def point_irradiance(points):
     r2 = points[:, 0] ** 2 + points[:, 1] ** 2
-    return (4 * np.pi * UNIT_POWER)[None, :] * H / (4 * np.pi * (H**2 + r2) ** 1.5)[:, None]
+    return _point_flux()[None, :] * H / (4 * np.pi * (H**2 + r2) ** 1.5)[:, None]
 
 
 def _estimate(student, photons, points, k, max_radius, filt="none", cone_k=1.0):
@@ -93,10 +108,11 @@ def _estimate(student, photons, points, k, max_radius, filt="none", cone_k=1.0):
 
 
 def _kth(photons, points, k):
-    """Distance of the k-th nearest photon (any side) to each point."""
+    """Distance of the k-th nearest photon (any side) to each point, the photons where the
+    map keeps them (float32)."""
     from scipy.spatial import cKDTree
 
-    d, _ = cKDTree(photons).query(points, k=k)
+    d, _ = cKDTree(np.asarray(photons, dtype=np.float32).astype(np.float64)).query(points, k=k)
     return d[:, -1]
 
 
@@ -266,23 +282,23 @@ def _scene_points(scale):
 
 
 def _scene_variant(photons, points, scale, by_normal, by_plane):
-    """The estimate with or without the two rules of a scene's map."""
+    """The estimate with or without the two rules of a scene's map, from its photons as the
+    map keeps them."""
     from ...photonmap import PhotonMap
     from ...render.estimate import on_surface
 
-    position, direction, power, normal_p = photons
-    pm = PhotonMap(position, direction, power)
+    pm = PhotonMap(*photons[:3], normal=photons[3])
     dist2, index = pm.nearest(points, SCENE_K, SCENE_R * scale)
     found = index >= 0
     safe = np.where(found, index, 0)
     normal = np.tile([0.0, 0.0, 1.0], (len(points), 1))
-    use = found & (np.einsum("mkj,mj->mk", direction[safe], normal) < 0)
+    use = found & (np.einsum("mkj,mj->mk", pm.direction[safe], normal) < 0)
     if by_normal:
-        use &= np.einsum("mkj,mj->mk", normal_p[safe], normal) > 0.9
+        use &= np.einsum("mkj,mj->mk", pm.normal[safe], normal) > 0.9
     if by_plane:
-        use &= on_surface(position[safe] - points[:, None, :], normal)
+        use &= on_surface(pm.position[safe] - points[:, None, :], normal)
     r2 = np.where(found[:, -1], np.where(found, dist2, 0).max(axis=1), (SCENE_R * scale) ** 2)
-    e = np.einsum("mk,mkj->mj", use, power[safe]) / (np.pi * r2[:, None])
+    e = np.einsum("mk,mkj->mj", use, pm.power[safe]) / (np.pi * r2[:, None])
     return np.tile(RHO, (len(points), 1)) / np.pi * e
 
 
@@ -445,7 +461,7 @@ def _tilted(seed):
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     grid = _grid(0.15, 0.85, 12)
     points = grid[:, :1] * t + grid[:, 1:2] * b
-    return position, d, np.tile(UNIT_POWER / n, (n, 1)), points, normal
+    return position, d, np.tile(stored_power(UNIT_POWER / n), (n, 1)), points, normal
 
 
 @SUITE.test("a tilted plane, k = 20", points=1, uses=("radiance_estimate",), stats=1, visibility="hidden")
@@ -460,8 +476,8 @@ def tilted(student, seed):
 
 @tilted.judge
 def _(out, seed, ctx):
-    *_, points, _ = _tilted(seed)
-    truth = np.tile(UNIT_POWER, (len(points), 1))
+    _, _, power, points, _ = _tilted(seed)
+    truth = np.tile(len(power) * power[0], (len(points), 1))        # the unit square's power
     ratio = _channels(out["L"], truth)
     p = _mean_ratio_p(ratio, 20)
     ctx.require(p, f"on a tilted plane with k = 20 the estimate is {ratio.mean():.3f} times the radiance where "
