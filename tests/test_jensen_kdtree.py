@@ -9,8 +9,10 @@ from photonlab.photonmap import (BalancedKDTree, PhotonMap, balance, left_subtre
 
 
 def cloud(scale, rng):
-    """300 photons at ``scale``, a sixth of them duplicated, and 40 query points."""
-    position = scale * (rng.random((300, 3)) - 0.5)
+    """300 photons at ``scale``, a sixth of them duplicated, and 40 query points. The
+    positions are float32 values, as a PhotonMap keeps them, so every tree searches the same
+    photons."""
+    position = (scale * (rng.random((300, 3)) - 0.5)).astype(np.float32).astype(np.float64)
     position[250:] = position[rng.integers(0, 250, 50)]       # duplicate points
     points = scale * (1.4 * rng.random((40, 3)) - 0.7)
     points[:5] = position[:5]                                  # queries on photons
@@ -36,7 +38,7 @@ def test_teaching_tree_is_the_fast_tree_and_finds_the_same_photons(scale):
             assert (idx[:, -1] == -1).all() and (idx[:, 0] >= 0).any()    # fewer than k in range
         # On the fast tree itself, and against the compiled cKDTree of the PhotonMap.
         np.testing.assert_array_equal(locate_photons(fast, points, k, radius)[1], want_idx)
-        ck_d2, ck_idx = PhotonMap(position, position, position).nearest(points, k, radius)
+        ck_d2, ck_idx = PhotonMap(position, position, np.ones_like(position)).nearest(points, k, radius)
         np.testing.assert_array_equal(ck_d2, d2)
         for row, kth in zip(range(len(points)), d2[:, -1]):
             mine, theirs = idx[row][idx[row] >= 0], ck_idx[row][ck_idx[row] >= 0]
