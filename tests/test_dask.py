@@ -127,11 +127,12 @@ def test_trace_cli_on_a_running_scheduler(tmp_path, two_workers, capsys):
     address = two_workers.scheduler_info()["address"]
     assert main(["trace", "cornell", "--global", "3000", "--caustic", "0", "--seed", "2", "--chunks", "4",
                  "--scheduler", address, "--out", str(out), "--quiet"]) == 0
-    from photonlab.io import load_photon_maps
+    from photonlab.io import load_photon_maps, save_photon_maps
 
     maps, _ = load_photon_maps(out)
-    # The .npz keeps positions, directions and powers (not the surfaces).
-    _same_maps(maps, trace_photons_chunked("cornell", 3000, 0, seed=2, chunks=4), ("position", "direction", "power"))
+    # The .npz keeps every photon as a 24-byte record: the same records as these maps'.
+    here = save_photon_maps(tmp_path / "here.npz", trace_photons_chunked("cornell", 3000, 0, seed=2, chunks=4))
+    _same_maps(maps, load_photon_maps(here)[0])
 
 
 def test_without_dask_the_scheduler_says_how_to_install_it(monkeypatch, tmp_path, capsys):

@@ -383,9 +383,17 @@ def test_fuzzed_show_options(tmp_path, capsys, monkeypatch, options):
 
 @st.composite
 def damaged_npz(draw):
-    """Photon-map files cut short, with bytes flipped, arrays dropped or of the wrong shape."""
+    """Photon-map files (of format version 1 or 2) cut short, with bytes flipped, arrays
+    dropped or of the wrong shape."""
+    from photonlab.photonmap.packing import PHOTON_DTYPE
+
     n = 4
-    arrays = {f"{m}_{k}": np.zeros((n, 3)) for m in ("global", "caustic") for k in ("position", "direction", "power")}
+    if draw(st.booleans()):
+        arrays = {f"{m}_{k}": np.zeros((n, 3)) for m in ("global", "caustic") for k in ("position", "direction",
+                                                                                         "power")}
+    else:
+        arrays = {f"{m}_photons": np.zeros(n, PHOTON_DTYPE) for m in ("global", "caustic")}
+        arrays["version"] = np.array(draw(st.sampled_from([2, 2, 3, 0])))
     arrays.update(global_emitted=np.array(5), caustic_emitted=np.array(5))
     for key in draw(st.lists(st.sampled_from(sorted(arrays)), max_size=2)):
         choice = draw(st.integers(0, 2))
