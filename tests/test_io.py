@@ -7,7 +7,7 @@ import pytest
 
 from photonlab.errors import PhotonlabError
 from photonlab.io import load_photon_maps, save_photon_maps
-from photonlab.photonmap.packing import DIRECTION_ERROR, PHOTON_DTYPE, RGBE_REL_ERROR
+from photonlab.photonmap.packing import DIRECTION_ERROR, PHOTON_DTYPE, RGBE_DITHER_ERROR
 from photonlab.tracer import PhotonMaps, StoredPhotons
 
 
@@ -42,7 +42,7 @@ def test_maps_round_trip_in_24_bytes_a_photon(tmp_path):
         np.testing.assert_array_equal(b.position, a.position.astype(np.float32))
         assert _angle(b.direction, a.direction).max() <= DIRECTION_ERROR
         assert _angle(b.normal, a.normal).max() <= DIRECTION_ERROR
-        assert np.all(np.abs(b.power - a.power) <= RGBE_REL_ERROR * a.power.max(axis=1, keepdims=True))
+        assert np.all(np.abs(b.power - a.power) <= RGBE_DITHER_ERROR * a.power.max(axis=1, keepdims=True))
         np.testing.assert_array_equal(b.bounces, a.bounces)
         np.testing.assert_array_equal(b.surface, a.surface)     # version 1 lost the objects
     np.testing.assert_array_equal(back.paths["global"]["end"], maps.paths["global"]["end"])

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from photonlab.photonmap import PhotonMap
-from photonlab.photonmap.packing import (DIRECTION_ERROR, MAX_BOUNCES, PHOTON_DTYPE, RGBE_REL_ERROR, DECODERS,
-                                         decode_direction, decode_rgbe, direction_table, encode_direction,
-                                         encode_rgbe, pack_photons)
+from photonlab.photonmap.packing import (DECODERS, DIRECTION_ERROR, MAX_BOUNCES, PHOTON_DTYPE, RGBE_DITHER_ERROR,
+                                         RGBE_REL_ERROR, decode_direction, decode_rgbe, direction_table,
+                                         encode_direction, encode_rgbe, pack_photons, position_dither)
 from photonlab.render.estimate import irradiance_estimate, radiance_estimate
 
 
@@ -49,6 +49,20 @@ def test_rgbe_round_trip_is_within_half_a_step_of_the_largest_channel():
     assert np.all(np.abs(back.max(axis=1) - top[:, 0]) <= RGBE_REL_ERROR * top[:, 0])
 
 
+def test_dithered_rgbe_is_within_a_step_of_the_largest_channel():
+    rng = np.random.default_rng(7)
+    power = _powers(rng)
+    u = rng.random(len(power))
+    back = decode_rgbe(encode_rgbe(power, u))
+    top = power.max(axis=1, keepdims=True)
+    err = np.abs(back - power)
+    assert np.all(err <= RGBE_DITHER_ERROR * top * (1 + 1e-12))
+    assert (err / np.where(top > 0, top, 1)).max() > 0.9 * RGBE_DITHER_ERROR
+    np.testing.assert_array_equal(back[top[:, 0] == 0], 0.0)
+    with pytest.raises(ValueError, match=r"dither must hold one number in \[0, 1\) per photon"):
+        encode_rgbe(power[:3], [0.1, 0.5, 1.0])
+
+
 def test_rgbe_rounding_has_no_bias():
     # Rounding to nearest errs both ways: over powers spread across their steps the signed
     # error of the largest channel averages to zero (floor, Ward's encoder, is 1/2 step low).
@@ -57,6 +71,26 @@ def test_rgbe_rounding_has_no_bias():
     top = power.max(axis=1)
     rel = (decode_rgbe(encode_rgbe(power)).max(axis=1) - top) / top
     assert abs(rel.mean()) < 4 * rel.std() / np.sqrt(len(rel))
+
+
+def test_dithered_rgbe_has_no_bias_for_equal_powers():
+    # A global map's direct hits all carry Φ / N: rounded to nearest they all err alike,
+    # dithered by their positions they average to the power itself.
+    rng = np.random.default_rng(8)
+    n = 100_000
+    position = rng.random((n, 3)) * 500
+    u = position_dither(position)
+    assert u.shape == (n,) and u.min() >= 0 and u.max() < 1
+    hist = np.bincount((u * 16).astype(int), minlength=16)
+    assert np.abs(hist - n / 16).max() < 5 * np.sqrt(n / 16)             # as good as uniform
+    for value in ([1 / 3, 0.3, 0.11], [0.7, 0.55, 0.05], [1e-6 * np.pi, 1e-6 * np.e, 1e-6]):
+        power = np.tile(value, (n, 1))
+        nearest = decode_rgbe(encode_rgbe(power[:1]))[0]
+        dithered = decode_rgbe(encode_rgbe(power, u)).mean(axis=0)
+        step = 2.0 ** (np.frexp(max(value))[1] - 8)
+        # The mean of n dithered roundings is within a few standard errors (step / sqrt(12 n)).
+        assert np.all(np.abs(dithered - value) <= 5 * step / np.sqrt(12 * n))
+        assert np.abs(nearest - value).max() > 20 * step / np.sqrt(12 * n)   # where nearest is off
 
 
 def test_rgbe_exact_values_stay_exact_and_decoding_is_idempotent():
@@ -69,6 +103,7 @@ def test_rgbe_exact_values_stay_exact_and_decoding_is_idempotent():
     codes[rows, rng.integers(0, 3, len(codes))] = rng.integers(128, 256, len(codes))   # a full top step
     codes[:, 3] = rng.integers(1, 256, len(codes))        # every exponent the encoder writes
     np.testing.assert_array_equal(encode_rgbe(decode_rgbe(codes)), codes)
+    np.testing.assert_array_equal(encode_rgbe(decode_rgbe(codes), rng.random(len(codes))), codes)
 
 
 def test_rgbe_range_limits():
@@ -230,9 +265,9 @@ def test_packed_estimate_equals_the_float64_one_within_the_rgbe_bound(filt):
     for k, radius in ((50, np.inf), (200, 0.05)):
         got = radiance_estimate(packed, points, up, rho, k, radius, filt, 1.1)
         want = radiance_estimate(exact, points, up, rho, k, radius, filt, 1.1)
-        # Every channel of every photon is within max_c Φ_p / 255.5 of its own, so the sum
-        # is within the estimate of those maxima times 1/255.5 (weights w_p >= 0).
+        # Every channel of every photon is within max_c Φ_p / 127.5 of its own (dithered
+        # RGBE), so the sum is within the estimate of those maxima over 127.5 (w_p >= 0).
         top = Float64Map(packed, direction, np.repeat(power.max(axis=1, keepdims=True), 3, axis=1), normal)
-        bound = rho / np.pi * irradiance_estimate(top, points, up, k, radius, filt, 1.1)[0] * RGBE_REL_ERROR
+        bound = rho / np.pi * irradiance_estimate(top, points, up, k, radius, filt, 1.1)[0] * RGBE_DITHER_ERROR
         assert np.all(np.abs(got - want) <= bound * (1 + 1e-9) + 1e-300)
         assert np.abs(got - want).max() > 0 and (want > 0).mean() > 0.99

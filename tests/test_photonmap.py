@@ -8,7 +8,7 @@ import pytest
 from photonlab.photonmap import (BACKENDS, BalancedKDTree, PhotonMap,
                                  benchmark_knn, left_subtree_size)
 from photonlab.photonmap import kdtree as kdtree_module
-from photonlab.photonmap.packing import DIRECTION_ERROR, PHOTON_DTYPE, RGBE_REL_ERROR
+from photonlab.photonmap.packing import DIRECTION_ERROR, PHOTON_DTYPE, RGBE_DITHER_ERROR
 
 
 # ---------------------------------------------------------------- helpers
@@ -250,7 +250,7 @@ def test_photon_map_attributes():
     d = np.asarray(pm.direction)
     angle = np.arctan2(np.linalg.norm(np.cross(d, unit), axis=1), np.einsum("ij,ij->i", d, unit))
     assert angle.max() <= DIRECTION_ERROR
-    assert np.all(np.abs(np.asarray(pm.power) - power) <= RGBE_REL_ERROR * power.max(axis=1, keepdims=True))
+    assert np.all(np.abs(np.asarray(pm.power) - power) <= RGBE_DITHER_ERROR * power.max(axis=1, keepdims=True))
     # Indexing decodes only the rows asked for, with NumPy's meaning of the index.
     whole = np.asarray(pm.power)
     idx = rng.integers(0, 20, (4, 5))

@@ -35,8 +35,8 @@ import functools
 import numpy as np
 
 __all__ = ["PHOTON_DTYPE", "FORMAT_VERSION", "MAX_BOUNCES", "encode_rgbe", "decode_rgbe", "encode_direction",
-           "decode_direction", "direction_table", "pack_photons", "DECODERS", "RGBE_REL_ERROR",
-           "DIRECTION_ERROR"]
+           "decode_direction", "direction_table", "position_dither", "pack_photons", "DECODERS",
+           "RGBE_REL_ERROR", "RGBE_DITHER_ERROR", "DIRECTION_ERROR"]
 
 #: The record of one stored photon: 24 bytes, no padding (see the module's table).
 PHOTON_DTYPE = np.dtype([("position", "<f4", (3,)), ("power", "u1", (4,)), ("direction", "u1", (2,)),
@@ -48,10 +48,14 @@ FORMAT_VERSION = 2
 #: Bounces beyond this are stored as this (only ``bounces > 0`` is ever asked).
 MAX_BOUNCES = np.iinfo(np.uint16).max
 
-#: Largest error of an RGBE channel, as a fraction of the photon's largest channel:
-#: half a step of the 8-bit mantissa, 2^(e − 9), against a largest channel of at least
-#: 127.75 · 2^(e − 8) (see :func:`encode_rgbe`).
+#: Largest error of an RGBE channel rounded to nearest, as a fraction of the photon's
+#: largest channel: half a step of the 8-bit mantissa, 2^(e − 9), against a largest channel
+#: of at least 127.75 · 2^(e − 8) (see :func:`encode_rgbe`).
 RGBE_REL_ERROR = 1.0 / 255.5
+
+#: The same bound for dithered rounding (what the photon maps store): under a whole step,
+#: 2^(e − 8), against a largest channel of at least 127.5 · 2^(e − 8).
+RGBE_DITHER_ERROR = 1.0 / 127.5
 
 #: Largest angle (radians) between a unit direction and its decoded bin centre: half a θ bin
 #: along the meridian plus at most half a φ bin along the circle of latitude,
@@ -64,27 +68,39 @@ _E_BIAS = 128
 _E_MIN, _E_MAX = -127, 127
 
 
-def encode_rgbe(power):
-    """Pack RGB powers into Ward's shared-exponent RGBE bytes, rounding to nearest.
+def encode_rgbe(power, dither=None):
+    """Pack RGB powers into Ward's shared-exponent RGBE bytes, rounding to nearest or dithered.
 
-    The largest channel sets a common exponent ``e``, the smallest integer with
-    ``max_c · 2^(8 − e) < 255.5``, i.e. ``e = ceil(log2 max)`` up to the rounding of the
-    top step. Each channel keeps an 8-bit mantissa and the exponent is stored biased by
-    128:
+    The largest channel sets a common exponent ``e = ceil(log2 max)`` (the smallest integer
+    with ``max_c < 2^e``; one more where the top mantissa would round up to 256). Each
+    channel keeps an 8-bit mantissa and the exponent is stored biased by 128:
 
-        m_c = round(c / 2^e · 256),     E = e + 128.
+        m_c = floor(c / 2^e · 256 + u),     E = e + 128,
 
-    Rounding to nearest (where Ward's ``floor`` is biased low by half a step on average)
-    leaves every channel within half a step, ``|ĉ − c| ≤ 2^(e − 9) ≤ max_c / 255.5``, with
-    errors of both signs, so the sums of a radiance estimate carry no systematic bias from
-    the format beyond that bound. Channels much darker than the largest lose their relative
-    precision (a channel below ``2^(e − 9)`` is stored as 0); that is the price of sharing
-    the exponent.
+    with ``u = 1/2`` (round to nearest) or the photon's ``dither`` ``u`` in [0, 1).
+
+    *Round to nearest* leaves every channel within half a step:
+    ``|ĉ − c| ≤ 2^(e − 9) ≤ max_c / 255.5`` (:data:`RGBE_REL_ERROR`; Ward's ``floor``, u = 0,
+    errs a whole step and always low). But it errs the same way for equal powers, and most
+    of a global map's photons share a few powers (every direct hit of a light carries
+    ``Φ / N``): the Box's global map then holds 0.1-0.2 % more or less power per channel than
+    it should, more than its noise from seed to seed.
+
+    *Dithered*, with ``u`` uniform in [0, 1) and independent of ``c``, the mantissa rounds up
+    with probability equal to its fractional part, so ``E[ĉ] = c`` exactly: no bias, for
+    twice the error bound, ``|ĉ − c| < 2^(e − 8) ≤ max_c / 127.5``
+    (:data:`RGBE_DITHER_ERROR`). The photon maps dither (:func:`pack_photons`).
+
+    Either way, powers that are already RGBE values (decoded ones) are stored exactly, and
+    channels much darker than the largest lose their relative precision (a channel below
+    ``2^(e − 9)`` may be stored as 0): the price of sharing the exponent.
 
     Parameters
     ----------
     power : array_like of shape (N, 3)
         RGB powers, finite and ``>= 0``.
+    dither : array_like of shape (N,), optional
+        One number in [0, 1) per photon (:func:`position_dither`); round to nearest if None.
 
     Returns
     -------
@@ -96,7 +112,8 @@ def encode_rgbe(power):
     ------
     ValueError
         If ``power`` is not (N, 3), holds NaN, infinite or negative values, or a channel of
-        ``2^127`` (≈ 1.7e38) or more, which no RGBE byte can hold.
+        ``2^127`` (≈ 1.7e38) or more, which no RGBE byte can hold; or if ``dither`` is not
+        (N,) in [0, 1).
     """
     power = _rows("power", power)
     # Column by column: NumPy reduces an axis of length 3 many times slower than it
@@ -109,12 +126,18 @@ def encode_rgbe(power):
         i = int(np.flatnonzero(bad)[0])
         raise ValueError(f"power must be finite and >= 0 in every channel (it is a flux), but {int(bad.sum())} "
                          f"row(s) are not (first bad row: {i}, {power[i]}); fix the photons' power before storing")
+    if dither is None:
+        u = 0.5
+    else:
+        u = np.asarray(dither, dtype=np.float64)
+        if u.shape != (len(power),) or not ((u >= 0) & (u < 1)).all():
+            raise ValueError(f"dither must hold one number in [0, 1) per photon, shape ({len(power)},); got shape "
+                             f"{u.shape}")
     _, e = np.frexp(top)                           # top = f · 2^e, f in [0.5, 1)
-    # 2^(8 − e) puts the top channel in [128, 256); a top of 255.5 or more rounds to 256,
-    # so it takes one exponent more (its mantissa is then 128).
     e = np.maximum(e, _E_MIN - 1)                  # tiny powers, flushed to zero below
-    up = np.rint(np.ldexp(top, 8 - e)) > 255
-    e += up
+    # 2^(8 − e) puts the top channel in [128, 256); where it rounds up to 256 it takes one
+    # exponent more (and its mantissa is then 128).
+    e += np.floor(np.ldexp(top, 8 - e) + u) > 255
     if (e > _E_MAX).any():
         i = int(np.flatnonzero(e > _E_MAX)[0])
         raise ValueError(f"power {power[i]} (row {i}) is too large for RGBE, which holds channels below 2^127 "
@@ -122,9 +145,39 @@ def encode_rgbe(power):
     live = (top > 0) & (e >= _E_MIN)               # zero and tiny powers stay all-zero
     scale = np.ldexp(np.where(live, 1.0, 0.0), 8 - e)   # exact: a power of two, or 0
     out = np.empty((len(power), 4), dtype=np.uint8)
-    out[:, :3] = np.rint(power * scale[:, None])
+    out[:, :3] = np.floor(power * scale[:, None] + np.reshape(u, (-1, 1)))
     out[:, 3] = np.where(live, e + _E_BIAS, 0)
     return out
+
+
+def position_dither(position):
+    """One number in [0, 1) per photon, a hash of the bits of its float32 position.
+
+    The dither of :func:`encode_rgbe`: a function of the photon alone (not of its place in
+    an array), so a photon packs to the same bytes in any map, and as good as uniform and
+    independent of the power (Wellons' ``lowbias32`` integer hash, applied to the three
+    coordinates' bits).
+
+    Parameters
+    ----------
+    position : array_like of shape (N, 3)
+
+    Returns
+    -------
+    ndarray of float64, shape (N,)
+    """
+    bits = np.ascontiguousarray(position, dtype=np.float32).view(np.uint32)
+    h = bits[:, 0] ^ _mix(bits[:, 1] ^ _mix(bits[:, 2]))
+    return _mix(h) * 2.0**-32
+
+
+def _mix(h):
+    """Wellons' lowbias32: a uint32 hash whose output bits each depend on every input bit."""
+    h = h ^ (h >> np.uint32(16))
+    h = h * np.uint32(0x7FEB352D)
+    h = h ^ (h >> np.uint32(15))
+    h = h * np.uint32(0x846CA68B)
+    return h ^ (h >> np.uint32(16))
 
 
 def decode_rgbe(rgbe):
@@ -208,11 +261,13 @@ def encode_direction(direction):
 
 @functools.cache
 def direction_table():
-    """The 256 × 256 decoded directions: row ``256 i + j`` is the centre of bin ``(i, j)``.
+    """The 256 × 256 decoded directions: row ``i + 256 j`` is the centre of bin ``(i, j)``.
 
     ``θ_i = (i + ½) π / 256``, ``φ_j = (j + ½) 2π / 256 − π``, and the direction is
     ``(sin θ_i cos φ_j, sin θ_i sin φ_j, cos θ_i)``; row 0 is ``(0, 0, 0)`` (no direction).
-    Jensen's book keeps the same table as four of 256 sines and cosines.
+    Jensen's book keeps the same table as four of 256 sines and cosines. Row ``i + 256 j``
+    is the two bytes ``(i, j)`` read as one little-endian 16-bit number, so decoding is a
+    single lookup.
 
     Returns
     -------
@@ -221,8 +276,9 @@ def direction_table():
     """
     theta = (np.arange(256) + 0.5) * (np.pi / 256)
     phi = (np.arange(256) + 0.5) * (np.pi / 128) - np.pi
-    sin_t, cos_t = np.sin(theta)[:, None], np.cos(theta)[:, None]
-    table = np.stack(np.broadcast_arrays(sin_t * np.cos(phi), sin_t * np.sin(phi), cos_t), axis=-1).reshape(-1, 3)
+    sin_t, cos_t = np.sin(theta)[None, :], np.cos(theta)[None, :]       # axis 1: i
+    cos_p, sin_p = np.cos(phi)[:, None], np.sin(phi)[:, None]           # axis 0: j
+    table = np.stack(np.broadcast_arrays(sin_t * cos_p, sin_t * sin_p, cos_t), axis=-1).reshape(-1, 3)
     table[0] = 0.0
     table.flags.writeable = False
     return table
@@ -240,8 +296,12 @@ def decode_direction(code):
     ndarray of float64, shape (..., 3)
         The bins' centres (``(0, 0, 0)`` for code ``(0, 0)``).
     """
-    code = np.asarray(code)
-    return direction_table()[code[..., 0].astype(np.intp) * 256 + code[..., 1]]
+    code = np.asarray(code, dtype=np.uint8)
+    if code.strides[-1:] == (1,):
+        index = code.view("<u2")[..., 0]            # the two bytes as i + 256 j
+    else:
+        index = code[..., 0] + 256 * code[..., 1].astype(np.intp)
+    return direction_table()[index]
 
 
 def pack_photons(position, direction, power, normal=None, surface=None, bounces=None):
@@ -250,7 +310,8 @@ def pack_photons(position, direction, power, normal=None, surface=None, bounces=
     Parameters
     ----------
     position, direction, power : array_like of shape (N, 3)
-        Checked by the encoders above; positions are rounded to float32.
+        Checked by the encoders above; positions are rounded to float32, and powers are
+        rounded dithered by :func:`position_dither` (unbiased, within max_c / 127.5).
     normal : array_like of shape (N, 3), optional
         Stored like the direction; all-zero codes when not given.
     surface : array_like of shape (N,) int, optional
@@ -277,10 +338,11 @@ def pack_photons(position, direction, power, normal=None, surface=None, bounces=
         except FloatingPointError:
             raise ValueError("position has coordinates beyond float32's range (3.4e38); express the scene in "
                              "smaller units") from None
-    for name, value, encode in (("direction", direction, encode_direction), ("power", power, encode_rgbe),
-                                ("normal", normal, encode_direction)):
-        if value is not None:
-            records[name] = encode(_rows(name, value, n))
+    records["direction"] = encode_direction(_rows("direction", direction, n))
+    # Dithered: equal powers (most of a global map's) must not all round the same way.
+    records["power"] = encode_rgbe(_rows("power", power, n), position_dither(records["position"]))
+    if normal is not None:
+        records["normal"] = encode_direction(_rows("normal", normal, n))
     if surface is not None:
         surface = _column("surface", surface, n)
         if len(surface) and (surface.min() < -1 or surface.max() > np.iinfo(np.int16).max):

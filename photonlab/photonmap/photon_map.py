@@ -76,7 +76,14 @@ class PackedColumn(np.lib.mixins.NDArrayOperatorsMixin):
 
     def __getitem__(self, key):
         rows, rest = (key[0], key[1:]) if isinstance(key, tuple) else (key, ())
-        out = DECODERS[self.field](self.records[self.field][rows])
+        raw = self.records[self.field]
+        if isinstance(rows, np.ndarray) and rows.dtype.kind in "iu":
+            # The estimate's (m, k) photon indices: take() gathers them several times
+            # faster than fancy indexing does.
+            raw = raw.take(rows, axis=0)
+        else:
+            raw = raw[rows]
+        out = DECODERS[self.field](raw)
         if rest:
             # The row index may have added axes ((m, k) indices): keep those, then the rest.
             out = out[(slice(None),) * (out.ndim - self.ndim + 1) + rest]
@@ -289,7 +296,7 @@ class PhotonMap:
         # Recompute the squared distances with the same formula as the
         # NumPy tree, so both backends agree to the last bit.
         safe = np.where(valid, idx, 0)
-        d2 = _squared_distance(points[:, None, :], self.tree.data[safe])
+        d2 = _squared_distance(points[:, None, :], self.tree.data.take(safe, axis=0))
         valid &= d2 <= r * r
         d2 = np.where(valid, d2, np.inf)
         idx = np.where(valid, idx, -1)

@@ -58,7 +58,9 @@ class PrecomputedIrradiance:
         pm = PhotonMap(g.position[keep], g.direction[keep], g.power[keep], normal=g.normal[keep],
                        surface=g.surface[keep])
         sel = slice(0, None, stride)
-        self.points = np.ascontiguousarray(g.position[sel])
+        # The points where the map keeps its photons (float32): a point's own photon then
+        # lies at distance 0 and on its tangent plane, not a rounding error off it.
+        self.points = g.position[sel].astype(np.float32).astype(np.float64)
         self.normals = np.ascontiguousarray(g.normal[sel])
         self.surfaces = np.ascontiguousarray(g.surface[sel])
         if len(self.points):
