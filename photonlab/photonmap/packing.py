@@ -251,10 +251,13 @@ def encode_direction(direction):
     zero = length == 0
     theta = np.arccos(np.clip(z / np.where(zero, 1.0, length), -1.0, 1.0))
     phi = np.arctan2(y, x)
-    i = np.minimum(np.floor(theta * (256 / np.pi)), 255).astype(np.uint8)
-    j = (np.floor((phi + np.pi) * (128 / np.pi)).astype(np.int64) % 256).astype(np.uint8)
-    j[(i == 0) & (j == 0)] = 1
-    out = np.stack([i, j], axis=1)
+    # Both angles are >= 0 here, so truncating to an integer is the floor; θ = π and
+    # φ = π (the same direction as φ = −π) land in bin 256 and wrap or clip back.
+    i = np.minimum((theta * (256 / np.pi)).astype(np.int32), 255)
+    j = ((phi + np.pi) * (128 / np.pi)).astype(np.int32) & 255
+    out = np.empty((len(d), 2), dtype=np.uint8)
+    out[:, 0] = i
+    out[:, 1] = j | ((i | j) == 0)                  # (0, 0) is kept for "no direction"
     out[zero] = 0
     return out
 
