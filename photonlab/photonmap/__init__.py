@@ -3,6 +3,10 @@
 ``PhotonMap``
     The photons (position, direction, power) and a k-nearest-neighbour
     query, backed either by SciPy's ``cKDTree`` or by ``BalancedKDTree``.
+    It keeps each photon as a 24-byte record and decodes what a query reads.
+``packing``
+    Jensen's compact photon: the record, RGBE power, θ/φ directions, their
+    encoders and decoders, and the error bounds of each.
 ``balance``, ``locate_photons`` (:mod:`.jensen_kdtree`)
     Jensen's left-balanced kd-tree in heap layout and his k-nearest search
     with a max-heap: the version to read when learning how photon lookup works.

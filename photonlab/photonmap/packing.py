@@ -183,14 +183,16 @@ def _mix(h):
 def decode_rgbe(rgbe):
     """RGB powers from RGBE bytes: ``c = m_c · 2^(E − 136)``, exactly.
 
+    The exponent byte ``E = 0`` comes with zero mantissas: zero power.
+
     Parameters
     ----------
     rgbe : array_like of uint8, shape (..., 4)
+        ``(m_R, m_G, m_B, E)`` as :func:`encode_rgbe` writes them.
 
     Returns
     -------
     ndarray of float64, shape (..., 3)
-        Zero where ``E = 0``.
     """
     rgbe = np.asarray(rgbe)
     # One power of two per photon, 2^(E − 136); E = 0 comes with zero mantissas.
@@ -293,6 +295,7 @@ def decode_direction(code):
     Parameters
     ----------
     code : array_like of uint8, shape (..., 2)
+        ``(i, j)``: the θ byte, then the φ byte.
 
     Returns
     -------
