@@ -58,13 +58,15 @@ class PrecomputedIrradiance:
         pm = PhotonMap(g.position[keep], g.direction[keep], g.power[keep], normal=g.normal[keep],
                        surface=g.surface[keep])
         sel = slice(0, None, stride)
-        # The points where the map keeps its photons (float32): a point's own photon then
-        # lies at distance 0 and on its tangent plane, not a rounding error off it.
-        self.points = g.position[sel].astype(np.float32).astype(np.float64)
+        self.points = np.ascontiguousarray(g.position[sel])
         self.normals = np.ascontiguousarray(g.normal[sel])
         self.surfaces = np.ascontiguousarray(g.surface[sel])
         if len(self.points):
-            self.irradiance, self.radius = irradiance_estimate(pm, self.points, self.normals, k, max_radius,
+            # The estimate is taken where the map keeps these photons (float32), so that a
+            # point's own photon lies at distance 0, not a rounding error off its tangent
+            # plane; the shadow rays below leave from the points on the surface.
+            stored = self.points.astype(np.float32).astype(np.float64)
+            self.irradiance, self.radius = irradiance_estimate(pm, stored, self.normals, k, max_radius,
                                                                surface=self.surfaces)
             if scene is not None:
                 from .direct import irradiance_direct
