@@ -123,8 +123,8 @@ class PhotonMap:
         Jensen's θ/φ bytes: a unit vector within 1.05° of the given
         direction (a zero vector stays zero).
     power : array_like, shape (n, 3)
-        RGB flux carried by each photon, in watts, ``>= 0``.  Kept as RGBE:
-        every channel within 1/255.5 of the photon's largest channel.
+        RGB flux carried by each photon, in watts, ``>= 0``.  Kept as RGBE,
+        dithered: unbiased, every channel within 1/127.5 of the photon's largest.
     backend : {"ckdtree", "kdtree"}, optional
         Nearest-neighbour structure.  ``"ckdtree"`` (default) is SciPy's
         compiled tree; ``"kdtree"`` is this package's NumPy implementation

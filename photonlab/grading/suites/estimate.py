@@ -20,9 +20,9 @@ UNIT_POWER = np.array([1.0, 0.5, 0.25])
 
 
 def stored_power(power):
-    """``power`` as a photon map keeps it: RGBE, each channel within 1/255.5 of the largest
-    (:mod:`photonlab.photonmap.packing`). The maps handed to an estimate hold these values, so
-    the photons below carry them and the analytic truths are computed from them."""
+    """``power`` rounded to the nearest RGBE value, each channel within 1/255.5 of the largest
+    (:mod:`photonlab.photonmap.packing`). A photon map keeps such a power exactly, so the
+    photons below carry these values and the analytic truths are computed from them."""
     from ...photonmap.packing import decode_rgbe, encode_rgbe
 
     return decode_rgbe(encode_rgbe(np.atleast_2d(power))).reshape(np.shape(power))
