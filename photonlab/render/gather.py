@@ -62,7 +62,11 @@ class PrecomputedIrradiance:
         self.normals = np.ascontiguousarray(g.normal[sel])
         self.surfaces = np.ascontiguousarray(g.surface[sel])
         if len(self.points):
-            self.irradiance, self.radius = irradiance_estimate(pm, self.points, self.normals, k, max_radius,
+            # The estimate is taken where the map keeps these photons (float32), so that a
+            # point's own photon lies at distance 0, not a rounding error off its tangent
+            # plane; the shadow rays below leave from the points on the surface.
+            stored = self.points.astype(np.float32).astype(np.float64)
+            self.irradiance, self.radius = irradiance_estimate(pm, stored, self.normals, k, max_radius,
                                                                surface=self.surfaces)
             if scene is not None:
                 from .direct import irradiance_direct
