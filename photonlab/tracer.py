@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import OptionError
-from .geometry import scene_geometry
+from .geometry import scene_geometry, take_rows
 from .pipeline import Pipeline
 from .stages.media import AIR, glass_crossing
 from .stages.roulette import REFLECT, TRANSMIT
@@ -149,6 +149,10 @@ class _Batch:
     it travels in) follow a photon for its whole path; each bounce adds what was found at
     the surface hit (``point``, ``normal``, ``material``, ...). An attribute set to None is
     not carried.
+
+    The (n, 3) arrays are column-major (``order="F"``, see
+    :func:`~photonlab.geometry.take_rows`): every operation on them runs over three long
+    columns, which NumPy does several times faster than over n rows of three.
     """
 
     def __init__(self, **arrays):
@@ -158,35 +162,53 @@ class _Batch:
         return len(self.index)
 
     def take(self, keep):
-        """The batch compacted to the photons where ``keep`` (bool (n,)) is True."""
-        return _Batch(**{k: (None if v is None else v[keep]) for k, v in vars(self).items()})
+        """The batch compacted to the photons ``keep`` (int (m,), ascending): one gather per
+        array carried, so the tracer drops what it no longer needs before it compacts."""
+        return _Batch(**{k: (None if v is None else take_rows(v, keep)) for k, v in vars(self).items()})
 
 
 def _cast(geom, batch, paths):
     """Cast the rays: each photon's next surface; the photons that leave the scene are dropped."""
-    hit = geom.intersect(batch.origin, batch.direction)
+    t, primitive = geom.closest_hit(batch.origin, batch.direction)
+    hit = primitive >= 0
     if paths is not None:
-        paths.record(batch.index, batch.origin, batch.direction, hit)
-    batch.point, batch.normal, batch.material, batch.primitive = hit.point, hit.normal, hit.material, hit.primitive
-    return batch if hit.hit.all() else batch.take(hit.hit)
+        paths.record(batch.index, batch.origin, batch.direction, t, hit)
+    if not hit.all():
+        keep = np.flatnonzero(hit)
+        batch, t, primitive = batch.take(keep), np.take(t, keep), np.take(primitive, keep)
+    batch.point = batch.origin + batch.direction * t[:, None]
+    batch.origin = None
+    batch.normal = geom.normal_at(primitive, batch.point)
+    batch.primitive = primitive
+    batch.material = np.take(geom.material, primitive)
+    return batch
 
 
 def _store(pipeline, geom, materials, batch, caustic, stored_photons):
     """Store at diffuse surfaces (stage ``storage``): the global pass keeps every diffuse
     hit, the caustic pass those at the end of an L S+ D path. Appends the stored photons'
     (position, direction, power, index, normal, bounces, surface) to ``stored_photons``."""
-    batch.a_d = materials.diffuse[batch.material]
+    batch.a_d = take_rows(materials.diffuse, batch.material)
     batch.cos = np.einsum("ij,ij->i", batch.direction, batch.normal)
-    batch.facing = np.where((batch.cos > 0)[:, None], -batch.normal, batch.normal)
+    # The normal on the side the photon comes from: n where d·n <= 0, -n where d·n > 0
+    # (a product with ±1, exact, and without np.where's slow unpredictable branches).
+    batch.facing = batch.normal * (1.0 - 2.0 * (batch.cos > 0))[:, None]
     to_global, to_caustic = pipeline.storage(batch.a_d, batch.spec_b, batch.diff_b)
     stored = to_caustic if caustic else to_global
-    row = (batch.point, batch.direction, batch.power, batch.index, batch.facing, batch.spec_b + batch.diff_b)
     if stored.all():
         # Every hit stored (an all-diffuse scene): no gathers needed. The arrays are
         # replaced later, never written in place, so keeping them is safe.
-        stored_photons.append(row + (geom.object[batch.primitive],))
+        rows = (batch.point, batch.direction, batch.power, batch.index, batch.facing, batch.spec_b + batch.diff_b,
+                np.take(geom.object, batch.primitive))
     elif stored.any():
-        stored_photons.append(tuple(a[stored] for a in row) + (geom.object[batch.primitive[stored]],))
+        keep = np.flatnonzero(stored)
+        rows = tuple(take_rows(a, keep) for a in (batch.point, batch.direction, batch.power, batch.index,
+                                                  batch.facing))
+        rows += (np.take(batch.spec_b, keep) + np.take(batch.diff_b, keep),
+                 np.take(geom.object, np.take(batch.primitive, keep)))
+    else:
+        return
+    stored_photons.append(rows)
 
 
 def _roulette(pipeline, materials, batch, rng, caustic, any_specular, any_dielectric):
@@ -194,25 +216,27 @@ def _roulette(pipeline, materials, batch, rng, caustic, any_specular, any_dielec
     reflect or transmit, with the Fresnel reflectance (stage ``fresnel``) at glass. Returns
     the batch compacted to the photons that go on, with their ``event`` and power ``scale``."""
     a_d, material = batch.a_d, batch.material
-    a_s = materials.specular[material] if any_specular else np.zeros_like(a_d)
+    a_s = take_rows(materials.specular, material) if any_specular else np.zeros_like(a_d)
     reflectance = a_d + a_s
     transmittance = np.zeros_like(reflectance)
-    glass = materials.ior[material] > 0 if any_dielectric else None
+    glass = np.take(materials.ior, material) > 0 if any_dielectric else None
     if glass is not None and glass.any():
-        eta_g, _ = glass_crossing(batch.medium[glass], material[glass], materials.ior)
-        f = pipeline.fresnel(np.abs(batch.cos[glass]), eta_g)
-        reflectance[glass] = f[:, None]
-        transmittance[glass] = 1.0 - f[:, None]
+        g = np.flatnonzero(glass)
+        eta_g, _ = glass_crossing(np.take(batch.medium, g), np.take(material, g), materials.ior)
+        f = pipeline.fresnel(np.abs(np.take(batch.cos, g)), eta_g)
+        reflectance[g] = f[:, None]
+        transmittance[g] = 1.0 - f[:, None]
 
     batch.event, batch.scale = pipeline.roulette(reflectance, transmittance, rng.random(len(batch)))
     batch.a_s, batch.glass = a_s, glass
-    batch.origin = batch.primitive = None
+    # What the next steps no longer need is not carried through the compaction below.
+    batch.primitive = batch.normal = batch.cos = None
     live = batch.event != 0
     if caustic:
         # Only L S+ paths can still become caustic photons: at a purely diffuse surface
         # (the only place a photon can be stored before any diffuse bounce) they end.
         live &= a_s.max(axis=1) > 0 if glass is None else (a_s.max(axis=1) > 0) | glass
-    return batch if live.all() else batch.take(live)
+    return batch if live.all() else batch.take(np.flatnonzero(live))
 
 
 def _scatter(pipeline, materials, batch, rng):
@@ -222,64 +246,67 @@ def _scatter(pipeline, materials, batch, rng):
     direction, facing, material, glass, scale = batch.direction, batch.facing, batch.material, batch.glass, batch.scale
     if glass is None or not glass.any():
         new_dir, s_r, specular = pipeline.brdf(direction, facing, batch.a_d, batch.a_s,
-                                               materials.weights[material], materials.exponent[material], rng)
+                                               take_rows(materials.weights, material),
+                                               np.take(materials.exponent, material), rng)
         return new_dir, scale * s_r, specular
     new_dir = np.empty_like(direction)
     specular = np.ones(len(batch), dtype=bool)
-    r = ~glass
-    if r.any():
-        d_r, s_r, spec_r = pipeline.brdf(direction[r], facing[r], batch.a_d[r], batch.a_s[r],
-                                         materials.weights[material[r]], materials.exponent[material[r]], rng)
+    r = np.flatnonzero(~glass)
+    if len(r):
+        m_r = np.take(material, r)
+        d_r, s_r, spec_r = pipeline.brdf(take_rows(direction, r), take_rows(facing, r), take_rows(batch.a_d, r),
+                                         take_rows(batch.a_s, r), take_rows(materials.weights, m_r),
+                                         np.take(materials.exponent, m_r), rng)
         new_dir[r] = d_r
         scale[r] *= s_r
         specular[r] = spec_r
-    m = glass & (batch.event == REFLECT)
-    if m.any():
-        new_dir[m] = pipeline.reflect(direction[m], facing[m])
-    t = glass & (batch.event == TRANSMIT)
-    if t.any():
-        eta, after = glass_crossing(batch.medium[t], material[t], materials.ior)
-        new_dir[t], total = pipeline.refract(direction[t], facing[t], eta)
+    m = np.flatnonzero(glass & (batch.event == REFLECT))
+    if len(m):
+        new_dir[m] = pipeline.reflect(take_rows(direction, m), take_rows(facing, m))
+    t = np.flatnonzero(glass & (batch.event == TRANSMIT))
+    if len(t):
+        medium_t = np.take(batch.medium, t)
+        eta, after = glass_crossing(medium_t, np.take(material, t), materials.ior)
+        new_dir[t], total = pipeline.refract(take_rows(direction, t), take_rows(facing, t), eta)
         # A photon sent on by total internal reflection stays where it was.
-        batch.medium[t] = np.where(total, batch.medium[t], after)
+        batch.medium[t] = np.where(total, medium_t, after)
     return new_dir, scale, specular
 
 
 def _survivors(geom, batch, new_dir, scale, specular, caustic):
     """The survivors' power is scaled, the batch shrinks to them, and they leave their
     surface along ``new_dir``: the batch of the next bounce."""
-    power = batch.power * scale
-    spec_b = batch.spec_b + specular
-    diff_b = batch.diff_b + ~specular
+    next_batch = _Batch(origin=batch.point, direction=new_dir, power=batch.power * scale, index=batch.index,
+                        spec_b=batch.spec_b + specular, diff_b=batch.diff_b + ~specular, medium=batch.medium,
+                        facing=batch.facing)
+    power = next_batch.power
     alive = (power[:, 0] > 0) | (power[:, 1] > 0) | (power[:, 2] > 0)
     if caustic:
-        alive &= diff_b == 0
-    point, normal, index, medium = batch.point, batch.normal, batch.index, batch.medium
+        alive &= next_batch.diff_b == 0
     if not alive.all():
-        point, normal, new_dir, power = point[alive], normal[alive], new_dir[alive], power[alive]
-        index, spec_b, diff_b, medium = index[alive], spec_b[alive], diff_b[alive], medium[alive]
-    return _Batch(origin=geom.offset_origin(point, normal, new_dir), direction=new_dir, power=power, index=index,
-                  spec_b=spec_b, diff_b=diff_b, medium=medium)
+        next_batch = next_batch.take(np.flatnonzero(alive))
+    # offset_origin takes either side's normal: the side it moves to is that of new_dir.
+    next_batch.origin = geom.offset_origin(next_batch.origin, next_batch.facing, next_batch.direction)
+    next_batch.facing = None
+    return next_batch
 
 
-def trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths=None, max_rays=None,
-                stats=None):
-    """Trace one batch of photons to the end of their paths (the lecture's steps, one
-    function each: cast the rays, store at diffuse surfaces, Russian roulette, scatter,
-    compact to the survivors).
+def _column_major(a):
+    """``a`` (n, 3) laid out column by column, as the tracer keeps its arrays."""
+    return np.asfortranarray(a, dtype=float)
 
-    Returns the stored photons' (position, direction, power, photon index, normal,
-    bounces, surface), the number of bounces traced and the number of rays cast (bounces plus the
-    photons that left the scene). The walk stops after ``max_bounces`` bounces, or once it
-    has cast ``max_rays`` rays; ``stats["cut"]`` then counts the photons still in flight.
-    """
+
+def _trace(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths=None, max_rays=None,
+           stats=None):
+    """:func:`trace_batch`, with the stored photons left as a list of one tuple per bounce
+    (the callers concatenate them once)."""
     geom = scene_geometry(scene)
     mats = scene.materials
     n = len(origin)
     # The glass each photon travels in (every light is in air): entering or leaving glass is
     # decided by this, not by the winding of the triangle hit.
-    batch = _Batch(origin=origin, direction=direction, power=power, index=np.arange(n),
-                   spec_b=np.zeros(n, dtype=np.int32), diff_b=np.zeros(n, dtype=np.int32),
+    batch = _Batch(origin=_column_major(origin), direction=_column_major(direction), power=_column_major(power),
+                   index=np.arange(n), spec_b=np.zeros(n, dtype=np.int32), diff_b=np.zeros(n, dtype=np.int32),
                    medium=np.full(n, AIR, dtype=np.int64))
     stored_photons = []
     bounces = rays = 0
@@ -308,10 +335,36 @@ def trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bou
 
     if stats is not None:
         stats["cut"] = stats.get("cut", 0) + len(batch)
-    if not stored_photons:
-        z = np.zeros((0, 3))
-        return (z, z, z, np.zeros(0, dtype=np.int64), z, np.zeros(0, np.int32), np.zeros(0, np.int64)), bounces, rays
-    return tuple(np.concatenate(a) for a in zip(*stored_photons)), bounces, rays
+    return stored_photons, bounces, rays
+
+
+#: The fields of a stored photon, in the order of trace_batch's tuples: (columns, dtype).
+_STORED_FIELDS = ((3, float), (3, float), (3, float), (0, np.int64), (3, float), (0, np.int32), (0, np.int64))
+
+
+def _concatenate(pieces, field):
+    """One field of the stored photons, its ``pieces`` (one per bounce) in one C-ordered array."""
+    columns, dtype = _STORED_FIELDS[field]
+    out = np.empty((sum(len(x) for x in pieces),) + ((columns,) if columns else ()), dtype=dtype)
+    if pieces:
+        np.concatenate(pieces, out=out)
+    return out
+
+
+def trace_batch(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths=None, max_rays=None,
+                stats=None):
+    """Trace one batch of photons to the end of their paths (the lecture's steps, one
+    function each: cast the rays, store at diffuse surfaces, Russian roulette, scatter,
+    compact to the survivors).
+
+    Returns the stored photons' (position, direction, power, photon index, normal,
+    bounces, surface), the number of bounces traced and the number of rays cast (bounces plus the
+    photons that left the scene). The walk stops after ``max_bounces`` bounces, or once it
+    has cast ``max_rays`` rays; ``stats["cut"]`` then counts the photons still in flight.
+    """
+    parts, bounces, rays = _trace(scene, pipeline, origin, direction, power, rng, caustic, max_bounces, paths,
+                                  max_rays, stats)
+    return tuple(_concatenate([p[f] for p in parts], f) for f in range(7)), bounces, rays
 
 
 class _PathRecorder:
@@ -321,11 +374,11 @@ class _PathRecorder:
         self.count, self.scale = count, scale
         self.start, self.end, self.photon = [], [], []
 
-    def record(self, index, origin, direction, hit):
+    def record(self, index, origin, direction, t, hit):
         sel = index < self.count
         if not sel.any():
             return
-        t = np.where(hit.hit[sel], hit.t[sel], self.scale)
+        t = np.where(hit[sel], t[sel], self.scale)
         self.start.append(origin[sel])
         self.end.append(origin[sel] + direction[sel] * t[:, None])
         self.photon.append(index[sel])
@@ -340,6 +393,8 @@ class _PathRecorder:
 def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, record_paths):
     """Emit batches until the map holds ``target`` photons; return (StoredPhotons, bounces,
     rays, paths)."""
+    # One entry per batch: its stored photons (one tuple per bounce, as _trace returns
+    # them), which emitted photon each came from, and the batch's size.
     chunks, emitted, stored, bounces, rays = [], 0, 0, 0, 0
     # Caps on emitted photons and on rays cast: a light that reaches nothing, caustic
     # photons that never land, or a closed mirror box that never absorbs must end in a
@@ -359,21 +414,23 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     while stored < target and emitted < max_emitted and rays < max_rays:
         o, d, pw = emit_photons(scene, pipeline, batch, rng, caustic)
         live = (pw[:, 0] > 0) | (pw[:, 1] > 0) | (pw[:, 2] > 0)
-        if live.all():
-            idx = np.arange(len(o))
-        else:
+        idx = None
+        if not live.all():
             idx = np.flatnonzero(live)
             o, d, pw = o[idx], d[idx], pw[idx]
-        (pos, dirs, pow_, pidx, nrm, bnc, srf), nb, nr = trace_batch(
-            scene, pipeline, o, d, pw, rng, caustic, max_bounces,
-            recorder if (recorder and emitted == 0) else None, max_rays - rays, stats)
+        parts, nb, nr = _trace(scene, pipeline, o, d, pw, rng, caustic, max_bounces,
+                               recorder if (recorder and emitted == 0) else None, max_rays - rays, stats)
         bounces += nb
         rays += nr
-        chunks.append((pos, dirs, pow_, idx[pidx] + emitted, batch, nrm, bnc, srf))
+        # The photon index of field 3 counts the batch's live photons; the map counts every
+        # photon emitted, in all batches.
+        photon = [(p[3] if idx is None else np.take(idx, p[3])) + emitted for p in parts]
+        n_stored = sum(len(p) for p in photon)
+        chunks.append((parts, photon, batch))
         emitted += batch
-        stored += len(pos)
+        stored += n_stored
         if bar is not None:
-            bar.update(min(len(pos), target - bar.n))
+            bar.update(min(n_stored, target - bar.n))
             bar.set_postfix(rays=rays, refresh=False)
         if stored == 0 and emitted >= 100_000:
             break
@@ -405,21 +462,29 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     # map: N_emitted counts the photons emitted up to and including it.
     n_emitted = emitted
     if stored > target:
-        *whole, last = chunks
-        need = target - sum(len(c[0]) for c in whole)
-        photon = last[3]
-        filler = np.partition(photon, need - 1)[need - 1]
-        keep = photon < filler
-        ties = np.flatnonzero(photon == filler)[: need - int(keep.sum())]
+        *whole, (parts, photon, size) = chunks
+        need = target - sum(len(q) for c in whole for q in c[1])
+        every = np.concatenate(photon)
+        filler = np.partition(every, need - 1)[need - 1]
+        keep = every < filler
+        ties = np.flatnonzero(every == filler)[: need - int(keep.sum())]
         keep[ties] = True
-        last = tuple(a[keep] if isinstance(a, np.ndarray) else a for a in last)
-        chunks = whole + [last]
+        # The kept rows of each bounce's part: keep is in the order of the parts.
+        ends = np.cumsum([len(q) for q in photon])
+        cut = [np.flatnonzero(k) for k in np.split(keep, ends[:-1])]
+        parts = [tuple(take_rows(a, c) for a in p) for p, c in zip(parts, cut)]
+        photon = [np.take(q, c) for q, c in zip(photon, cut)]
+        chunks = whole + [(parts, photon, size)]
         n_emitted = int(filler) + 1
+    fields = [_concatenate([p[f] for c in chunks for p in c[0]], f) for f in (0, 1, 2, 4, 5, 6)]
+    position, direction, power, normal, n_bounces, surface = fields
     # Each batch's photons carried Φ / N_batch; the estimator wants Φ / N_emitted.
-    power = np.concatenate([c[2] * (c[4] / n_emitted) for c in chunks])
-    return (StoredPhotons(*(np.concatenate([c[i] for c in chunks]) for i in (0, 1)), power, n_emitted,
-                          *(np.concatenate([c[i] for c in chunks]) for i in (5, 6, 7))),
-            bounces, rays, paths)
+    start = 0
+    for _, photon, size in chunks:
+        end = start + sum(len(q) for q in photon)
+        power[start:end] *= size / n_emitted
+        start = end
+    return StoredPhotons(position, direction, power, n_emitted, normal, n_bounces, surface), bounces, rays, paths
 
 
 def _check_count(value, name):

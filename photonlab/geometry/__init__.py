@@ -14,6 +14,27 @@ import numpy as np
 from .spheres import intersect_spheres
 
 
+def take_rows(a, rows):
+    """``a[rows]`` for an array of shape (n,) or (n, 3), the rows column-major.
+
+    The photon tracer keeps its (n, 3) arrays column by column (``order="F"``): NumPy then
+    runs each operation over three long contiguous columns instead of n rows of three,
+    several times faster. ``np.take`` keeps that layout and is faster than ``a[rows]``.
+
+    Parameters
+    ----------
+    a : ndarray of shape (n,) or (n, 3)
+    rows : ndarray of shape (m,) int
+
+    Returns
+    -------
+    ndarray of shape (m,) or (m, 3)
+    """
+    if a.ndim == 1:
+        return np.take(a, rows)
+    return np.take(a.T, rows, axis=1).T
+
+
 @dataclass
 class Hit:
     """The closest hits of a batch of N rays (entries of missed rays are undefined).
@@ -106,6 +127,35 @@ class SceneGeometry:
         """
         origin = np.asarray(origin, dtype=float)
         direction = np.asarray(direction, dtype=float)
+        t, prim = self.closest_hit(origin, direction, t_max)
+        hit = prim >= 0
+        point = origin + direction * np.where(hit, t, 0.0)[:, None]
+        safe = np.where(hit, prim, 0)
+        if len(self.sphere_radius) == 0:
+            normal = np.take(self.triangle_normal, safe, axis=0)
+        else:
+            normal = np.zeros((len(origin), 3))
+            rows = np.flatnonzero(hit)
+            normal[rows] = self.normal_at(prim[rows], point[rows])
+        material = np.where(hit, np.take(self.material, safe), -1)
+        return Hit(t, prim, point, normal, material)
+
+    def closest_hit(self, origin, direction, t_max=None):
+        """Distance to each ray's closest hit and what it hit, no more: the photon tracer's
+        query, which needs hit points, normals and materials only for the rays that hit.
+
+        Parameters
+        ----------
+        origin, direction : ndarray of shape (N, 3)
+        t_max : ndarray of shape (N,), optional
+
+        Returns
+        -------
+        t : ndarray of shape (N,)
+            ``inf`` where the ray missed.
+        primitive : ndarray of shape (N,) int
+            As :attr:`Hit.primitive`: triangles first, then spheres; ``-1`` for a miss.
+        """
         n = len(origin)
         if self.accelerator is not None:
             t, prim = self.accelerator.intersect(origin, direction, t_max)
@@ -118,21 +168,32 @@ class SceneGeometry:
             closer = ts < t
             t = np.where(closer, ts, t)
             prim = np.where(closer, si + self.n_triangles, prim)
-        hit = prim >= 0
-        point = origin + direction * np.where(hit, t, 0.0)[:, None]
-        safe = np.where(hit, prim, 0)
+        return t, prim
+
+    def normal_at(self, primitive, point):
+        """The geometric unit normals (as :attr:`Hit.normal`) at points on primitives.
+
+        Parameters
+        ----------
+        primitive : ndarray of shape (N,) int
+            Primitives hit, every one ``>= 0``.
+        point : ndarray of shape (N, 3)
+            The hit points.
+
+        Returns
+        -------
+        ndarray of shape (N, 3)
+            Column-major, as the tracer keeps its arrays (see :func:`take_rows`).
+        """
         if len(self.sphere_radius) == 0:
-            normal = self.triangle_normal[safe]
-        else:
-            normal = np.zeros((n, 3))
-            is_tri = hit & (prim < self.n_triangles)
-            normal[is_tri] = self.triangle_normal[prim[is_tri]]
-            is_sph = hit & ~is_tri
-            if is_sph.any():
-                s = prim[is_sph] - self.n_triangles
-                normal[is_sph] = (point[is_sph] - self.sphere_center[s]) / self.sphere_radius[s, None]
-        material = np.where(hit, self.material[safe], -1)
-        return Hit(t, prim, point, normal, material)
+            return take_rows(self.triangle_normal, primitive)
+        sphere = primitive >= self.n_triangles
+        normal = take_rows(self.triangle_normal, np.where(sphere, 0, primitive))
+        if sphere.any():
+            rows = np.flatnonzero(sphere)
+            s = np.take(primitive, rows) - self.n_triangles
+            normal[rows] = (take_rows(point, rows) - take_rows(self.sphere_center, s)) / self.sphere_radius[s, None]
+        return normal
 
     def occluded(self, origin, direction, t_max):
         """Whether each ray meets any surface before ``t_max``: the shadow-ray query.
@@ -192,8 +253,10 @@ class SceneGeometry:
         offset = (d * side)[:, None] * normal
         moved = point + offset
         # One ULP further from the surface per coordinate, so rounding the sum above
-        # towards the surface cannot undo it.
-        away = np.where(offset > 0, np.inf, np.where(offset < 0, -np.inf, moved))
+        # towards the surface cannot undo it: towards a target beyond `moved` on the side of
+        # `offset`, `moved` itself where the offset is 0 (arithmetic, since np.where's
+        # unpredictable branches cost as much as the rest of this function).
+        away = moved + np.sign(offset) * (np.abs(moved) + 1.0)
         return np.nextafter(moved, away)
 
 
