@@ -346,8 +346,17 @@ def _concatenate(pieces, field):
     """One field of the stored photons, its ``pieces`` (one per bounce) in one C-ordered array."""
     columns, dtype = _STORED_FIELDS[field]
     out = np.empty((sum(len(x) for x in pieces),) + ((columns,) if columns else ()), dtype=dtype)
-    if pieces:
-        np.concatenate(pieces, out=out)
+    start = 0
+    for x in pieces:
+        end = start + len(x)
+        if columns:
+            # Column by column: NumPy copies a column-major (n, 3) array into a C-ordered
+            # one four times slower as a whole.
+            for c in range(columns):
+                out[start:end, c] = x[:, c]
+        else:
+            out[start:end] = x
+        start = end
     return out
 
 

@@ -73,16 +73,21 @@ def sample_brdf(direction, normal, diffuse, specular, weights, exponent, rng):
             lobe = to_world(phong_lobe(u[s, 1], u[s, 2], e), mirror)
             spec_dir = np.where(glossy[:, None], lobe, mirror)
         out[s] = spec_dir
+        chosen = np.where(is_specular[:, None], specular, diffuse)
+        p_choice = np.where(is_specular, w2, w1) / (w1 + w2)
+    else:
+        # Every photon took the diffuse component (as everywhere in a diffuse scene).
+        chosen, p_choice = diffuse, w1 / (w1 + w2)
 
     total = diffuse + specular
-    chosen = np.where(is_specular[:, None], specular, diffuse)
-    p_choice = np.where(is_specular, w2, w1) / (w1 + w2)
     with np.errstate(divide="ignore", invalid="ignore"):
         power_scale = np.where(total > 0, chosen / total, 0.0) / p_choice[:, None]
-    # A lobe sample below the surface leaves no reflected photon.
+    # A lobe sample below the surface leaves no reflected photon; nor does a component of
+    # weight or albedo 0 (its 0/0 or x/0 above).
     below = np.einsum("ij,ij->i", out, normal) <= 0
     power_scale[below] = 0.0
-    return out, np.nan_to_num(power_scale, nan=0.0, posinf=0.0), is_specular
+    power_scale[~np.isfinite(power_scale)] = 0.0
+    return out, power_scale, is_specular
 
 
 def sample_brdf_pdf(out, direction, normal, weights, exponent):

@@ -60,8 +60,10 @@ def russian_roulette(reflectance, transmittance, xi):
     reflect = xi < p_reflect
     transmit = ~reflect & (xi < p_reflect + p_transmit)
     event = reflect * REFLECT + transmit * TRANSMIT
-    power_scale = np.zeros_like(reflectance)
-    np.divide(reflectance, p_reflect[:, None], out=power_scale, where=reflect[:, None])
-    if transmit.any():
-        np.divide(transmittance, p_transmit[:, None], out=power_scale, where=transmit[:, None])
+    # The survivor's R (or T) over the probability of its event. An absorbed photon's
+    # probability counts as infinite, so that its factor is 0. (Choosing the divisor per
+    # photon is several times faster than a masked division of the (N, 3) arrays.)
+    p_event = np.where(reflect, p_reflect, np.where(transmit, p_transmit, np.inf))
+    chosen = np.where(transmit[:, None], transmittance, reflectance) if transmit.any() else reflectance
+    power_scale = chosen / p_event[:, None]
     return event, power_scale

@@ -53,7 +53,13 @@ def to_world(local, normal):
     ndarray of shape (N, 3)
     """
     t, b = orthonormal_basis(normal)
-    return local[:, :1] * t + local[:, 1:2] * b + local[:, 2:3] * normal
+    x, y, z = local[:, 0], local[:, 1], local[:, 2]
+    # x·t + y·b + z·n, one world coordinate at a time: NumPy is slow on the rows of three of
+    # a broadcast x[:, None] * t.
+    world = np.empty_like(t)
+    for i in range(3):
+        world[:, i] = x * t[:, i] + y * b[:, i] + z * normal[:, i]
+    return world
 
 
 def cosine_hemisphere(u, v):
@@ -74,9 +80,13 @@ def cosine_hemisphere(u, v):
     """
     phi = 2.0 * np.pi * v
     s = np.sqrt(u)
+    cos_phi = np.cos(phi)
+    # sin φ = ±√((1 − cos φ)(1 + cos φ)), positive for φ < π: a square root costs a tenth of
+    # NumPy's float64 sine. The factored form keeps full precision near cos φ = ±1.
+    sin_phi = np.copysign(np.sqrt((1.0 - cos_phi) * (1.0 + cos_phi)), np.pi - phi)
     d = np.empty((len(u), 3))
-    d[:, 0] = np.cos(phi) * s
-    d[:, 1] = np.sin(phi) * s
+    d[:, 0] = cos_phi * s
+    d[:, 1] = sin_phi * s
     d[:, 2] = np.sqrt(1.0 - u)
     return d
 
