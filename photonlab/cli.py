@@ -116,10 +116,12 @@ def scene_options(args):
 
 def warn_unused(args, scene_name):
     """Warn about scene options (``--time``...) given for a scene that takes none."""
+    given = [f"--{k}" for k in ("time", "date", "latitude") if getattr(args, k, None) is not None]
+    if not given:
+        return  # without importing the generators, which import every procedural scene
     from .scenes.generators import GENERATED
 
-    given = [f"--{k}" for k in ("time", "date", "latitude") if getattr(args, k, None) is not None]
-    if given and scene_name not in GENERATED:
+    if scene_name not in GENERATED:
         warnings.warn(f"{', '.join(given)} ignored: only the sunlit generated scenes (mies, matterhorn) take "
                       f"it, and {scene_name!r} is not one of them", UserWarning, stacklevel=2)
 

@@ -19,6 +19,7 @@ every photon's power is rescaled to ``Φ / N_emitted`` for that pass's emitted c
 
 from __future__ import annotations
 
+import time
 import warnings
 from dataclasses import dataclass, field
 
@@ -137,7 +138,10 @@ def emit_photons(scene, pipeline, n, rng, aimed):
         else:
             o, d, pw = light.emit(int(n_l), rng, pipeline, scene, geom)
         # Multinomial light choice: each photon stands for Φ_l / (N p_l), not Φ_l / n_l.
-        parts.append((o, d, pw * (n_l / (n * p_l))))
+        factor = n_l / (n * p_l)
+        parts.append((o, d, pw if factor == 1 else pw * factor))
+    if len(parts) == 1:
+        return parts[0]
     return tuple(np.concatenate([p[i] for p in parts]) for i in range(3))
 
 
@@ -214,9 +218,10 @@ def _store(pipeline, geom, materials, batch, caustic, stored_photons):
 def _roulette(pipeline, materials, batch, rng, caustic, any_specular, any_dielectric):
     """Russian roulette (stage ``roulette``): one uniform number per photon picks absorb,
     reflect or transmit, with the Fresnel reflectance (stage ``fresnel``) at glass. Returns
-    the batch compacted to the photons that go on, with their ``event`` and power ``scale``."""
+    the batch compacted to the photons that go on, their power scaled for the event, with
+    ``event`` (at glass) and which photons are at glass."""
     a_d, material = batch.a_d, batch.material
-    a_s = take_rows(materials.specular, material) if any_specular else np.zeros_like(a_d)
+    a_s = _specular_albedo(materials, material, a_d, any_specular)
     reflectance = a_d + a_s
     transmittance = np.zeros_like(reflectance)
     glass = np.take(materials.ior, material) > 0 if any_dielectric else None
@@ -227,11 +232,14 @@ def _roulette(pipeline, materials, batch, rng, caustic, any_specular, any_dielec
         reflectance[g] = f[:, None]
         transmittance[g] = 1.0 - f[:, None]
 
-    batch.event, batch.scale = pipeline.roulette(reflectance, transmittance, rng.random(len(batch)))
-    batch.a_s, batch.glass = a_s, glass
-    # What the next steps no longer need is not carried through the compaction below.
+    event, scale = pipeline.roulette(reflectance, transmittance, rng.random(len(batch)))
+    batch.power = batch.power * scale
+    # What the next steps need is carried through the compaction below, no more: the event
+    # only at glass, the specular albedo looked up again for the survivors.
+    batch.glass = glass if glass is not None and glass.any() else None
+    batch.event = event if batch.glass is not None else None
     batch.primitive = batch.normal = batch.cos = None
-    live = batch.event != 0
+    live = event != 0
     if caustic:
         # Only L S+ paths can still become caustic photons: at a purely diffuse surface
         # (the only place a photon can be stored before any diffuse bounce) they end.
@@ -239,26 +247,33 @@ def _roulette(pipeline, materials, batch, rng, caustic, any_specular, any_dielec
     return batch if live.all() else batch.take(np.flatnonzero(live))
 
 
-def _scatter(pipeline, materials, batch, rng):
+def _specular_albedo(materials, material, a_d, any_specular):
+    """A_s of each photon's material (zeros, without a lookup, in a scene with no specular
+    surface)."""
+    return take_rows(materials.specular, material) if any_specular else np.zeros_like(a_d)
+
+
+def _scatter(pipeline, materials, batch, rng, any_specular):
     """BRDF sampling (stage ``brdf``) for reflected photons, the mirror direction
     (``reflect``) or refraction (``refract``) at glass. Returns the new directions, the
-    power scale and which bounces were specular; a refracted photon's ``medium`` changes."""
-    direction, facing, material, glass, scale = batch.direction, batch.facing, batch.material, batch.glass, batch.scale
-    if glass is None or not glass.any():
-        new_dir, s_r, specular = pipeline.brdf(direction, facing, batch.a_d, batch.a_s,
-                                               take_rows(materials.weights, material),
-                                               np.take(materials.exponent, material), rng)
-        return new_dir, scale * s_r, specular
+    BRDF's power scale (1 at glass) and which bounces were specular; a refracted photon's
+    ``medium`` changes."""
+    direction, facing, material, glass = batch.direction, batch.facing, batch.material, batch.glass
+    if glass is None:
+        return pipeline.brdf(direction, facing, batch.a_d, _specular_albedo(materials, material, batch.a_d, any_specular),
+                             take_rows(materials.weights, material), np.take(materials.exponent, material), rng)
     new_dir = np.empty_like(direction)
+    scale = np.ones_like(direction)
     specular = np.ones(len(batch), dtype=bool)
     r = np.flatnonzero(~glass)
     if len(r):
         m_r = np.take(material, r)
-        d_r, s_r, spec_r = pipeline.brdf(take_rows(direction, r), take_rows(facing, r), take_rows(batch.a_d, r),
-                                         take_rows(batch.a_s, r), take_rows(materials.weights, m_r),
-                                         np.take(materials.exponent, m_r), rng)
+        a_d = take_rows(batch.a_d, r)
+        d_r, s_r, spec_r = pipeline.brdf(take_rows(direction, r), take_rows(facing, r), a_d,
+                                         _specular_albedo(materials, m_r, a_d, any_specular),
+                                         take_rows(materials.weights, m_r), np.take(materials.exponent, m_r), rng)
         new_dir[r] = d_r
-        scale[r] *= s_r
+        scale[r] = s_r
         specular[r] = spec_r
     m = np.flatnonzero(glass & (batch.event == REFLECT))
     if len(m):
@@ -274,8 +289,8 @@ def _scatter(pipeline, materials, batch, rng):
 
 
 def _survivors(geom, batch, new_dir, scale, specular, caustic):
-    """The survivors' power is scaled, the batch shrinks to them, and they leave their
-    surface along ``new_dir``: the batch of the next bounce."""
+    """The survivors' power is scaled by the BRDF's ``scale``, the batch shrinks to them, and
+    they leave their surface along ``new_dir``: the batch of the next bounce."""
     next_batch = _Batch(origin=batch.point, direction=new_dir, power=batch.power * scale, index=batch.index,
                         spec_b=batch.spec_b + specular, diff_b=batch.diff_b + ~specular, medium=batch.medium,
                         facing=batch.facing)
@@ -329,7 +344,7 @@ def _trace(scene, pipeline, origin, direction, power, rng, caustic, max_bounces,
         if len(batch) == 0:
             break  # none left in flight
         # "Photon scattering", "Sampling a BRDF": the direction the photon goes on in.
-        new_dir, scale, specular = _scatter(pipeline, mats, batch, rng)
+        new_dir, scale, specular = _scatter(pipeline, mats, batch, rng, any_specular)
         # The survivors carry their scaled power into the next bounce.
         batch = _survivors(geom, batch, new_dir, scale, specular, caustic)
 
@@ -399,6 +414,37 @@ class _PathRecorder:
                 "photon": np.concatenate(self.photon)}
 
 
+class _ProgressBar:
+    """A pass's progress bar (stored photons, rays cast), shown once the pass has run for
+    ``DELAY`` seconds: a map that takes less gets none, nor pays for importing tqdm (about a
+    fifth of a second, as long as tracing 100 000 photons)."""
+
+    DELAY = 1.0
+
+    def __init__(self, total, desc):
+        self.total, self.desc = total, desc
+        self.start = time.perf_counter()
+        self.done = 0
+        self.bar = None
+
+    def update(self, stored, rays):
+        step = min(stored, self.total - self.done)
+        self.done += step
+        if self.bar is None:
+            if time.perf_counter() - self.start < self.DELAY:
+                return
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(total=self.total, initial=self.done, unit="photon", desc=self.desc, leave=False)
+        else:
+            self.bar.update(step)
+        self.bar.set_postfix(rays=rays, refresh=False)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
 def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, record_paths):
     """Emit batches until the map holds ``target`` photons; return (StoredPhotons, bounces,
     rays, paths)."""
@@ -414,12 +460,7 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     stats = {"cut": 0}
     batch = int(min(max(target, 1000), 50_000))
     recorder = _PathRecorder(record_paths, scene.scale) if record_paths else None
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=target, unit="photon", desc=f"{'caustic' if caustic else 'global'} map",
-                   leave=False)
+    bar = _ProgressBar(target, f"{'caustic' if caustic else 'global'} map") if progress else None
     while stored < target and emitted < max_emitted and rays < max_rays:
         o, d, pw = emit_photons(scene, pipeline, batch, rng, caustic)
         live = (pw[:, 0] > 0) | (pw[:, 1] > 0) | (pw[:, 2] > 0)
@@ -439,8 +480,7 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
         emitted += batch
         stored += n_stored
         if bar is not None:
-            bar.update(min(n_stored, target - bar.n))
-            bar.set_postfix(rays=rays, refresh=False)
+            bar.update(n_stored, rays)
         if stored == 0 and emitted >= 100_000:
             break
         rate = max(stored / emitted, 1e-6)

@@ -47,7 +47,8 @@ def load_scene(scene, **options):
     text = str(scene)
     if text in builtin_scenes():
         source = resources.files(__package__).joinpath(_DATA, text + ".json")
-        return parse_scene(json.loads(source.read_text()), origin=f"built-in scene {text!r}")
+        # The built-in files pass the schema (tests/test_fuzz_inputs.py checks them).
+        return parse_scene(json.loads(source.read_text()), origin=f"built-in scene {text!r}", check_schema=False)
     path = Path(text)
     if not path.exists():
         # Imported only here: the generators import the procedural scenes' modules.

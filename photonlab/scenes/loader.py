@@ -409,7 +409,7 @@ def _mesh_arrays(r, spec, where, base):
     return vertices[faces]
 
 
-def parse_scene(data, origin="scene", base=None):
+def parse_scene(data, origin="scene", base=None, check_schema=True):
     """Validate a scene's JSON tree and build its :class:`Scene`.
 
     Parameters
@@ -420,11 +420,16 @@ def parse_scene(data, origin="scene", base=None):
         How to name the scene in error messages.
     base : Path, optional
         The folder that relative mesh file paths are read from.
+    check_schema : bool
+        Check the tree against :func:`scene_schema` first. Only trees known to pass may skip
+        it (the built-in scenes, which the tests check): jsonschema takes longer to import
+        than a small photon map takes to trace.
     """
     r = _Reader(origin)
     if not isinstance(data, dict):
         r.fail("top level", f"expected a JSON object, got {_show(data)}")
-    validate_scene_json(data, origin)
+    if check_schema:
+        validate_scene_json(data, origin)
     name = r.text(data.get("name", "scene"), "name")
 
     mat_specs = r.get(data, "materials", "")

@@ -18,8 +18,8 @@ divide by it. The sun's direction is fixed (a Dirac delta), so it has none.
 
 import numpy as np
 
-from .sampling import (cosine_hemisphere, cosine_hemisphere_pdf, rejection_sphere, rejection_sphere_pdf, to_world,
-                       uniform_cone, uniform_cone_pdf)
+from .sampling import (cosine_hemisphere, cosine_hemisphere_pdf, orthonormal_basis, rejection_sphere,
+                       rejection_sphere_pdf, to_world, uniform_cone, uniform_cone_pdf)
 
 
 def _unit(v):
@@ -103,11 +103,14 @@ def square_emission(corner, edge_u, edge_v, flux, n, rng):
     origin, direction, power : ndarray of shape (n, 3)
     """
     st = rng.random((n, 2))
-    origin = corner + st[:, :1] * edge_u + st[:, 1:] * edge_v
-    normal = np.cross(edge_u, edge_v)
-    normal = np.broadcast_to(normal / np.linalg.norm(normal), (n, 3))
+    # (s, t) @ (edge_u, edge_v): one matrix product for all the photons' positions.
+    origin = corner + st @ np.array([edge_u, edge_v], dtype=float)
+    normal = _unit(np.cross(edge_u, edge_v))
     uv = rng.random((n, 2))
-    direction = to_world(cosine_hemisphere(uv[:, 0], uv[:, 1]), normal)
+    # The light's frame (tangent, bitangent, normal) is the same for every photon: to_world
+    # as one matrix product.
+    tangent, bitangent = orthonormal_basis(normal[None])
+    direction = cosine_hemisphere(uv[:, 0], uv[:, 1]) @ np.array([tangent[0], bitangent[0], normal])
     return origin, direction, photon_power(flux, n)
 
 
