@@ -42,13 +42,12 @@ def intersect_spheres(origin, direction, center, radius, t_min=0.0):
         c = np.einsum("ij,ij->i", oc, oc) - radius[s] ** 2
         disc = b * b - a * c
         hit = disc >= 0
-        q = -(b + np.copysign(np.sqrt(np.where(hit, disc, 0.0)), b))
+        q = -(b + np.copysign(np.sqrt(np.maximum(disc, 0.0)), b))
         with np.errstate(divide="ignore", invalid="ignore"):
             t0, t1 = q / a, c / q
         t_near, t_far = np.minimum(t0, t1), np.maximum(t0, t1)
         t = np.where(t_near > t_min, t_near, t_far)
         t = np.where(hit & (t > t_min), t, np.inf)
-        closer = t < best_t
-        best_t = np.where(closer, t, best_t)
-        best_i = np.where(closer, s, best_i)
+        best_i = np.where(t < best_t, s, best_i)
+        best_t = np.minimum(t, best_t)
     return best_t, best_i

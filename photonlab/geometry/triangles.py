@@ -97,7 +97,7 @@ def check_triangles(v0, v1, v2):
     return tuple(out)
 
 
-def check_rays(origin, direction, t_max=None):
+def check_rays(origin, direction, t_max=None, order="C"):
     """Validate and convert a batch of rays.
 
     Parameters
@@ -107,14 +107,17 @@ def check_rays(origin, direction, t_max=None):
     t_max : None, float or array_like, shape (N,)
         Upper limit of ``t`` for each ray; ``None`` means no limit, a float is the limit
         of every ray. NaN limits are treated as "hit nothing".
+    order : {"C", "K"}
+        The layout of the arrays returned: C-contiguous, or (``"K"``) as given, for a caller
+        that reads them column by column (the tracer's are column-major).
 
     Returns
     -------
-    origin, direction : ndarray, shape (N, 3), float64, C-contiguous
+    origin, direction : ndarray, shape (N, 3), float64, C-contiguous for ``order="C"``
     t_max : ndarray, shape (N,), float64 (``inf`` where there is no limit)
     """
-    o = np.ascontiguousarray(origin, dtype=np.float64)
-    d = np.ascontiguousarray(direction, dtype=np.float64)
+    o = np.asarray(origin, dtype=np.float64, order=order)
+    d = np.asarray(direction, dtype=np.float64, order=order)
     if o.ndim != 2 or o.shape[1] != 3:
         raise ValueError(f"origin must have shape (N, 3), got {o.shape}")
     if d.shape != o.shape:
@@ -266,7 +269,7 @@ class TriangleSet:
         index : ndarray, shape (N,), int64
             Index of the triangle hit, ``-1`` where the ray hits nothing.
         """
-        o, d, tm = check_rays(origin, direction, t_max)
+        o, d, tm = check_rays(origin, direction, t_max, order="K")
         n = len(o)
         t_best = np.full(n, np.inf)
         i_best = np.full(n, -1, dtype=np.int64)
@@ -303,7 +306,11 @@ class TriangleSet:
         nt = m_o.shape[2]
         n = len(o)
         c = min(chunk, n)
-        o1 = np.ones((c, 4))
+        # [o, 1] for every ray, filled column by column: as fast for a column-major o.
+        o1 = np.empty((n, 4))
+        for k in range(3):
+            o1[:, k] = o[:, k]
+        o1[:, 3] = 1.0
         po = np.empty((3, c, nt))
         pd = np.empty((3, c, nt))
         t = np.empty((c, nt))
@@ -316,10 +323,9 @@ class TriangleSet:
             e = min(n, s + c)
             m = e - s
             if m < c:  # the last, shorter chunk: views of the buffers
-                o1, po, pd, t, ok, tmp, rows = o1[:m], po[:, :m], pd[:, :m], t[:m], ok[:m], tmp[:m], rows[:m]
+                po, pd, t, ok, tmp, rows = po[:, :m], pd[:, :m], t[:m], ok[:m], tmp[:m], rows[:m]
                 c = m
-            o1[:, :3] = o[s:e]
-            np.matmul(o1, m_o, out=po)
+            np.matmul(o1[s:e], m_o, out=po)
             np.matmul(d[s:e], m_d, out=pd)
             # Rays parallel to a plane give Nd = 0 and t = ±inf or NaN: every comparison
             # below is then False (or the t = inf "hit" equals the miss value), so they need
