@@ -188,7 +188,10 @@ class SceneGeometry:
         if len(self.sphere_radius) == 0:
             return take_rows(self.triangle_normal, primitive)
         sphere = primitive >= self.n_triangles
-        normal = take_rows(self.triangle_normal, np.where(sphere, 0, primitive))
+        if self.n_triangles:
+            normal = take_rows(self.triangle_normal, np.where(sphere, 0, primitive))
+        else:
+            normal = np.empty((len(primitive), 3), order="F")
         if sphere.any():
             rows = np.flatnonzero(sphere)
             s = np.take(primitive, rows) - self.n_triangles
