@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import OptionError
-from .geometry import scene_geometry, take_rows
+from .geometry import put_rows, scene_geometry, take_rows
 from .pipeline import Pipeline
 from .stages.media import AIR, glass_crossing
 from .stages.roulette import REFLECT, TRANSMIT
@@ -272,17 +272,18 @@ def _scatter(pipeline, materials, batch, rng, any_specular):
         d_r, s_r, spec_r = pipeline.brdf(take_rows(direction, r), take_rows(facing, r), a_d,
                                          _specular_albedo(materials, m_r, a_d, any_specular),
                                          take_rows(materials.weights, m_r), np.take(materials.exponent, m_r), rng)
-        new_dir[r] = d_r
-        scale[r] = s_r
+        put_rows(new_dir, r, d_r)
+        put_rows(scale, r, s_r)
         specular[r] = spec_r
     m = np.flatnonzero(glass & (batch.event == REFLECT))
     if len(m):
-        new_dir[m] = pipeline.reflect(take_rows(direction, m), take_rows(facing, m))
+        put_rows(new_dir, m, pipeline.reflect(take_rows(direction, m), take_rows(facing, m)))
     t = np.flatnonzero(glass & (batch.event == TRANSMIT))
     if len(t):
         medium_t = np.take(batch.medium, t)
         eta, after = glass_crossing(medium_t, np.take(material, t), materials.ior)
-        new_dir[t], total = pipeline.refract(take_rows(direction, t), take_rows(facing, t), eta)
+        d_t, total = pipeline.refract(take_rows(direction, t), take_rows(facing, t), eta)
+        put_rows(new_dir, t, d_t)
         # A photon sent on by total internal reflection stays where it was.
         batch.medium[t] = np.where(total, medium_t, after)
     return new_dir, scale, specular

@@ -35,6 +35,22 @@ def take_rows(a, rows):
     return a.T.take(rows, axis=1).T
 
 
+def put_rows(a, rows, values):
+    """``a[rows] = values`` for arrays of shape (n, 3), one column at a time (twice as fast
+    as NumPy's assignment of rows of three).
+
+    Parameters
+    ----------
+    a : ndarray of shape (n, 3)
+        Written in place.
+    rows : ndarray of shape (m,) int
+    values : ndarray of shape (m, 3)
+    """
+    for k in range(a.shape[1]):
+        column = a[:, k]
+        column[rows] = values[:, k]
+
+
 @dataclass
 class Hit:
     """The closest hits of a batch of N rays (entries of missed rays are undefined).
@@ -195,7 +211,8 @@ class SceneGeometry:
         if sphere.any():
             rows = np.flatnonzero(sphere)
             s = np.take(primitive, rows) - self.n_triangles
-            normal[rows] = (take_rows(point, rows) - take_rows(self.sphere_center, s)) / self.sphere_radius[s, None]
+            put_rows(normal, rows, (take_rows(point, rows) - take_rows(self.sphere_center, s))
+                     / self.sphere_radius[s, None])
         return normal
 
     def occluded(self, origin, direction, t_max):
