@@ -514,16 +514,20 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     if stored > target:
         *whole, (parts, photon, size) = chunks
         need = target - sum(len(q) for c in whole for q in c[1])
-        every = np.concatenate(photon)
-        filler = np.partition(every, need - 1)[need - 1]
-        keep = every < filler
-        ties = np.flatnonzero(every == filler)[: need - int(keep.sum())]
-        keep[ties] = True
-        # The kept rows of each bounce's part: keep is in the order of the parts.
-        ends = np.cumsum([len(q) for q in photon])
-        cut = [np.flatnonzero(k) for k in np.split(keep, ends[:-1])]
-        parts = [tuple(take_rows(a, c) for a in p) for p, c in zip(parts, cut)]
-        photon = [np.take(q, c) for q, c in zip(photon, cut)]
+        filler = np.partition(np.concatenate(photon), need - 1)[need - 1]
+        # Each bounce's part holds its photons in the order they were emitted (compaction
+        # keeps the order) and at most one row of each, so the photons emitted before the
+        # filler are the start of every part; the filler's own rows are kept in bounce order
+        # until the map is full. The parts are cut by slicing, with no copy.
+        below = [int(np.searchsorted(q, filler)) for q in photon]
+        ties = need - sum(below)
+        lengths = []
+        for q, b in zip(photon, below):
+            tie = int(ties > 0 and b < len(q) and q[b] == filler)
+            ties -= tie
+            lengths.append(b + tie)
+        parts = [tuple(a[:k] for a in p) for p, k in zip(parts, lengths)]
+        photon = [q[:k] for q, k in zip(photon, lengths)]
         chunks = whole + [(parts, photon, size)]
         n_emitted = int(filler) + 1
     fields = [_concatenate([p[f] for c in chunks for p in c[0]], f) for f in (0, 1, 2, 4, 5, 6)]

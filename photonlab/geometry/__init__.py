@@ -302,7 +302,7 @@ def next_float(x, step):
     -------
     ndarray of shape (N,)
     """
-    away_from_zero = step * (1.0 - 2.0 * np.signbit(x))
+    away_from_zero = np.sign(step * x)
     out = (x.view(np.int64) + away_from_zero.astype(np.int64)).view(np.float64)
     # 0 and -0 move to the smallest subnormal on the side of the step.
     zero = x == 0
