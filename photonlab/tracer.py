@@ -222,7 +222,8 @@ def _roulette(pipeline, materials, batch, rng, caustic, any_specular, any_dielec
     ``event`` (at glass) and which photons are at glass."""
     a_d, material = batch.a_d, batch.material
     a_s = _specular_albedo(materials, material, a_d, any_specular)
-    reflectance = a_d + a_s
+    # R = A_d + A_s: A_d itself where nothing is specular (glass rows are written below).
+    reflectance = a_d + a_s if any_specular or any_dielectric else a_d
     transmittance = np.zeros_like(reflectance)
     glass = np.take(materials.ior, material) > 0 if any_dielectric else None
     if glass is not None and glass.any():
@@ -260,8 +261,9 @@ def _scatter(pipeline, materials, batch, rng, any_specular):
     ``medium`` changes."""
     direction, facing, material, glass = batch.direction, batch.facing, batch.material, batch.glass
     if glass is None:
-        return pipeline.brdf(direction, facing, batch.a_d, _specular_albedo(materials, material, batch.a_d, any_specular),
-                             take_rows(materials.weights, material), np.take(materials.exponent, material), rng)
+        a_s = _specular_albedo(materials, material, batch.a_d, any_specular)
+        return pipeline.brdf(direction, facing, batch.a_d, a_s, take_rows(materials.weights, material),
+                             np.take(materials.exponent, material), rng)
     new_dir = np.empty_like(direction)
     scale = np.ones_like(direction)
     specular = np.ones(len(batch), dtype=bool)
@@ -417,8 +419,8 @@ class _PathRecorder:
 
 class _ProgressBar:
     """A pass's progress bar (stored photons, rays cast), shown once the pass has run for
-    ``DELAY`` seconds: a map that takes less gets none, nor pays for importing tqdm (about a
-    fifth of a second, as long as tracing 100 000 photons)."""
+    ``DELAY`` seconds: a map that takes less gets none, and does not pay for importing tqdm
+    (a fifth of a second, as long as tracing the Box's 200 000 photons takes)."""
 
     DELAY = 1.0
 
