@@ -288,7 +288,7 @@ def next_float(x, step):
     The bits of a float read as an integer count its ULPs away from zero, so adding ±1 to
     them gives a neighbour: +1 moves away from zero, -1 towards it (pbrt-v4's
     ``NextFloatUp`` and ``NextFloatDown``). Only a zero needs care: its neighbours lie
-    across the sign. Ten times faster than ``np.nextafter``, which NumPy runs through the
+    across the sign. Several times faster than ``np.nextafter``, which NumPy runs through the
     C library one number at a time.
 
     Parameters
