@@ -14,6 +14,43 @@ import numpy as np
 from .spheres import intersect_spheres
 
 
+def take_rows(a, rows):
+    """``a[rows]`` for an array of shape (n,) or (n, 3), the rows column-major.
+
+    The photon tracer keeps its (n, 3) arrays column by column (``order="F"``): NumPy then
+    runs each operation over three long contiguous columns instead of n rows of three,
+    several times faster. ``np.take`` keeps that layout and is faster than ``a[rows]``.
+
+    Parameters
+    ----------
+    a : ndarray of shape (n,) or (n, 3)
+    rows : ndarray of shape (m,) int
+
+    Returns
+    -------
+    ndarray of shape (m,) or (m, 3)
+    """
+    if a.ndim == 1:
+        return a.take(rows)
+    return a.T.take(rows, axis=1).T
+
+
+def put_rows(a, rows, values):
+    """``a[rows] = values`` for arrays of shape (n, 3), one column at a time (twice as fast
+    as NumPy's assignment of rows of three).
+
+    Parameters
+    ----------
+    a : ndarray of shape (n, 3)
+        Written in place.
+    rows : ndarray of shape (m,) int
+    values : ndarray of shape (m, 3)
+    """
+    for k in range(a.shape[1]):
+        column = a[:, k]
+        column[rows] = values[:, k]
+
+
 @dataclass
 class Hit:
     """The closest hits of a batch of N rays (entries of missed rays are undefined).
@@ -106,6 +143,35 @@ class SceneGeometry:
         """
         origin = np.asarray(origin, dtype=float)
         direction = np.asarray(direction, dtype=float)
+        t, prim = self.closest_hit(origin, direction, t_max)
+        hit = prim >= 0
+        point = origin + direction * np.where(hit, t, 0.0)[:, None]
+        safe = np.where(hit, prim, 0)
+        if len(self.sphere_radius) == 0:
+            normal = np.take(self.triangle_normal, safe, axis=0)
+        else:
+            normal = np.zeros((len(origin), 3))
+            rows = np.flatnonzero(hit)
+            normal[rows] = self.normal_at(prim[rows], point[rows])
+        material = np.where(hit, np.take(self.material, safe), -1)
+        return Hit(t, prim, point, normal, material)
+
+    def closest_hit(self, origin, direction, t_max=None):
+        """Distance to each ray's closest hit and what it hit, no more: the photon tracer's
+        query, which needs hit points, normals and materials only for the rays that hit.
+
+        Parameters
+        ----------
+        origin, direction : ndarray of shape (N, 3)
+        t_max : ndarray of shape (N,), optional
+
+        Returns
+        -------
+        t : ndarray of shape (N,)
+            ``inf`` where the ray missed.
+        primitive : ndarray of shape (N,) int
+            As :attr:`Hit.primitive`: triangles first, then spheres; ``-1`` for a miss.
+        """
         n = len(origin)
         if self.accelerator is not None:
             t, prim = self.accelerator.intersect(origin, direction, t_max)
@@ -118,21 +184,36 @@ class SceneGeometry:
             closer = ts < t
             t = np.where(closer, ts, t)
             prim = np.where(closer, si + self.n_triangles, prim)
-        hit = prim >= 0
-        point = origin + direction * np.where(hit, t, 0.0)[:, None]
-        safe = np.where(hit, prim, 0)
+        return t, prim
+
+    def normal_at(self, primitive, point):
+        """The geometric unit normals (as :attr:`Hit.normal`) at points on primitives.
+
+        Parameters
+        ----------
+        primitive : ndarray of shape (N,) int
+            Primitives hit, every one ``>= 0``.
+        point : ndarray of shape (N, 3)
+            The hit points.
+
+        Returns
+        -------
+        ndarray of shape (N, 3)
+            Column-major, as the tracer keeps its arrays (see :func:`take_rows`).
+        """
         if len(self.sphere_radius) == 0:
-            normal = self.triangle_normal[safe]
+            return take_rows(self.triangle_normal, primitive)
+        sphere = primitive >= self.n_triangles
+        if self.n_triangles:
+            normal = take_rows(self.triangle_normal, np.where(sphere, 0, primitive))
         else:
-            normal = np.zeros((n, 3))
-            is_tri = hit & (prim < self.n_triangles)
-            normal[is_tri] = self.triangle_normal[prim[is_tri]]
-            is_sph = hit & ~is_tri
-            if is_sph.any():
-                s = prim[is_sph] - self.n_triangles
-                normal[is_sph] = (point[is_sph] - self.sphere_center[s]) / self.sphere_radius[s, None]
-        material = np.where(hit, self.material[safe], -1)
-        return Hit(t, prim, point, normal, material)
+            normal = np.empty((len(primitive), 3), order="F")
+        if sphere.any():
+            rows = np.flatnonzero(sphere)
+            s = np.take(primitive, rows) - self.n_triangles
+            put_rows(normal, rows, (take_rows(point, rows) - take_rows(self.sphere_center, s))
+                     / self.sphere_radius[s, None])
+        return normal
 
     def occluded(self, origin, direction, t_max):
         """Whether each ray meets any surface before ``t_max``: the shadow-ray query.
@@ -187,14 +268,47 @@ class SceneGeometry:
         -------
         ndarray of shape (N, 3)
         """
-        side = np.sign(np.einsum("ij,ij->i", normal, direction))
-        d = np.abs(normal) @ self.error
-        offset = (d * side)[:, None] * normal
-        moved = point + offset
-        # One ULP further from the surface per coordinate, so rounding the sum above
-        # towards the surface cannot undo it.
-        away = np.where(offset > 0, np.inf, np.where(offset < 0, -np.inf, moved))
-        return np.nextafter(moved, away)
+        # Coordinate by coordinate (columns of the (N, 3) arrays): as fast for every layout
+        # of the arrays, a light's normal broadcast to all its photons included.
+        columns = range(3)
+        side = np.sign(sum(normal[:, i] * direction[:, i] for i in columns))
+        d = sum(np.abs(normal[:, i]) * self.error[i] for i in columns)
+        moved = np.empty_like(point)
+        for i in columns:
+            offset = d * side * normal[:, i]
+            # One ULP further from the surface, so rounding the sum towards the surface
+            # cannot undo it.
+            moved[:, i] = next_float(point[:, i] + offset, np.sign(offset))
+        return moved
+
+
+def next_float(x, step):
+    """The neighbouring float of ``x`` on the side of ``step``: ``np.nextafter(x, x + step)``.
+
+    The bits of a float read as an integer count its ULPs away from zero, so adding ±1 to
+    them gives a neighbour: +1 moves away from zero, -1 towards it (pbrt-v4's
+    ``NextFloatUp`` and ``NextFloatDown``). Only a zero needs care: its neighbours lie
+    across the sign. Several times faster than ``np.nextafter``, which NumPy runs through the
+    C library one number at a time.
+
+    Parameters
+    ----------
+    x : ndarray of shape (N,)
+        Finite floats.
+    step : ndarray of shape (N,)
+        -1, 0 or 1: the direction to move in (0 keeps ``x``).
+
+    Returns
+    -------
+    ndarray of shape (N,)
+    """
+    away_from_zero = np.sign(step * x)
+    out = (x.view(np.int64) + away_from_zero.astype(np.int64)).view(np.float64)
+    # 0 and -0 move to the smallest subnormal on the side of the step.
+    zero = x == 0
+    if zero.any():
+        out[zero] = step[zero] * np.finfo(np.float64).smallest_subnormal
+    return out
 
 
 #: n of the error bound γ_n of offset_origin: generous for the ~10 operations of a hit point
