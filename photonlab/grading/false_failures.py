@@ -80,9 +80,12 @@ def report(results, verbose=False):
         ks = kstest(ps, "uniform").pvalue if len(ps) else float("nan")
         total_runs += r["runs"]
         total_fail += len(r["failed"])
-        lines.append(f"{folder:22s} {r['runs']:5d} {len(r['failed']):10d} {100 * (ps < 0.01).mean():6.2f}% "
-                     f"{100 * (ps < 0.05).mean():6.2f}% {ks:7.3f} {100 * r['family'] / max(r['runs'], 1):6.2f}%"
-                     f"  {r['n_stats']} at {r['level']:.2g}")
+        if len(ps):
+            rates = f"{100 * (ps < 0.01).mean():6.2f}% {100 * (ps < 0.05).mean():6.2f}% {ks:7.3f}"
+        else:   # a lesson whose tests are all deterministic
+            rates = f"{'-':>7s} {'-':>7s} {'-':>7s}"
+        lines.append(f"{folder:22s} {r['runs']:5d} {len(r['failed']):10d} {rates} "
+                     f"{100 * r['family'] / max(r['runs'], 1):6.2f}%  {r['n_stats']} at {r['level']:.2g}")
         for seed, failed in r["failed"]:
             lines.append(f"    seed {seed}: " + "; ".join(failed))
         if verbose:
