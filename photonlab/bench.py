@@ -1,4 +1,5 @@
-"""Benchmarks: ``photonlab bench trace|scenes|render|accel|knn`` print their figures.
+"""Benchmarks: ``photonlab bench goals|trace|scenes|render|accel|knn|dask`` print their figures
+(``goals``, the default, is :mod:`photonlab.bench_goals`).
 
 Speed targets are benchmarks, not timed tests: absolute times drift on shared machines, so
 each figure is the median of several runs made in one process, and ratios are taken within
@@ -15,7 +16,7 @@ import numpy as np
 from .geometry import scene_geometry
 
 
-def format_table(rows, columns):
+def format_table(rows, columns, left=1):
     """Rows of dicts as an aligned text table.
 
     Parameters
@@ -23,6 +24,8 @@ def format_table(rows, columns):
     rows : list of dict
     columns : list of (key, header, format)
         ``format`` is a format spec (``"9.3f"``) or a function of the value.
+    left : int
+        The first ``left`` columns are aligned left (text), the others right (figures).
 
     Returns
     -------
@@ -32,9 +35,18 @@ def format_table(rows, columns):
     for r in rows:
         cells.append([f(r[k]) if callable(f) else format(r[k], f) for k, _, f in columns])
     widths = [max(len(row[i]) for row in cells) for i in range(len(columns))]
-    lines = ["  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(zip(row, widths))) for row in cells]
+    lines = ["  ".join(c.rjust(w) if i >= left else c.ljust(w) for i, (c, w) in enumerate(zip(row, widths)))
+             for row in cells]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
+
+
+def format_goals(rows):
+    """The goals of :mod:`photonlab.bench_goals` (a list of its ``Row``) as one table: goal,
+    what, ours, comparator, ratio, target, met."""
+    from .bench_goals import GOAL_COLUMNS
+
+    return format_table([vars(r) for r in rows], GOAL_COLUMNS, left=4)
 
 
 def _note(progress, text):
@@ -200,8 +212,16 @@ def bench_dask(repeats=3, workers=(1, 2, 4), n_global=200_000, n_caustic=50_000,
     return out
 
 
-def run(what, quick=False, figure=None, progress=True):
+def run(what, quick=False, figure=None, progress=True, goals=(1, 2, 3, 4, 5)):
     repeats = 3 if quick else 5
+    if what == "goals":
+        from .bench_goals import format_details, goal_rows, measure_goals
+
+        m = measure_goals(goals, quick=quick, progress=progress)
+        print("issue 15's goals, each against its comparator, measured in this one run")
+        print(format_goals(goal_rows(m)))
+        print(format_details(m))
+        return 0
     if what == "scenes":
         from .tracing_cost import format_cost_table
 

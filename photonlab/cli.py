@@ -85,6 +85,17 @@ def _positive_int(text):
     return _int_in(1, 2**31 - 1, "a positive whole number")(text)
 
 
+def _goal_list(text):
+    """``bench --goals``: issue 15's goal numbers, comma-separated ("1,3")."""
+    try:
+        goals = tuple(sorted({int(g) for g in text.split(",") if g.strip()}))
+    except ValueError:
+        goals = ()
+    if not goals or not set(goals) <= {1, 2, 3, 4, 5}:
+        raise argparse.ArgumentTypeError(f"expected goal numbers 1 to 5, comma-separated (1,3), got {text!r}")
+    return goals
+
+
 _seed = _int_in(0, MAX_SEED, "a seed")
 _side = _int_in(1, MAX_SIDE, "a size in pixels")
 _samples = _int_in(1, MAX_SAMPLES, "a number of samples")
@@ -234,7 +245,7 @@ def _cmd_bench(args):
         if args.what != "scenes":
             warnings.warn(f"--figure ignored: only 'bench scenes' draws a figure, not 'bench {args.what}'",
                           UserWarning, stacklevel=2)
-    return bench.run(args.what, quick=args.quick, figure=args.figure, progress=not args.quiet)
+    return bench.run(args.what, quick=args.quick, figure=args.figure, progress=not args.quiet, goals=args.goals)
 
 
 def build_parser():
@@ -294,10 +305,14 @@ def build_parser():
     p.set_defaults(func=_cmd_show)
 
     p = sub.add_parser("bench", help="benchmarks that print their figures")
-    p.add_argument("what", choices=["trace", "scenes", "render", "accel", "knn", "dask"],
-                   help="what to measure: trace (photon-bounces/s), scenes (cost per photon ray in every "
-                        "lecture scene and against triangle count), render, accel (BVH), knn, dask (tracing "
-                        "and class grading on 1, 2 and more Dask workers)")
+    p.add_argument("what", nargs="?", default="goals", choices=["goals", "trace", "scenes", "render", "accel", "knn",
+                                                                "dask"],
+                   help="what to measure: goals (default: every goal of the performance issue against its "
+                        "comparator, the C tracer and Mitsuba 3, one table), trace (photon-bounces/s), scenes "
+                        "(cost per photon ray in every lecture scene and against triangle count), render, accel "
+                        "(BVH), knn, dask (tracing and class grading on 1, 2 and more Dask workers)")
+    p.add_argument("--goals", type=_goal_list, default=(1, 2, 3, 4, 5), metavar="LIST",
+                   help="goals: only these, comma-separated (default: 1,2,3,4,5)")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.add_argument("--figure", metavar="OUT.png", default=None,

@@ -119,8 +119,10 @@ def test_dependencies_are_exactly_what_the_code_imports():
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     imported = {DIST.get(m, m).lower().replace("_", "-") for m in _imports(ROOT / "photonlab")}
     # Student lessons and exercises import what they like; the package is photonlab/.
-    # The dask extra is imported only where --scheduler is used (photonlab.cluster, bench).
-    assert imported - _declared(project["optional-dependencies"]["dask"]) == _declared(project["dependencies"])
+    # The dask extra is imported only where --scheduler is used (photonlab.cluster, bench), the
+    # bench extra (Mitsuba) only by photonlab.bench_mitsuba.
+    extras = _declared(project["optional-dependencies"]["dask"]) | _declared(project["optional-dependencies"]["bench"])
+    assert imported - extras == _declared(project["dependencies"])
     tests = {DIST.get(m, m).lower().replace("_", "-") for m in _imports(ROOT / "tests")}
     tests -= {p.stem.lower().replace("_", "-") for p in (ROOT / "tests").rglob("*.py")}  # the tests' own helpers
     assert tests - _declared(project["dependencies"]) <= _declared(project["optional-dependencies"]["test"])
