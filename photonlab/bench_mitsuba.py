@@ -245,10 +245,14 @@ def make_reference(out, size=256, spp=2048, chunks=32, workdir=None, seed=2025, 
     return note
 
 
-def check_against_path_tracer(size=32, mitsuba_spp=4096, path_spp=1024, block=8, seed=1, progress=True):
+def check_against_path_tracer(size=32, mitsuba_spp=4096, path_spp=1024, block=8, seed=1, progress=True, save=None):
     """The export checked against photonlab's path tracer: two independent renders each, at
     ``size`` x ``size``; the image's mean and each ``block`` x ``block`` block's mean compared
-    in units of their standard error (estimated from the two renders' difference).
+    in units of their standard error.
+
+    Pixels are independent, so a block mean's variance is the sum of its pixels' variances
+    over the block's pixel count squared; each pixel's variance of the mean of two renders is
+    estimated by ``((a − b) / 2)²``, which summed over a block has many degrees of freedom.
 
     Returns
     -------
@@ -278,27 +282,34 @@ def check_against_path_tracer(size=32, mitsuba_spp=4096, path_spp=1024, block=8,
         r = render("box", settings_for(method="path", width=size, height=size, spp=path_spp, seed=seed + k))
         runs["path"].append(np.asarray(r.image, float))
         seconds["path"] += time.perf_counter() - t0
+    if save:
+        np.savez_compressed(save, mitsuba=np.stack(runs["mitsuba"]), path=np.stack(runs["path"]))
+    return compare_renders(runs["mitsuba"], runs["path"], block) | {
+        "size": size, "spp": {"mitsuba": 2 * mitsuba_spp, "path": 2 * path_spp}, "seconds": seconds}
+
+
+def compare_renders(first, second, block=8):
+    """Two renderers' images compared, each given as two independent renders (H, W, 3): the
+    image means and the ``block`` x ``block`` block means, in units of their standard error
+    (see :func:`check_against_path_tracer`)."""
+    h, w = first[0].shape[:2]
+    nh, nw = h // block, w // block
 
     def blocks(x):
-        n = size // block
-        return x[: n * block, : n * block].reshape(n, block, n, block, 3).mean(axis=(1, 3)).reshape(-1, 3)
+        return x[: nh * block, : nw * block].reshape(nh, block, nw, block, 3).sum(axis=(1, 3)).reshape(-1, 3)
 
-    def mean_and_var(pair, reduce):
-        a, b = reduce(pair[0]), reduce(pair[1])
-        # Var of the mean of two independent estimates: ((a − b) / 2)².
+    def mean_and_var(pair):
+        a, b = (np.asarray(x, float) for x in pair)
         return (a + b) / 2, ((a - b) / 2) ** 2
 
-    whole = lambda x: x.mean(axis=(0, 1))[None]  # noqa: E731
-    out = {"size": size, "block": block, "spp": {"mitsuba": 2 * mitsuba_spp, "path": 2 * path_spp},
-           "seconds": seconds}
-    for name, reduce in (("image", whole), ("blocks", blocks)):
-        m_m, v_m = mean_and_var(runs["mitsuba"], reduce)
-        m_p, v_p = mean_and_var(runs["path"], reduce)
-        z = (m_m - m_p) / np.sqrt(np.maximum(v_m + v_p, 1e-300))
-        out[f"z_{name}"] = z[0] if name == "image" else z
-        if name == "image":
-            out.update(mean_mitsuba=m_m[0], mean_path=m_p[0], se=np.sqrt(v_m + v_p)[0])
-    return out
+    m_1, v_1 = mean_and_var(first)
+    m_2, v_2 = mean_and_var(second)
+    diff, var = m_1 - m_2, v_1 + v_2
+    n_px, n_block = h * w, block * block
+    return {"block": block, "mean_mitsuba": m_1.mean(axis=(0, 1)), "mean_path": m_2.mean(axis=(0, 1)),
+            "se": np.sqrt(var.sum(axis=(0, 1))) / n_px,
+            "z_image": diff.sum(axis=(0, 1)) / np.sqrt(var.sum(axis=(0, 1))),
+            "z_blocks": (blocks(diff) / n_block) / np.maximum(np.sqrt(blocks(var)) / n_block, 1e-300)}
 
 
 def main(argv=None):
@@ -322,6 +333,7 @@ def main(argv=None):
     p.add_argument("--size", type=int, default=32)
     p.add_argument("--mitsuba-spp", type=int, default=4096)
     p.add_argument("--path-spp", type=int, default=1024)
+    p.add_argument("--save", metavar="RUNS.npz", help="keep the four renders")
     args = parser.parse_args(argv)
     if args.what == "reference":
         print(json.dumps(make_reference(args.out, args.size, args.spp, args.chunks)))
@@ -330,7 +342,7 @@ def main(argv=None):
         np.save(args.out, image)
         print(json.dumps({"spp": spp}))
     else:
-        r = check_against_path_tracer(args.size, args.mitsuba_spp, args.path_spp)
+        r = check_against_path_tracer(args.size, args.mitsuba_spp, args.path_spp, save=args.save)
         zb = np.abs(r["z_blocks"])
         print(f"Box {r['size']}x{r['size']}: Mitsuba {r['spp']['mitsuba']} spp ({r['seconds']['mitsuba']:.0f} s), "
               f"photonlab --method path {r['spp']['path']} spp ({r['seconds']['path']:.0f} s)")
@@ -339,6 +351,9 @@ def main(argv=None):
                   f"difference {r['mean_mitsuba'][c] - r['mean_path'][c]:+.5f} = {r['z_image'][c]:+.2f} sigma")
         print(f"  {len(zb)} blocks of {r['block']}x{r['block']} px x 3 channels: max |z| {zb.max():.2f}, "
               f"|z| > 3 in {(zb > 3).sum()} of {zb.size} (about {zb.size * 0.0027:.1f} expected by chance)")
+        worst = np.unravel_index(np.argmax(zb), zb.shape)
+        n = r["size"] // r["block"]
+        print(f"  largest |z|: block row {worst[0] // n}, column {worst[0] % n}, channel {'RGB'[worst[1]]}")
     return 0
 
 
