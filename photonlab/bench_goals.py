@@ -204,6 +204,7 @@ def measure_renders(workdir, repeats, progress, fractal=True):
     """Goals 4 and 5 (time): whole-process renders of the fractal box and the Box at 64², and
     the Box at 512² (four terms, the machine's cores)."""
     runs = {"fractal64": [], "box64": [], "box512": []}
+    cpu = {k: [] for k in runs}
     jobs = [("box64", ("box", 64))] + ([("fractal64", ("fractal_box", 64))] if fractal else []) + \
         [("box512", ("box", 512))]
     for i in range(repeats):
@@ -212,8 +213,11 @@ def measure_renders(workdir, repeats, progress, fractal=True):
                             f"(run {i + 1} of {repeats})")
             cmd, env = cli_command("render", name, "--width", size, "--height", size, "--quiet",
                                    "--out", workdir / f"{key}_{i}.png")
-            runs[key].append(_timed_process(cmd, env)[0])
-    return {f"render_{k}_s": statistics.median(v) for k, v in runs.items() if v}
+            wall, seconds, _ = _timed_process(cmd, env)
+            runs[key].append(wall)
+            cpu[key].append(seconds)
+    return {**{f"render_{k}_s": statistics.median(v) for k, v in runs.items() if v},
+            **{f"render_{k}_cpu_s": statistics.median(v) for k, v in cpu.items() if v}}
 
 
 def measure_bvh(quick, progress):
@@ -282,7 +286,7 @@ def measure_goals(goals=(1, 2, 3, 4, 5), quick=False, progress=True, workdir=Non
         if {2, 3} & set(goals):
             m.update(measure_cornell(repeats, progress))
         if 4 in goals or 5 in goals:
-            m.update(measure_renders(work, repeats if not quick else 1, progress, fractal=4 in goals))
+            m.update(measure_renders(work, repeats, progress, fractal=4 in goals))
         if 4 in goals:
             m.update(measure_bvh(quick, progress))
         if 5 in goals:
@@ -395,6 +399,10 @@ def format_details(m):
         lines.append(f"goal 1 in CPU seconds (what other jobs on the machine do not inflate): photonlab "
                      f"{m['trace_box_cpu_s']:.2f} s, C {m['c_trace_cpu_s']:.2f} s, ratio "
                      f"{m['trace_box_cpu_s'] / m['c_trace_cpu_s']:.2f}")
+    names = {"box64": "box 64x64", "fractal64": "fractal_box 64x64", "box512": "box 512x512"}
+    renders = [f"{name} {m[f'render_{k}_cpu_s']:.1f} s" for k, name in names.items() if f"render_{k}_cpu_s" in m]
+    if renders:
+        lines.append("renders in CPU seconds, all their processes: " + ", ".join(renders))
     if "error_ours" in m:
         lines.append(f"equal time: photonlab {m['error_ours_s']:.1f} s (default settings at {m['error_size']}x"
                      f"{m['error_size']}), Mitsuba {m['error_theirs_s']:.1f} s ({m['error_theirs_spp']} spp); "
