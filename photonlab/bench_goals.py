@@ -254,9 +254,12 @@ def measure_equal_time(workdir, progress, reference=None):
     import json
 
     spp = json.loads(text.strip().splitlines()[-1])["spp"]
+    ours, theirs = np.load(ours_img), np.load(theirs_img)
     return {"error_size": size, "error_ours_s": ours_s, "error_theirs_s": theirs_s, "error_theirs_spp": spp,
-            "error_ours": relative_rmse(np.load(ours_img), ref["image"], ref["variance"]),
-            "error_theirs": relative_rmse(np.load(theirs_img), ref["image"], ref["variance"]),
+            "error_ours": relative_rmse(ours, ref["image"], ref["variance"]),
+            "error_theirs": relative_rmse(theirs, ref["image"], ref["variance"]),
+            "error_ours_raw": relative_rmse(ours, ref["image"]), "error_theirs_raw": relative_rmse(theirs, ref["image"]),
+            "reference_noise": float(np.sqrt(np.mean(ref["variance"])) / np.mean(ref["image"])),
             "reference_spp": ref["spp"]}
 
 
@@ -407,6 +410,9 @@ def format_details(m):
         lines.append(f"equal time: photonlab {m['error_ours_s']:.1f} s (default settings at {m['error_size']}x"
                      f"{m['error_size']}), Mitsuba {m['error_theirs_s']:.1f} s ({m['error_theirs_spp']} spp); "
                      f"reference {m['reference_spp']} spp, its own noise taken out of both errors")
+        if "error_ours_raw" in m:
+            lines.append(f"  the reference's own noise: relative RMSE {m['reference_noise']:.4f}; errors with it left in: "
+                         f"photonlab {m['error_ours_raw']:.4f}, Mitsuba {m['error_theirs_raw']:.4f}")
     for why in m.get("skipped", {}).values():
         lines.append(why)
     return "\n".join(lines)

@@ -237,7 +237,7 @@ def make_reference(out, size=256, spp=2048, chunks=32, workdir=None, seed=2025, 
     parts = np.stack([np.load(workdir / f"chunk{i:03d}.npy") for i in range(chunks)]).astype(np.float64)
     note = {"scene": "box", "size": size, "spp": per * chunks, "chunks": chunks, "seed": seed, "variant": VARIANT,
             "mitsuba": mi.__version__, "integrator": "path, max_depth -1 (Russian roulette from depth 5)",
-            "seconds_this_run": round(seconds, 1), "machine": platform.processor() or platform.machine(),
+            "seconds_this_run": round(seconds, 1), "python": platform.python_version(),
             "date": time.strftime("%Y-%m-%d")}
     np.savez_compressed(out, image=parts.mean(axis=0).astype(np.float32),
                         variance=(parts.var(axis=0, ddof=1) / chunks).astype(np.float32),
