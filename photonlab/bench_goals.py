@@ -11,7 +11,8 @@
 
 Whole-process figures run the real command line (``python -m photonlab``, this package's
 code) and the C program as subprocesses, one after the other in turns so that a change of
-the machine's load falls on both; each is the median of the runs. "Per core" figures are
+the machine's load falls on both; each is the median of three runs (one with ``--quick``),
+the renders' a single run each. "Per core" figures are
 CPU seconds (``time.process_time``, ``clock()`` in C) so that other jobs on a shared machine
 do not count. The C tracer is compiled at bench time with ``cc -O2`` into a temporary folder;
 without a C compiler, or without Mitsuba (``pip install "photonlab[bench]"``), those
@@ -289,7 +290,8 @@ def measure_goals(goals=(1, 2, 3, 4, 5), quick=False, progress=True, workdir=Non
         if {2, 3} & set(goals):
             m.update(measure_cornell(repeats, progress))
         if 4 in goals or 5 in goals:
-            m.update(measure_renders(work, repeats, progress, fractal=4 in goals))
+            # Renders take minutes each on a shared machine: one run of each, in turns.
+            m.update(measure_renders(work, 1, progress, fractal=4 in goals))
         if 4 in goals:
             m.update(measure_bvh(quick, progress))
         if 5 in goals:
@@ -384,7 +386,7 @@ def format_details(m):
     mi = m["machine"]
     lines = [f"machine: {mi['cpu']}, {mi['cores']} cores ({mi['usable_cores']} usable), load "
              f"{', '.join(f'{x:.1f}' for x in mi['load'])} at the start; numpy {mi['numpy']}, python {mi['python']}; "
-             f"{mi['date']}; whole-process figures are medians of {m['repeats']} run(s)"]
+             f"{mi['date']}; traces are medians of {m['repeats']} run(s), renders one run each"]
     if m.get("c_runs") and "cornell_bounces_per_photon" in m:
         c = m["c_runs"][0]
         se_b = c["bounces_per_photon_se"] * np.sqrt(2)
