@@ -201,13 +201,13 @@ def measure_cornell(repeats, progress):
             "map_bytes_per_photon": map_bytes_per_photon(g)}
 
 
-def measure_renders(workdir, repeats, progress, fractal=True):
-    """Goals 4 and 5 (time): whole-process renders of the fractal box and the Box at 64², and
-    the Box at 512² (four terms, the machine's cores)."""
+def measure_renders(workdir, repeats, progress, fractal=True, box512=True):
+    """Goals 4 and 5 (time): whole-process renders of the fractal box and the Box at 64²
+    (``fractal``), and the Box at 512² (``box512``: four terms, the machine's cores)."""
     runs = {"fractal64": [], "box64": [], "box512": []}
     cpu = {k: [] for k in runs}
-    jobs = [("box64", ("box", 64))] + ([("fractal64", ("fractal_box", 64))] if fractal else []) + \
-        [("box512", ("box", 512))]
+    jobs = ([("box64", ("box", 64)), ("fractal64", ("fractal_box", 64))] if fractal else []) + \
+        ([("box512", ("box", 512))] if box512 else [])
     for i in range(repeats):
         for key, (name, size) in jobs:
             _note(progress, f"goal {4 if size == 64 else 5}: photonlab render {name} at {size}x{size} "
@@ -277,6 +277,17 @@ def measure_goals(goals=(1, 2, 3, 4, 5), quick=False, progress=True, workdir=Non
 
     repeats = 1 if quick else 3
     m = {"machine": machine_info(), "skipped": {}, "repeats": repeats, "goals": tuple(goals)}
+    shown = set()
+
+    def update(figures):
+        # Each row on stderr as soon as it is measured: a long run stopped early keeps them.
+        m.update(figures)
+        for r in goal_rows(m):
+            if (r.goal, r.what) not in shown:
+                shown.add((r.goal, r.what))
+                ratio = "" if r.ratio is None else f", ratio {r.ratio:.2f}"
+                _note(progress, f"  goal {r.goal}, {r.what}: {r.ours} against {r.theirs}{ratio}")
+
     with tempfile.TemporaryDirectory(prefix="photonlab-bench-") as tmp:
         work = Path(workdir or tmp)
         exe = None
@@ -286,21 +297,21 @@ def measure_goals(goals=(1, 2, 3, 4, 5), quick=False, progress=True, workdir=Non
                 m["skipped"]["c"] = why
                 _note(progress, why)
         if {1, 2} & set(goals):
-            m.update(measure_trace(work, exe if 1 in goals else None, repeats, progress))
+            update(measure_trace(work, exe if 1 in goals else None, repeats, progress))
         if {2, 3} & set(goals):
-            m.update(measure_cornell(repeats, progress))
+            update(measure_cornell(repeats, progress))
         if 4 in goals or 5 in goals:
             # Renders take minutes each on a shared machine: one run of each, in turns.
-            m.update(measure_renders(work, 1, progress, fractal=4 in goals))
+            update(measure_renders(work, 1, progress, fractal=4 in goals, box512=5 in goals))
         if 4 in goals:
-            m.update(measure_bvh(quick, progress))
+            update(measure_bvh(quick, progress))
         if 5 in goals:
             if mitsuba_or_none() is None:
                 m["skipped"]["mitsuba"] = f"skipped: {MISSING}"
             elif not REFERENCE.is_file():
                 m["skipped"]["mitsuba"] = f"skipped: no reference image {REFERENCE} (a source checkout has it)"
             else:
-                m.update(measure_equal_time(work, progress))
+                update(measure_equal_time(work, progress))
             if "mitsuba" in m["skipped"]:
                 _note(progress, m["skipped"]["mitsuba"])
     return m
@@ -366,7 +377,8 @@ def goal_rows(m):
     elif 5 in m.get("goals", ()) and "mitsuba" in skipped:
         rows.append(Row("5", "rel. RMSE vs reference, equal wall time", "-", skipped["mitsuba"], None, "ratio <= 0.5",
                         None))
-    return rows
+    goals = m.get("goals", (1, 2, 3, 4, 5))
+    return [r for r in rows if int(r.goal) in goals]
 
 
 def _met(value):

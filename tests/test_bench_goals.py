@@ -61,6 +61,10 @@ def test_the_table_is_one_aligned_table_with_the_details_under_it():
     assert "ratio 4.40" in details  # goal 1 in CPU seconds
 
 
+def test_only_the_goals_asked_for_are_rows():
+    assert {r.goal for r in goal_rows(figures(goals=(2, 3)))} == {"2", "3"}
+
+
 def test_skipped_comparators_say_why_and_are_neither_met_nor_not():
     why_c, why_mi = "skipped: no C compiler ('cc') on PATH", 'skipped: Mitsuba 3 is not installed: pip install "x"'
     m = figures(skipped={"c": why_c, "mitsuba": why_mi})
