@@ -4,7 +4,7 @@
 | goal | photonlab's figure | comparator |
 | --- | --- | --- |
 | 1 | ``photonlab trace box --global 200000 --caustic 50000 --out F.npz``, whole process | ``benchmarks/c/cornell_trace.c`` storing 250 000 Cornell photons, whole process |
-| 2 | bytes per stored photon, in the ``.npz`` and in the maps | Jensen's 20-byte photon |
+| 2 | bytes per stored photon, in the ``.npz`` and in a ``PhotonMap`` | Jensen's 20-byte photon |
 | 3 | Cornell global pass, bounces per CPU second | the C tracer's |
 | 4 | ``photonlab render fractal_box`` at 64², whole process; the BVH's cost per ray | ``render box`` at 64²; log(triangles) |
 | 5 | ``photonlab render box`` at 512², whole process; its error at equal time | 15 s; Mitsuba 3's scalar path tracer |
@@ -167,15 +167,26 @@ def measure_trace(workdir, exe, repeats, progress):
 
 
 def map_bytes_per_photon(photons):
-    """Bytes per photon of every array a map's photons hold (``StoredPhotons`` or its successor)."""
+    """Bytes per photon of every array an object holds as an attribute: a ``PhotonMap``'s
+    photons (whatever their layout), or the tracer's ``StoredPhotons``."""
     arrays = [a for a in vars(photons).values() if isinstance(a, np.ndarray)]
     return sum(a.nbytes for a in arrays) / max(len(photons), 1)
+
+
+def tree_bytes_per_photon(photon_map):
+    """Bytes per photon of the arrays of a ``PhotonMap``'s search tree that scale with the
+    photons (cKDTree's ``data`` and ``indices``, or the NumPy tree's arrays)."""
+    tree = photon_map.tree
+    names = ("data", "indices") if hasattr(tree, "indices") else tuple(getattr(tree, "__dict__", {}))
+    arrays = [getattr(tree, a) for a in names if isinstance(getattr(tree, a, None), np.ndarray)]
+    return sum(a.nbytes for a in arrays) / max(len(photon_map), 1)
 
 
 def measure_cornell(repeats, progress):
     """Goal 3 (and 2 in memory): our Cornell global pass of 250 000 photons in this process,
     CPU seconds per run; its per-photon statistics for the comparison with the C tracer."""
     from .geometry import scene_geometry
+    from .photonmap import PhotonMap
     from .scenes import load_scene
     from .tracer import trace_photons
 
@@ -192,13 +203,17 @@ def measure_cornell(repeats, progress):
     maps = runs[0][1]
     g = maps.global_map
     flux = sum(light.flux for light in scene.lights)
+    # The map the renderer searches, built as the renderer builds it (normals and objects kept).
+    photon_map = PhotonMap(g.position, g.direction, g.power, normal=g.normal, surface=g.surface)
     return {"cornell_bounces_per_cpu_s": statistics.median(r[1].bounces / r[0] for r in runs),
             "cornell_cpu_s": cpu,
             # Every Cornell surface is diffuse: each hit is stored, so stored / emitted is the
             # mean number of bounces per emitted photon.
             "cornell_bounces_per_photon": len(g) / g.emitted,
             "cornell_stored_power": np.asarray(g.power.sum(axis=0) / flux),
-            "map_bytes_per_photon": map_bytes_per_photon(g)}
+            "map_bytes_per_photon": map_bytes_per_photon(photon_map),
+            "tree_bytes_per_photon": tree_bytes_per_photon(photon_map),
+            "stored_bytes_per_photon": map_bytes_per_photon(g)}
 
 
 def measure_renders(workdir, repeats, progress, fractal=True, box512=True):
@@ -342,7 +357,7 @@ def goal_rows(m):
             rows.append(Row("1", "trace box 200k+50k, .npz written, whole process", f"{ours:.2f} s", c_why, None,
                             "ratio <= 2", None))
     for key, what in (("npz_bytes_per_photon", "bytes per photon on disk (.npz)"),
-                      ("map_bytes_per_photon", "bytes per photon in the maps")):
+                      ("map_bytes_per_photon", "bytes per photon in the maps (PhotonMap)")):
         if key in m:
             b = m[key]
             rows.append(Row("2", what, f"{b:.1f} B", f"Jensen {JENSEN_PHOTON_BYTES} B", b / JENSEN_PHOTON_BYTES,
@@ -416,6 +431,10 @@ def format_details(m):
         lines.append(f"goal 1 in CPU seconds (what other jobs on the machine do not inflate): photonlab "
                      f"{m['trace_box_cpu_s']:.2f} s, C {m['c_trace_cpu_s']:.2f} s, ratio "
                      f"{m['trace_box_cpu_s'] / m['c_trace_cpu_s']:.2f}")
+    if "tree_bytes_per_photon" in m:
+        lines.append(f"goal 2: a PhotonMap's photons {m['map_bytes_per_photon']:.1f} B each, its search tree "
+                     f"{m['tree_bytes_per_photon']:.1f} B more per photon (positions and indices); the tracer's "
+                     f"StoredPhotons, which the maps are built from, {m['stored_bytes_per_photon']:.1f} B")
     names = {"box64": "box 64x64", "fractal64": "fractal_box 64x64", "box512": "box 512x512"}
     renders = [f"{name} {m[f'render_{k}_cpu_s']:.1f} s" for k, name in names.items() if f"render_{k}_cpu_s" in m]
     if renders:

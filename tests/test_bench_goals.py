@@ -24,7 +24,8 @@ MACHINE = {"cpu": "Test CPU", "cores": 2, "usable_cores": 2, "load": (1.0, 1.0, 
 def figures(**changes):
     m = {"machine": MACHINE, "skipped": {}, "repeats": 3, "goals": (1, 2, 3, 4, 5),
          "trace_box_s": 1.2, "trace_box_cpu_s": 1.1, "c_trace_s": 0.4, "c_trace_cpu_s": 0.25, "c_runs": [C_RUN],
-         "npz_bytes_per_photon": 46.6, "map_bytes_per_photon": 20.0,
+         "npz_bytes_per_photon": 46.6, "map_bytes_per_photon": 20.0, "tree_bytes_per_photon": 32.0,
+         "stored_bytes_per_photon": 108.0,
          "cornell_bounces_per_cpu_s": 2.5e6, "cornell_bounces_per_photon": 1.86,
          "cornell_stored_power": np.array([1.65, 1.53, 1.31]),
          "render_box64_s": 5.0, "render_fractal64_s": 12.0, "render_box512_s": 14.0,
@@ -40,7 +41,7 @@ def test_goal_rows_ratios_and_verdicts():
     trace = rows[("1", "trace box 200k+50k")]
     assert trace.ratio == pytest.approx(3.0) and trace.met is False
     assert rows[("2", "bytes per photon on disk (.npz)")].met is False
-    assert rows[("2", "bytes per photon in the maps")].met is True
+    assert rows[("2", "bytes per photon in the maps (PhotonMap)")].met is True
     bounces = rows[("3", "Cornell bounces per CPU second")]
     assert bounces.ratio == pytest.approx(2.5e6 / (250003 / 0.2)) and bounces.met is True
     assert rows[("4", "render fractal_box 64x64")].ratio == pytest.approx(2.4)
@@ -59,6 +60,7 @@ def test_the_table_is_one_aligned_table_with_the_details_under_it():
     details = format_details(figures())
     assert "Test CPU, 2 cores" in details and "1.8600 vs 1.8586 (+0.2 sigma)" in details
     assert "ratio 4.40" in details  # goal 1 in CPU seconds
+    assert "search tree 32.0 B" in details
 
 
 def test_only_the_goals_asked_for_are_rows():
