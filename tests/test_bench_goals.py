@@ -24,7 +24,7 @@ MACHINE = {"cpu": "Test CPU", "cores": 2, "usable_cores": 2, "load": (1.0, 1.0, 
 def figures(**changes):
     m = {"machine": MACHINE, "skipped": {}, "repeats": 3, "goals": (1, 2, 3, 4, 5),
          "trace_box_s": 1.2, "trace_box_cpu_s": 1.1, "c_trace_s": 0.4, "c_trace_cpu_s": 0.25, "c_runs": [C_RUN],
-         "npz_bytes_per_photon": 46.6, "map_bytes_per_photon": 20.0, "tree_bytes_per_photon": 32.0,
+         "npz_bytes_per_photon": 46.6, "npz_bytes": 11_650_000, "npz_photons": 250_000, "map_bytes_per_photon": 20.0, "tree_bytes_per_photon": 32.0,
          "stored_bytes_per_photon": 108.0,
          "cornell_bounces_per_cpu_s": 2.5e6, "cornell_bounces_per_photon": 1.86,
          "cornell_stored_power": np.array([1.65, 1.53, 1.31]),
@@ -61,6 +61,12 @@ def test_the_table_is_one_aligned_table_with_the_details_under_it():
     assert "Test CPU, 2 cores" in details and "1.8600 vs 1.8586 (+0.2 sigma)" in details
     assert "ratio 4.40" in details  # goal 1 in CPU seconds
     assert "search tree 32.0 B" in details
+
+
+def test_a_file_of_24_byte_photons_meets_goal_2_despite_its_headers():
+    m = figures(npz_bytes=24 * 250_000 + 3020, npz_bytes_per_photon=(24 * 250_000 + 3020) / 250_000)
+    disk = next(r for r in goal_rows(m) if r.what.startswith("bytes per photon on disk"))
+    assert disk.met is True and disk.ours == "24.01 B"
 
 
 def test_only_the_goals_asked_for_are_rows():
