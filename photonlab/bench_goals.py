@@ -1,13 +1,18 @@
 """Issue 15's goals measured in one run, each against its comparator: ``photonlab bench goals``
 (or plain ``photonlab bench``).
 
-| goal | photonlab's figure | comparator |
-| --- | --- | --- |
-| 1 | ``photonlab trace box --global 200000 --caustic 50000 --out F.npz``, whole process | ``benchmarks/c/cornell_trace.c`` storing 250 000 Cornell photons, whole process |
-| 2 | bytes per stored photon, in the ``.npz`` and in a ``PhotonMap`` | Jensen's 20-byte photon |
-| 3 | Cornell global pass, bounces per CPU second | the C tracer's |
-| 4 | ``photonlab render fractal_box`` at 64², whole process; the BVH's cost per ray | ``render box`` at 64²; log(triangles) |
-| 5 | ``photonlab render box`` at 512², whole process; its error at equal time | 15 s; Mitsuba 3's scalar path tracer |
+=====  =====================================================  ==================================
+goal   photonlab's figure                                     comparator
+=====  =====================================================  ==================================
+1      ``trace box --global 200000 --caustic 50000``, the     ``benchmarks/c/cornell_trace.c``,
+       ``.npz`` written, whole process                        250 000 Cornell photons, whole process
+2      bytes per stored photon, ``.npz`` and ``PhotonMap``    Jensen's 20-byte photon
+3      Cornell global pass, bounces per CPU second            the C tracer's
+4      ``render fractal_box`` at 64², whole process; the      ``render box`` at 64²;
+       BVH's cost per ray                                     log(triangles)
+5      ``render box`` at 512², whole process; its error at    15 s; Mitsuba 3's scalar path
+       equal time                                             tracer at equal time
+=====  =====================================================  ==================================
 
 Whole-process figures run the real command line (``python -m photonlab``, this package's
 code) and the C program as subprocesses, one after the other in turns so that a change of
@@ -279,7 +284,8 @@ def measure_equal_time(workdir, progress, reference=None):
     return {"error_size": size, "error_ours_s": ours_s, "error_theirs_s": theirs_s, "error_theirs_spp": spp,
             "error_ours": relative_rmse(ours, ref["image"], ref["variance"]),
             "error_theirs": relative_rmse(theirs, ref["image"], ref["variance"]),
-            "error_ours_raw": relative_rmse(ours, ref["image"]), "error_theirs_raw": relative_rmse(theirs, ref["image"]),
+            "error_ours_raw": relative_rmse(ours, ref["image"]),
+            "error_theirs_raw": relative_rmse(theirs, ref["image"]),
             "reference_noise": float(np.sqrt(np.mean(ref["variance"])) / np.mean(ref["image"])),
             "reference_spp": ref["spp"]}
 
@@ -451,7 +457,8 @@ def format_details(m):
                      f"{m['error_size']}), Mitsuba {m['error_theirs_s']:.1f} s ({m['error_theirs_spp']} spp); "
                      f"reference {m['reference_spp']} spp, its own noise taken out of both errors")
         if "error_ours_raw" in m:
-            lines.append(f"  the reference's own noise: relative RMSE {m['reference_noise']:.4f}; errors with it left in: "
+            lines.append(f"  the reference's own noise: relative RMSE {m['reference_noise']:.4f}; "
+                         "errors with it left in: "
                          f"photonlab {m['error_ours_raw']:.4f}, Mitsuba {m['error_theirs_raw']:.4f}")
     for why in m.get("skipped", {}).values():
         lines.append(why)
