@@ -32,11 +32,27 @@ final records when the cache is full.
 The cache fills in rounds over a batch of points: interpolate where the cache is valid,
 turn a spread-out subset of the uncovered points into new records (one gather each), repeat
 until every point is covered.
+
+*What it costs.* Interpolation runs at every eye sample (a million at 512 × 512), several
+times over as the rounds go, and it cost more than all the gather rays together. Three
+things keep it cheap without changing any result. A point is interpolated again only when
+one of its candidate records is new or changed since its last interpolation (each record
+carries the cache *version* at which it last changed; a point's result depends on its
+candidates alone). Candidates that cannot serve the point (another object; with the
+reference stage also those farther than ``a R_i``, where Ward's weight is below ``1/a``
+whatever the normals) are dropped before the stage is called, so it sees the few that
+matter. And each record's extrapolation is one (7, 3) matrix, so that the per-candidate
+work is one small matrix product.
 """
 
 from dataclasses import dataclass, field
 
 import numpy as np
+
+#: Points interpolated at a time by a replaced stage, and (point, candidate) pairs at a time
+#: by the reference: the temporaries of a batch stay in the cache.
+_CHUNK = 4096
+_PAIRS = 32768
 
 
 @dataclass
@@ -56,7 +72,12 @@ class IrradianceCache:
     neighbour_clamp: bool = True
     grad_r: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)))
     grad_t: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)))
+    #: Incremented by every :meth:`add`; ``changed[i]`` is the version at which record i
+    #: was made or its R last clamped (the rest of a record never changes).
+    version: int = 0
+    changed: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     _tree: object = None
+    _extrapolation: np.ndarray = field(default_factory=lambda: np.zeros((0, 7, 3)))
 
     def __len__(self):
         return len(self.position)
@@ -91,18 +112,28 @@ class IrradianceCache:
                 k_r = np.where(turn > e_lum, e_lum / turn, 1.0)
             grad_t = grad_t * np.nan_to_num(k_t)[:, None, None]
             grad_r = grad_r * np.nan_to_num(k_r)[:, None, None]
+        grad_r = np.zeros((len(position), 3, 3)) if grad_r is None else np.asarray(grad_r, float)
+        grad_t = np.zeros((len(position), 3, 3)) if grad_t is None else np.asarray(grad_t, float)
+        self.version += 1
+        old_radius = self.radius
         self.position = np.concatenate([self.position, position])
         self.normal = np.concatenate([self.normal, normal])
         self.irradiance = np.concatenate([self.irradiance, irradiance])
         self.radius = np.concatenate([self.radius, r])
         surface = np.full(len(position), -1, np.int64) if surface is None else np.asarray(surface, np.int64)
         self.surface = np.concatenate([self.surface, surface])
-        zero = np.zeros((len(position), 3, 3))
-        self.grad_r = np.concatenate([self.grad_r, zero if grad_r is None else grad_r])
-        self.grad_t = np.concatenate([self.grad_t, zero if grad_t is None else grad_t])
+        self.grad_r = np.concatenate([self.grad_r, grad_r])
+        self.grad_t = np.concatenate([self.grad_t, grad_t])
+        # Without gradients a record extrapolates nothing: its matrix is E_i and zeros.
+        use = 1.0 if self.gradients else 0.0
+        self._extrapolation = np.concatenate([self._extrapolation,
+                                              extrapolation_matrix(irradiance, normal, use * grad_r, use * grad_t)])
         self._tree = cKDTree(self.position)
         if self.neighbour_clamp:
             self._clamp_to_neighbours()
+        shrunk = np.flatnonzero(self.radius[:len(old_radius)] != old_radius)
+        self.changed = np.concatenate([self.changed, np.full(len(position), self.version)])
+        self.changed[shrunk] = self.version
 
     def _clamp_to_neighbours(self, neighbours=16, passes=2):
         # Neighbour clamping (Křivánek et al. 2006): R_i ≤ R_j + |x_i − x_j|. A record's
@@ -117,11 +148,35 @@ class IrradianceCache:
         for _ in range(passes):
             self.radius = np.minimum(self.radius, (self.radius[idx] + dist).min(axis=1))
 
-    def interpolate(self, point, normal, neighbours=24, surface=None, interpolate_irradiance=None):
+    def candidates(self, point, neighbours=24):
+        """Each point's candidate records: its ``neighbours`` nearest within ``a·r_max``.
+
+        A record is valid only within ``a·R_i ≤ a·r_max`` of a point, so no farther record
+        is a candidate.
+
+        Parameters
+        ----------
+        point : ndarray of shape (m, 3)
+
+        Returns
+        -------
+        dist : ndarray of shape (m, k)
+            Distances to the candidates, ``inf`` where there are fewer than ``k``.
+        idx : ndarray of shape (m, k) int
+            Their record numbers, ``len(self)`` where there are fewer than ``k``.
+        """
+        k = min(neighbours, len(self))
+        if k == 0:
+            return np.zeros((len(point), 0)), np.zeros((len(point), 0), np.int64)
+        dist, idx = self._tree.query(point, k=k, distance_upper_bound=self.a * self.r_max)
+        return dist.reshape(len(point), k), idx.reshape(len(point), k)
+
+    def interpolate(self, point, normal, neighbours=24, surface=None, interpolate_irradiance=None,
+                    candidates=None):
         """Interpolated irradiance and whether any record is valid at each point.
 
         Each point's candidates are its ``neighbours`` nearest records (a record is valid
-        only within a·R_i ≤ a·r_max of it); the stage
+        only within a·R_i ≤ a·r_max of it, :meth:`candidates`); the stage
         :func:`photonlab.stages.irradiance_cache.interpolate_irradiance` (lesson 08) weighs
         them. With gradients, each candidate's irradiance is first extrapolated to the point.
 
@@ -133,6 +188,8 @@ class IrradianceCache:
             may see light from the far side of a wall).
         interpolate_irradiance : callable, optional
             The stage to call (a pipeline's); the reference by default.
+        candidates : tuple of ndarray, optional
+            ``(dist, idx)`` of :meth:`candidates` for these points, if already found.
 
         Returns
         -------
@@ -143,27 +200,79 @@ class IrradianceCache:
 
         stage = interpolate_irradiance or reference
         m = len(point)
+        e, covered = np.zeros((m, 3)), np.zeros(m, dtype=bool)
         if len(self) == 0 or m == 0:
-            return np.zeros((m, 3)), np.zeros(m, dtype=bool)
-        k = min(neighbours, len(self))
-        _, idx = self._tree.query(point, k=k, distance_upper_bound=self.a * self.r_max)
-        idx = idx.reshape(m, k)
+            return e, covered
+        dist, idx = self.candidates(point, neighbours) if candidates is None else candidates
         serves = idx < len(self)
         safe = np.where(serves, idx, 0)
         if surface is not None:
             rec = self.surface[safe]
             serves &= (rec == surface[:, None]) | (rec < 0)
+        if stage is not reference:
+            # A replacement gets every point with all its candidates, as the lesson describes.
+            for s in range(0, m, _CHUNK):
+                c = slice(s, s + _CHUNK)
+                e[c], covered[c] = self._weigh(stage, point[c], normal[c], safe[c], serves[c])
+            return e, covered
+        # The reference's w_i > 1/a needs |x − x_i| / R_i < a: a farther record is never
+        # valid, whatever the normals (the slack only absorbs the two distances' rounding).
+        # So it is handed only the candidates within reach, nearest first, and the points
+        # in order of how many they have, so that a batch's columns are about as many as
+        # each of its points has; points with none stay uncovered.
+        serves &= dist < self.a * (1 + 1e-9) * self.radius[safe]
+        count = serves.sum(axis=1)
+        by_count = np.argsort(count, kind="stable")
+        s = np.searchsorted(count[by_count], 1)
+        while s < m:
+            n_rows = max(64, _PAIRS // int(count[by_count[s]]))
+            rows = by_count[s:s + n_rows]
+            s += n_rows
+            width = int(count[rows[-1]])
+            cols = np.argsort(~serves[rows], axis=1, kind="stable")[:, :width]
+            e[rows], covered[rows] = self._weigh(stage, point[rows], normal[rows],
+                                                 np.take_along_axis(safe[rows], cols, axis=1),
+                                                 np.take_along_axis(serves[rows], cols, axis=1))
+        return e, covered
+
+    def _weigh(self, stage, point, normal, safe, serves):
+        """The stage on candidates ``safe`` (m, k) of the points, of which ``serves`` may serve."""
         # A candidate that cannot serve the point (none found, or on another object) is
         # handed over facing away from it, which the stage's own rule n · n_i > 0 leaves out.
         n_i = np.where(serves[..., None], self.normal[safe], -normal[:, None, :])
-        e_i = self.irradiance[safe]
+        x_i = self.position[safe]
+        # E_i(x, n) = [1, n, x − x_i] · M_i (see extrapolation_matrix); without gradients
+        # the rows of n and x − x_i are zero.
+        q = np.concatenate([np.ones(safe.shape + (1,)), np.broadcast_to(normal[:, None, :], x_i.shape),
+                            point[:, None, :] - x_i], axis=2)
+        e_i = np.matmul(q[..., None, :], self._extrapolation[safe])[..., 0, :]
         if self.gradients:
-            axis = np.cross(self.normal[safe], normal[:, None, :])
-            e_i = (e_i + np.einsum("mkd,mkdc->mkc", axis, self.grad_r[safe])
-                   + np.einsum("mkd,mkdc->mkc", point[:, None, :] - self.position[safe], self.grad_t[safe]))
             # A first-order step never makes light negative.
-            e_i = np.maximum(e_i, 0.0)
-        return stage(point, normal, self.position[safe], n_i, e_i, self.radius[safe], self.a)
+            np.maximum(e_i, 0.0, out=e_i)
+        return stage(point, normal, x_i, n_i, e_i, self.radius[safe], self.a)
+
+
+def extrapolation_matrix(irradiance, normal, grad_r, grad_t):
+    """Each record's first-order extrapolation as one matrix: ``E_i(x, n) = [1, n, x − x_i] · M_i``.
+
+    Ward and Heckbert's ``E_i + (n_i × n) · ∇_r E_i + (x − x_i) · ∇_t E_i``, with the
+    rotational term rewritten by the scalar triple product, ``(n_i × n) · g = n · (g × n_i)``,
+    so that the part that depends on the record is computed once per record.
+
+    Parameters
+    ----------
+    irradiance, normal : ndarray of shape (k, 3)
+        The records' E_i and n_i.
+    grad_r, grad_t : ndarray of shape (k, 3, 3)
+        Their gradients ``[record, axis, channel]``.
+
+    Returns
+    -------
+    ndarray of shape (k, 7, 3)
+        Rows: E_i; ``∇_r E_i × n_i`` (three rows, one per axis); ``∇_t E_i`` (three rows).
+    """
+    turn = np.cross(grad_r, normal[:, :, None], axisa=1, axisb=1, axisc=1)  # (k, 3 axes, 3 channels)
+    return np.concatenate([irradiance[:, None, :], turn, grad_t], axis=1)
 
 
 def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_round=64, surface=None,
@@ -194,21 +303,37 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
     """
     m = len(point)
     e = np.zeros((m, 3))
+    covered = np.zeros(m, dtype=bool)
+    # The cache version at which each point was last interpolated (-1: never). A point's
+    # result depends only on its candidates, so it is computed again only when one of them
+    # is newer than that (see the module docstring).
+    seen = np.full(m, -1, np.int64)
+
+    def interpolate(rows):
+        """Bring ``e`` and ``covered`` up to date at ``rows``."""
+        if len(cache) == 0 or len(rows) == 0:
+            return
+        dist, idx = cache.candidates(point[rows])
+        changed = np.append(cache.changed, -1)[idx]  # padding (idx = len) never changes
+        stale = np.flatnonzero((seen[rows] < 0) | (changed > seen[rows, None]).any(axis=1))
+        seen[rows] = cache.version
+        rows = rows[stale]
+        if len(rows):
+            e[rows], covered[rows] = cache.interpolate(point[rows], normal[rows],
+                                                       surface=None if surface is None else surface[rows],
+                                                       interpolate_irradiance=interpolate_irradiance,
+                                                       candidates=(dist[stale], idx[stale]))
+
     todo = np.arange(m)
     while len(todo):
-        e_t, covered = cache.interpolate(point[todo], normal[todo], surface=None if surface is None else surface[todo],
-                                         interpolate_irradiance=interpolate_irradiance)
-        e[todo[covered]] = e_t[covered]
-        todo = todo[~covered]
+        interpolate(todo)
+        todo = todo[~covered[todo]]
         if not len(todo) and cache.neighbour_clamp:
             # Later records shrank the radii of earlier ones, so a point interpolated in an
             # early round may have used a record that no longer reaches it: interpolate every
             # point once more with the final records, and fill what is now uncovered.
-            final = np.arange(m)
-            e_t, covered = cache.interpolate(point, normal, surface=surface,
-                                             interpolate_irradiance=interpolate_irradiance)
-            e[covered] = e_t[covered]
-            todo = final[~covered]
+            interpolate(np.arange(m))
+            todo = np.flatnonzero(~covered)
         if not len(todo):
             break
         count = min(len(todo), max(min_round, int(per_round * len(todo))))
