@@ -100,7 +100,10 @@ class PrecomputedIrradiance:
         if self.tree is None or m == 0:
             return out
         rows = np.arange(m)
-        for k in dict.fromkeys((min(candidates, len(self.points)), min(widen, len(self.points)))):
+        # Most points' nearest precomputed point already matches, and then it is the answer
+        # (the first match in order of distance): one nearest-neighbour query, several times
+        # cheaper than asking every point for its 8 nearest, settles them.
+        for k in dict.fromkeys((1, min(candidates, len(self.points)), min(widen, len(self.points)))):
             _, idx = self.tree.query(point[rows], k=k)
             idx = idx.reshape(len(rows), k)
             agree = np.einsum("mkj,mj->mk", self.normals[idx], normal[rows]) > 0.7

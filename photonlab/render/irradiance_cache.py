@@ -313,14 +313,26 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
         """Bring ``e`` and ``covered`` up to date at ``rows``."""
         if len(cache) == 0 or len(rows) == 0:
             return
-        dist, idx = cache.candidates(point[rows])
+        near = rows
+        oldest = seen[rows].min()
+        recent = np.flatnonzero(cache.changed > oldest)
+        if oldest >= 0:
+            # Only points within a·r_max of a record changed since the oldest of their last
+            # interpolations can have a changed candidate: a nearest-record query against
+            # those records spares the others the search for all their candidates.
+            from scipy.spatial import cKDTree
+
+            d1, _ = cKDTree(cache.position[recent]).query(point[rows], k=1,
+                                                           distance_upper_bound=cache.a * cache.r_max)
+            near = rows[np.isfinite(d1)]
+        dist, idx = cache.candidates(point[near])
         changed = np.append(cache.changed, -1)[idx]  # padding (idx = len) never changes
-        stale = np.flatnonzero((seen[rows] < 0) | (changed > seen[rows, None]).any(axis=1))
+        stale = np.flatnonzero((seen[near] < 0) | (changed > seen[near, None]).any(axis=1))
         seen[rows] = cache.version
-        rows = rows[stale]
-        if len(rows):
-            e[rows], covered[rows] = cache.interpolate(point[rows], normal[rows],
-                                                       surface=None if surface is None else surface[rows],
+        if len(stale):
+            redo = near[stale]
+            e[redo], covered[redo] = cache.interpolate(point[redo], normal[redo],
+                                                       surface=None if surface is None else surface[redo],
                                                        interpolate_irradiance=interpolate_irradiance,
                                                        candidates=(dist[stale], idx[stale]))
 
