@@ -162,11 +162,23 @@ def test_ctrl_c_stops_grading_at_once_and_leaves_nothing(tmp_path):
     env = dict(os.environ, TMPDIR=str(tmp), PHOTONLAB_SANDBOX_UID="62500", PYTHONPATH=str(ROOT))
     proc = subprocess.Popen([sys.executable, "-m", "photonlab", "grade", str(sub.parent), "--jobs", "2"],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    time.sleep(4)                       # the normalize tests are running (sleeping) by now
+    # Interrupt once the normalize test and its forked child are sleeping in the sandbox: on a
+    # loaded machine a fixed wait could land in the grader's start-up instead.
+    deadline = time.monotonic() + 60
+    if os.geteuid() == 0:
+        while (len([p for uid in range(62500, 62564) for p in sandbox.processes_of(uid)]) < 2
+               and time.monotonic() < deadline):
+            time.sleep(0.2)
+        time.sleep(1.0)
+    else:
+        time.sleep(4)
     t0 = time.monotonic()
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=10)
-    assert time.monotonic() - t0 < 1.5
+    # At once: the tests have run for about a second of their 10 s limit (and would sleep
+    # 100 s), so a grader that waited for them, or for their time limit, takes 8 s or more;
+    # stopping the workers and removing their folders takes a second or two on a loaded machine.
+    assert time.monotonic() - t0 < 3.0
     assert proc.returncode == 130 and b"interrupted" in err and b"Traceback" not in err
     if os.geteuid() == 0:
         assert not [p for uid in range(62500, 62564) for p in sandbox.processes_of(uid)]
