@@ -82,9 +82,11 @@ def test_fractal_box_is_the_box_with_100k_rough_triangles():
     assert np.all(scene.triangles.reshape(-1, 3) < hi + 0.101 * size)
     floor = scene.triangles[scene.triangle_object == scene.objects.index("floor")]
     assert np.ptp(floor[:, :, 1]) > 0.04 * size
-    # The ceiling only rises: nothing of it hangs below the light.
-    ceiling = scene.triangles[scene.triangle_object == scene.objects.index("ceiling")]
-    assert ceiling[:, :, 1].min() >= hi[1] - 1e-9
+    # Every wall strongly fractal: hills and valleys of several cm, the ceiling's too.
+    across = {"floor": 1, "ceiling": 1, "back": 2, "right_green": 0, "left_red": 0}
+    for wall, axis in across.items():
+        tri = scene.triangles[scene.triangle_object == scene.objects.index(wall)]
+        assert np.ptp(tri[:, :, axis]) > 0.1 * size, wall
 
 
 def test_fractal_box_light_is_not_buried_and_spheres_are_free():
@@ -95,10 +97,28 @@ def test_fractal_box_light_is_not_buried_and_spheres_are_free():
     v = mesh["ceiling"]["vertices"]
     over = (v[:, 0] > lo[0]) & (v[:, 0] < hi[0]) & (v[:, 2] > lo[2]) & (v[:, 2] < hi[2])
     assert over.any() and np.all(v[over, 1] > light[0, 1])
-    floor = mesh["floor"]["vertices"]
-    for s in tree["spheres"]:
-        d = np.linalg.norm(floor - np.asarray(s["center"]), axis=1)
-        assert d.min() >= s["radius"] - 1e-9
+    for m in tree["meshes"]:
+        for s in tree["spheres"]:
+            d = np.linalg.norm(m["vertices"] - np.asarray(s["center"]), axis=1)
+            assert d.min() >= s["radius"] - 1e-9, m["name"]
+
+
+def test_fractal_box_ceiling_is_gentle_near_the_light():
+    # No recess around the light and nothing hanging next to it: the ceiling's relief is
+    # under height · smoothstep(d / light_margin) at distance d from the light's rectangle,
+    # within a millimetre of the ceiling's plane 1 cm from the light.
+    o = fractal_box.options({"resolution": 64})
+    tree = fractal_box.build(**o)
+    lo, hi = np.min(tree["light"]["quad"], axis=0), np.max(tree["light"]["quad"], axis=0)
+    v = {m["name"]: m for m in tree["meshes"]}["ceiling"]["vertices"]
+    d = np.hypot(np.maximum(np.maximum(lo[0] - v[:, 0], v[:, 0] - hi[0]), 0),
+                 np.maximum(np.maximum(lo[2] - v[:, 2], v[:, 2] - hi[2]), 0))
+    plane = lo[1] + 0.1
+    t = np.clip(d / o["light_margin"], 0, 1)
+    height = o["amplitude"] * 559.2
+    assert np.all(np.abs(v[:, 1] - plane) <= height * t * t * (3 - 2 * t) + 1e-9)
+    assert np.all(np.abs(v[d <= 10, 1] - plane) < 1.5)
+    assert np.ptp(v[d > o["light_margin"], 1]) > 0.05 * height
 
 
 def test_fractal_box_walls_meet_along_the_box_edges():

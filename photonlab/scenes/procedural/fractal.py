@@ -8,7 +8,8 @@ per vertex or per triangle):
   centre (the *diamond* step) and each edge's midpoint (the *square* step) to the mean of
   its neighbours plus a random offset whose size shrinks by ``roughness`` per level;
 - :func:`fbm`, fractional Brownian motion by spectral synthesis: white noise filtered to a
-  power spectrum ``|k|^-(2H + 2)`` with the FFT.
+  power spectrum ``|k|^-(2H + 2)`` with the FFT. Every scale is there at once, the
+  largest hills too (diamond-square's largest scale is its four random corners).
 
 With ``roughness = 2^-H`` both give surfaces of Hurst exponent H (fractal dimension
 ``3 - H``): H near 1 is smooth and rolling, H near 0 is rough.
@@ -122,6 +123,32 @@ def heightfield(nu, nv, roughness=0.55, rng=None):
     """
     level = max(1, int(np.ceil(np.log2(max(nu, nv, 2)))))
     return resample(diamond_square(level, roughness, rng), (nu + 1, nv + 1))
+
+
+def fbm_heightfield(nu, nv, hurst=1.0, rng=None, grid=256):
+    """An fBm heightfield (:func:`fbm`) sampled on (nu + 1) × (nv + 1) points.
+
+    The surface is made on a ``max(grid, nu, nv)``² periodic grid and resampled, so one
+    seed gives the same surface at every resolution up to ``grid`` cells: a coarse mesh is
+    a coarser triangulation of the same hills, not other hills.
+
+    Parameters
+    ----------
+    nu, nv : int
+        Cells of the mesh along its two sides.
+    hurst : float
+        Hurst exponent H of :func:`fbm`.
+    rng : numpy.random.Generator or int
+    grid : int
+        Points per side of the synthesis grid at least.
+
+    Returns
+    -------
+    ndarray of shape (nu + 1, nv + 1)
+        Heights with maximum absolute value at most 1.
+    """
+    m = max(int(grid), nu, nv)
+    return resample(fbm((m, m), hurst, rng), (nu + 1, nv + 1))
 
 
 def grid_faces(nu, nv):

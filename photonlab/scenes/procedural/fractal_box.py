@@ -3,17 +3,21 @@
 Camera, light, materials and the mirror and glass spheres are those of ``box.json``; each
 of its five walls (floor, ceiling, back, red left, green right) becomes a grid of
 ``resolution × resolution`` cells (two triangles each) over the wall's quad, displaced along
-the wall's normal by a diamond-square heightfield (:mod:`.fractal`):
+the wall's inward normal by a fractal heightfield (fBm by spectral synthesis,
+:func:`.fractal.fbm_heightfield`):
 
-- the amplitude is ``amplitude`` times the box's size (10 % by default, about 5.5 cm), with
-  ``roughness`` 0.5: a strong relief of hills and valleys, not a fine stucco;
-- the displacement is pinned to zero at the walls' edges (a smooth taper), so walls still
-  meet along the box's edges;
-- on the ceiling it goes only upwards (out of the room), and it is zero under the light and
-  within ``light_margin`` of it, so the light (0.1 mm below the ceiling) is never buried
-  and nothing casts a shadow next to it;
-- on the floor it is held down near the points where the spheres touch the floor, so no
-  bump pokes into a sphere.
+- the largest displacement is ``amplitude`` times the box's size (10 % by default, about
+  5.5 cm), and ``roughness`` 0.5 is Hurst exponent H = 1 (``roughness = 2^-H``): the
+  spectrum holds every scale at once, hills and valleys as large as the wall with finer
+  and finer crumples on them, like Jensen's fractal Box (crumpled rock, not a fine stucco);
+- the displacement is pinned to zero at the walls' edges (a smooth taper over the outer
+  :data:`EDGE_MARGIN` of each side), so walls still meet along the box's edges;
+- on the ceiling it is zero over the light and grows smoothly to full size at
+  ``light_margin`` from the light's rectangle (12 cm by default, a gentle slope): the light
+  (0.1 mm below the ceiling) is never buried, no recess forms around it, and what hangs
+  down near it is too small to cast a shadow next to it;
+- near the spheres it is held down (on every wall), so no bump pokes into a sphere: a
+  bump of height h at distance g from a sphere's surface is kept under g / 1.5.
 
 With the default ``resolution=128`` the walls hold 5 · 2 · 128² = 163 840 triangles.
 
@@ -33,7 +37,7 @@ from . import fractal
 from .options import check_options, integer, number
 
 NAME = "fractal_box"
-DEFAULTS = {"resolution": 128, "amplitude": 0.1, "roughness": 0.5, "seed": 7, "light_margin": 25.0}
+DEFAULTS = {"resolution": 128, "amplitude": 0.1, "roughness": 0.5, "seed": 7, "light_margin": 120.0}
 WALLS = ("floor", "ceiling", "back", "right_green", "left_red")
 
 
@@ -60,6 +64,65 @@ def _smoothstep(x):
     return t * t * (3 - 2 * t)
 
 
+#: Fraction of each wall's side over which its relief tapers to zero towards the wall's
+#: edges. Wide enough that the hills lean gently into the box's edges; at 8 % the relief
+#: fell off in a steep step along every seam.
+EDGE_MARGIN = 0.12
+
+
+def light_clearance(points, light_lo, light_hi, light_margin):
+    """The ceiling's relief factor around the light.
+
+    Parameters
+    ----------
+    points : ndarray of shape (..., 3)
+        Points of the (flat) ceiling.
+    light_lo, light_hi : ndarray of shape (3,)
+        Corners of the light's rectangle.
+    light_margin : float
+        Distance (in x and z, scene units) from the rectangle at which the factor reaches 1.
+
+    Returns
+    -------
+    ndarray of shape (...)
+        0 over the rectangle, ``smoothstep(d / light_margin)`` at distance d from it.
+    """
+    dx = np.maximum(np.maximum(light_lo[0] - points[..., 0], points[..., 0] - light_hi[0]), 0)
+    dz = np.maximum(np.maximum(light_lo[2] - points[..., 2], points[..., 2] - light_hi[2]), 0)
+    d = np.hypot(dx, dz)
+    return _smoothstep(d / light_margin) if light_margin > 0 else (d > 0).astype(float)
+
+
+def sphere_clearance(points, spheres, height):
+    """The relief factor that keeps displacements of at most ``height`` out of the spheres.
+
+    At a point whose gap to a sphere's surface is ``g = |p − c| − r`` the factor is
+    ``min(1, g / (1.5 · height))``: displaced by at most ``height`` times the factor, the
+    point stays a third of its gap away from the sphere. A sphere resting on the floor has
+    ``g ≈ d² / (2r)`` at distance d from its contact point, so the floor's bumps fade out
+    quadratically towards it and the sphere still rests on the floor.
+
+    Parameters
+    ----------
+    points : ndarray of shape (..., 3)
+    spheres : list of (ndarray of shape (3,), float)
+        Centres and radii.
+    height : float
+        The largest displacement.
+
+    Returns
+    -------
+    ndarray of shape (...)
+    """
+    factor = np.ones(points.shape[:-1])
+    if height <= 0:
+        return factor
+    for c, r in spheres:
+        gap = np.linalg.norm(points - c, axis=-1) - r
+        factor = np.minimum(factor, np.clip(gap / (1.5 * height), 0.0, 1.0))
+    return factor
+
+
 def build(resolution, amplitude, roughness, seed, light_margin):
     """The scene's JSON tree; meshes hold NumPy arrays ``vertices`` (V, 3) and ``faces`` (F, 3)."""
     box = box_tree()
@@ -70,46 +133,29 @@ def build(resolution, amplitude, roughness, seed, light_margin):
     light = np.asarray(box["light"]["quad"], dtype=float)
     light_lo, light_hi = light.min(axis=0), light.max(axis=0)
     spheres = [(np.asarray(s["center"], dtype=float), float(s["radius"])) for s in box["spheres"]]
+    height = amplitude * size
     # One independent stream per wall, so a wall's surface does not depend on the others.
     streams = np.random.SeedSequence(seed).spawn(len(WALLS))
     meshes = []
     n = resolution
     for wall, stream in zip(WALLS, streams):
         q = np.asarray(quads[wall]["vertices"], dtype=float)
-        h = fractal.heightfield(n, n, roughness, np.random.default_rng(stream))
+        h = fractal.fbm_heightfield(n, n, -np.log2(roughness), np.random.default_rng(stream))
         points, u, v = fractal.bilinear_grid(q, n, n)
-        mask = fractal.edge_taper(u, v)
+        mask = fractal.edge_taper(u, v, EDGE_MARGIN) * sphere_clearance(points, spheres, height)
         if wall == "ceiling":
-            # The ceiling's relief goes only upwards, away from the room: nothing hangs
-            # below the light's plane to cut into it or shadow the ceiling next to it.
-            h = -(h + 1.0) / 2.0
-            # Distance (in x, z) from the light's rectangle: no displacement within the
-            # rectangle, a smooth ramp up to full displacement light_margin beyond it.
-            dx = np.maximum(np.maximum(light_lo[0] - points[..., 0], points[..., 0] - light_hi[0]), 0)
-            dz = np.maximum(np.maximum(light_lo[2] - points[..., 2], points[..., 2] - light_hi[2]), 0)
-            d = np.hypot(dx, dz)
-            mask = mask * (_smoothstep(d / light_margin) if light_margin > 0 else (d > 0))
-        if wall == "floor":
-            # A sphere of radius r resting on the floor is d²/(2r) above it at distance d
-            # from the contact point; keeping the bumps under A·(d/R)² with R² = 2·r·A·1.5
-            # leaves a margin everywhere.
-            a = amplitude * size
-            for c, r in spheres:
-                if abs(c[1] - r - q[:, 1].mean()) < 0.05 * r and a > 0:
-                    d2 = (points[..., 0] - c[0]) ** 2 + (points[..., 2] - c[2]) ** 2
-                    mask = mask * np.minimum(1.0, d2 / (3.0 * r * a))
+            mask = mask * light_clearance(points, light_lo, light_hi, light_margin)
         # Displace along the normal that points into the box, so positive heights are bumps.
         normal = np.cross(q[2] - q[0], q[3] - q[1])
         normal /= np.linalg.norm(normal)
         if normal @ (center - q.mean(axis=0)) < 0:
             normal = -normal
-        displacement = amplitude * size * h * mask
-        vertices, faces = fractal.displaced_patch(q, n, n, displacement, normal)
+        vertices, faces = fractal.displaced_patch(q, n, n, height * h * mask, normal)
         meshes.append({"name": wall, "material": quads[wall]["material"], "vertices": vertices, "faces": faces})
     tree = copy.deepcopy({k: v for k, v in box.items() if k not in ("quads", "triangulation")})
     tree["name"] = NAME
     tree["source"] = ("generated by photonlab.scenes.procedural.fractal_box: the Box (box.json) with its "
-                      "five walls replaced by diamond-square fractal surfaces")
+                      "five walls replaced by fractal (fBm) surfaces")
     tree["generator"] = {"scene": NAME, "options": {"resolution": resolution, "amplitude": amplitude,
                                                     "roughness": roughness, "seed": seed,
                                                     "light_margin": light_margin}}
