@@ -83,6 +83,9 @@ def test_fractal_box_is_the_box_with_100k_rough_triangles():
     floor = scene.triangles[scene.triangle_object == scene.objects.index("floor")]
     assert np.ptp(floor[:, :, 1]) > 0.04 * size
     # Every wall strongly fractal: hills and valleys of several cm, the ceiling's too.
+    # The ceiling only rises: nothing of it hangs below the light.
+    ceiling = scene.triangles[scene.triangle_object == scene.objects.index("ceiling")]
+    assert ceiling[:, :, 1].min() >= hi[1] - 1e-9
     across = {"floor": 1, "ceiling": 1, "back": 2, "right_green": 0, "left_red": 0}
     for wall, axis in across.items():
         tri = scene.triangles[scene.triangle_object == scene.objects.index(wall)]

@@ -104,9 +104,19 @@ def _render_wide(scene, out_path, quality, aspect, final_width, exposure, **coun
     return result, photons
 
 
+#: The fractal Box's irradiance cache error bound. Ward's weight
+#: ``1 / (|x − x_i| / R_i + √(1 − n · n_i))`` must exceed ``1 / a``: on walls whose triangles
+#: face every which way, the default a = 0.2 accepts no record across a crease of more
+#: than 16° (even at the record itself), and the cache made a record for most eye samples
+#: (81 134 of them at 256², 218 CPU seconds; at 192², a = 0.5: 20 418 records and 80 s,
+#: a = 1: 6 294 and 39 s). With a = 1 a record serves its neighbours across creases of up
+#: to 90°, less the farther they are; the indirect light on the rough walls shows no blotch.
+FRACTAL_BOX_CACHE = dict(cache_a=1.0)
+
+
 def make_fractal_box(out_path, quality="final"):
-    """The Box with fractal walls (163 840 triangles), 200 000 global and 50 000 caustic
-    photons.
+    """The Box with fractal walls (163 842 triangles), 200 000 global and 50 000 caustic
+    photons, 1024² at final quality.
 
     Returns
     -------
@@ -117,7 +127,8 @@ def make_fractal_box(out_path, quality="final"):
     with timer() as t:
         scene = _load("fractal_box", quality)
         result, photons = render_scene(scene, quality, size=showcase_size(quality),
-                                       **showcase(quality, n_global=200_000, n_caustic=50_000))
+                                       **showcase(quality, n_global=200_000, n_caustic=50_000,
+                                                  **FRACTAL_BOX_CACHE))
         _save_render(out_path, result.image)
     return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1],
             "triangles": int(len(scene.triangles))}

@@ -129,8 +129,9 @@ def fbm_heightfield(nu, nv, hurst=1.0, rng=None, grid=256):
     """An fBm heightfield (:func:`fbm`) sampled on (nu + 1) × (nv + 1) points.
 
     The surface is made on a ``max(grid, nu, nv)``² periodic grid and resampled, so one
-    seed gives the same surface at every resolution up to ``grid`` cells: a coarse mesh is
-    a coarser triangulation of the same hills, not other hills.
+    seed gives the same hills at every resolution up to ``grid`` cells. Only the
+    frequencies the mesh can hold are kept (up to ``min(nu, nv) / 2`` cycles, its Nyquist
+    limit): finer ones would alias into a per-vertex noise that shades as grain.
 
     Parameters
     ----------
@@ -148,7 +149,7 @@ def fbm_heightfield(nu, nv, hurst=1.0, rng=None, grid=256):
         Heights with maximum absolute value at most 1.
     """
     m = max(int(grid), nu, nv)
-    return resample(fbm((m, m), hurst, rng), (nu + 1, nv + 1))
+    return resample(fbm((m, m), hurst, rng, cutoff=max(1.0, min(nu, nv) / 2)), (nu + 1, nv + 1))
 
 
 def grid_faces(nu, nv):

@@ -12,10 +12,11 @@ the wall's inward normal by a fractal heightfield (fBm by spectral synthesis,
   and finer crumples on them, like Jensen's fractal Box (crumpled rock, not a fine stucco);
 - the displacement is pinned to zero at the walls' edges (a smooth taper over the outer
   :data:`EDGE_MARGIN` of each side), so walls still meet along the box's edges;
-- on the ceiling it is zero over the light and grows smoothly to full size at
-  ``light_margin`` from the light's rectangle (12 cm by default, a gentle slope): the light
-  (0.1 mm below the ceiling) is never buried, no recess forms around it, and what hangs
-  down near it is too small to cast a shadow next to it;
+- on the ceiling it only rises (out of the room: the heights folded to −|h|), so nothing
+  hangs below the light to be grazed by it or to shadow the walls' tops; it is zero over
+  the light and grows smoothly to full size at ``light_margin`` from the light's rectangle
+  (12 cm by default, a gentle slope): the light (0.1 mm below the ceiling) is never
+  buried and hangs under a shallow vault, not in a recess;
 - near the spheres it is held down (on every wall), so no bump pokes into a sphere: a
   bump of height h at distance g from a sphere's surface is kept under g / 1.5.
 
@@ -144,6 +145,11 @@ def build(resolution, amplitude, roughness, seed, light_margin):
         points, u, v = fractal.bilinear_grid(q, n, n)
         mask = fractal.edge_taper(u, v, EDGE_MARGIN) * sphere_clearance(points, spheres, height)
         if wall == "ceiling":
+            # The ceiling's relief is folded upwards (−|h|, a ridged fractal): nothing of it
+            # hangs below the light's plane, where the light would graze it (a speckled
+            # halo) or it would shadow the walls' tops; and it fades out gently towards the
+            # light, so the light hangs under a shallow vault, not in a recess.
+            h = -np.abs(h)
             mask = mask * light_clearance(points, light_lo, light_hi, light_margin)
         # Displace along the normal that points into the box, so positive heights are bumps.
         normal = np.cross(q[2] - q[0], q[3] - q[1])
