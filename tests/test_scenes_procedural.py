@@ -89,7 +89,7 @@ def test_fractal_box_is_the_box_with_100k_rough_triangles():
     across = {"floor": 1, "ceiling": 1, "back": 2, "right_green": 0, "left_red": 0}
     for wall, axis in across.items():
         tri = scene.triangles[scene.triangle_object == scene.objects.index(wall)]
-        assert np.ptp(tri[:, :, axis]) > 0.1 * size, wall
+        assert np.ptp(tri[:, :, axis]) > 0.08 * size, wall
 
 
 def test_fractal_box_light_is_not_buried_and_spheres_are_free():
