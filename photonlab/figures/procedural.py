@@ -24,6 +24,11 @@ SHOWCASE_WIDTH = 1024
 
 #: Draft builds of the big meshes: coarser, so the draft run stays within its minutes.
 DRAFT_SCENE = {"fractal_box": {"resolution": 40}, "matterhorn": {"resolution": 120}}
+#: Final builds that differ from the scenes' defaults. The fractal Box at 256 cells per wall
+#: side (655 362 triangles) is a finer triangulation of the same surface as its default 128
+#: (:func:`~photonlab.scenes.procedural.fractal.fbm_heightfield`): at 1024² each flat facet
+#: of the 128 is a block of about five pixels and the walls looked pixelated; at 256 two.
+FINAL_SCENE = {"fractal_box": {"resolution": 256}}
 
 
 def _wide(quality, aspect, final_width):
@@ -33,12 +38,12 @@ def _wide(quality, aspect, final_width):
 
 
 def _load(name, quality, **options):
-    """Load a procedural scene; draft quality builds the big meshes coarser."""
+    """Load a procedural scene; draft quality builds the big meshes coarser, final quality
+    as :data:`FINAL_SCENE` says."""
     from ..scenes import load_scene
 
-    if quality == "draft":
-        options = {**DRAFT_SCENE.get(name, {}), **options}
-    return load_scene(name, **options)
+    builds = DRAFT_SCENE if quality == "draft" else FINAL_SCENE
+    return load_scene(name, **{**builds.get(name, {}), **options})
 
 
 #: Luminance weights of linear sRGB.
@@ -115,7 +120,7 @@ FRACTAL_BOX_CACHE = dict(cache_a=1.0)
 
 
 def make_fractal_box(out_path, quality="final"):
-    """The Box with fractal walls (163 842 triangles), 200 000 global and 50 000 caustic
+    """The Box with fractal walls (655 362 triangles), 200 000 global and 50 000 caustic
     photons, 1024² at final quality.
 
     Returns

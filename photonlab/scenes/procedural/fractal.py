@@ -130,8 +130,10 @@ def fbm_heightfield(nu, nv, hurst=1.0, rng=None, grid=256):
 
     The surface is made on a ``max(grid, nu, nv)``² periodic grid and resampled, so one
     seed gives the same hills at every resolution up to ``grid`` cells. Only the
-    frequencies the mesh can hold are kept (up to ``min(nu, nv) / 2`` cycles, its Nyquist
-    limit): finer ones would alias into a per-vertex noise that shades as grain.
+    frequencies the mesh can hold are kept, up to ``min(nu, nv) / 2`` cycles (its Nyquist
+    limit; finer ones would alias into a per-vertex noise that shades as grain), and at
+    most ``grid / 4``: a mesh finer than ``grid / 2`` cells is a smoother triangulation of
+    the same surface (smaller facets), not one with more crumples.
 
     Parameters
     ----------
@@ -149,7 +151,7 @@ def fbm_heightfield(nu, nv, hurst=1.0, rng=None, grid=256):
         Heights with maximum absolute value at most 1.
     """
     m = max(int(grid), nu, nv)
-    return resample(fbm((m, m), hurst, rng, cutoff=max(1.0, min(nu, nv) / 2)), (nu + 1, nv + 1))
+    return resample(fbm((m, m), hurst, rng, cutoff=max(1.0, min(nu, nv, m / 2) / 2)), (nu + 1, nv + 1))
 
 
 def grid_faces(nu, nv):
