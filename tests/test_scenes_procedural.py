@@ -283,6 +283,33 @@ def test_mies_evening_sun_is_lower_warmer_and_casts_longer_shadows():
     assert 0.0 < f_a < f_e and f_e > 1.5 * f_a                     # longer shadows
 
 
+def test_mies_evening_light_on_the_front_is_warmer_and_dimmer():
+    """The house faces the evening sun: on the glass front and the columns' west faces the
+    6 pm sun still shines (cos θ > 0.3), so sun and sky together are redder there than at
+    3 pm, and no brighter; facing due south the front only grazed the 6 pm sun."""
+    lum = np.array([0.2126, 0.7152, 0.0722])
+    faces = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])
+    light = {}
+    for t in ("15:00", "18:00"):
+        day = solar.daylight("2026-09-22", solar_hours(t), 41.63, -88.54, -5.0, 2.2, z_azimuth=200.0)
+        cos = np.maximum(faces @ -day.direction, 0.0)
+        assert (cos > 0.3).all()
+        # Sun plus half the uniform-equivalent sky on a wall.
+        light[t] = cos[:, None] * day.irradiance + np.pi * day.sky_radiance / 2
+    warm = {t: e[:, 0] / e[:, 2] for t, e in light.items()}
+    assert (warm["18:00"] > 1.25 * warm["15:00"]).all(), warm
+    dim = light["18:00"] @ lum / (light["15:00"] @ lum)
+    assert dim[0] < 0.5 and dim[1] < 1.0, dim
+    south = solar.daylight("2026-09-22", 18.0, 41.63, -88.54, -5.0, 2.2)
+    assert -south.direction[2] < 0.15
+    assert load_scene("mies").camera is not None and mies.DEFAULTS["facing"] == 200.0
+
+
+def solar_hours(clock):
+    h, m = clock.split(":")
+    return int(h) + int(m) / 60
+
+
 # --- solar model --------------------------------------------------------------------------
 
 @pytest.mark.parametrize("latitude", [0.0, 30.0, 41.63, 52.5, -33.9])
@@ -364,6 +391,7 @@ def test_written_scene_reloads_to_the_same_triangles(tmp_path, name, opts):
     ("mies", {"date": "2026-13-01"}, "YYYY-MM-DD"),
     ("mies", {"latitude": 100}, "latitude"),
     ("mies", {"colour": "red"}, "no option 'colour'"),
+    ("mies", {"facing": 400}, "facing"),
     ("fractal_box", {"resolution": 0}, "resolution"),
     ("fractal_box", {"amplitude": 0.5}, "amplitude"),
     ("matterhorn", {"resolution": "high"}, "whole number"),

@@ -17,11 +17,13 @@ absorbed.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from ..stages.aiming import aim_at_spheres, aim_parallel, aim_parallel_each
 from ..stages.sampling import cosine_hemisphere, stratified_square, to_world, uniform_cone
+from ..stages.sky_sampling import sky_table_pdf, sky_table_sample, tabulate_sky
 from .walls import isotropic_density, open_density, open_side, touching_planes
 
 
@@ -420,22 +422,57 @@ class SkyLight(Light):
             out[above] = self.distribution(direction[above])
         return out
 
+    @cached_property
+    def sampling_table(self):
+        """The :class:`~photonlab.stages.sky_sampling.SkyTable` of a varying sky (built once)."""
+        return tabulate_sky(self.distribution, self.up)
+
     def direct_irradiance(self, point, normal, visible, n_samples, rng, stages, scene, geom):
-        """Sky irradiance ``∫ L V cos θ dω`` at points, by cosine-weighted shadow rays:
-        ``E ≈ π · mean(L(ω) V(ω))`` (``π L`` times the open fraction for a uniform sky)."""
+        """Sky irradiance ``∫ L V cos θ dω`` at points, by shadow rays.
+
+        A uniform sky: cosine-weighted rays, ``E ≈ π · mean(L V)`` (``π L`` times the open
+        fraction). A varying sky: half the rays cosine-weighted, half drawn where the sky
+        is bright (:mod:`photonlab.stages.sky_sampling`), every ray weighted by the balance
+        heuristic of multiple importance sampling (Veach 1997):
+
+            E ≈ Σ_k L(ω_k) V(ω_k) cos θ_k / (n_c cos θ_k / π + n_s p_sky(ω_k))
+
+        over the ``n_c + n_s`` rays of both kinds: bright patches of sky (a low sun's
+        glow) are found by the table, the directions the table neglects by the cosine.
+        """
         m = len(point)
         # The sky's visibility varies over the whole hemisphere; fewer rays than this leave
         # salt-and-pepper noise on the ground next to objects.
         samples = max(n_samples, 16)
-        st = stratified_square(m, samples, rng).reshape(-1, 2)
-        nr = np.repeat(normal, samples, axis=0)
-        d = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), nr)
-        o = np.repeat(point, samples, axis=0)
-        open_sky = visible(o, d, np.full(len(d), np.inf)) & (d @ self.up > 0)
         if self.distribution is None:
+            st = stratified_square(m, samples, rng).reshape(-1, 2)
+            d = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), np.repeat(normal, samples, axis=0))
+            o = np.repeat(point, samples, axis=0)
+            open_sky = visible(o, d, np.full(len(d), np.inf)) & (d @ self.up > 0)
             return np.pi * np.outer(open_sky.reshape(m, samples).mean(axis=1), self.radiance)
-        seen = self.radiance_towards(d) * open_sky[:, None]
-        return np.pi * seen.reshape(m, samples, 3).mean(axis=1)
+        n_c = samples // 2
+        n_s = samples - n_c
+        table = self.sampling_table
+        st = stratified_square(m, n_c, rng).reshape(-1, 2)
+        d_c = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), np.repeat(normal, n_c, axis=0))
+        # A cosine-weighted ray below the horizon would only find the ground: mirrored up,
+        # it looks at the sky (on a wall, every ray then does).
+        d_c -= 2 * np.minimum(d_c @ self.up, 0.0)[:, None] * self.up
+        st = stratified_square(m, n_s, rng).reshape(-1, 2)
+        d_s, _ = sky_table_sample(table, st[:, 0], st[:, 1])
+        d = np.concatenate([d_c.reshape(m, n_c, 3), d_s.reshape(m, n_s, 3)], axis=1).reshape(-1, 3)
+        n = np.repeat(normal, samples, axis=0)
+        cos = np.einsum("ij,ij->i", d, n)
+        lit = (cos > 0) & (d @ self.up > 0)
+        o = np.repeat(point, samples, axis=0)
+        lit[lit] = visible(o[lit], np.ascontiguousarray(d[lit]), np.full(int(lit.sum()), np.inf))
+        d, cos, n = d[lit], cos[lit], n[lit]
+        # The folded cosine density: the direction itself and its mirror image below the horizon.
+        mirror = cos - 2 * (d @ self.up) * (n @ self.up)
+        p_c = (cos + np.maximum(mirror, 0.0)) / np.pi
+        f = np.zeros((len(lit), 3))
+        f[lit] = self.distribution(d) * (cos / (n_c * p_c + n_s * sky_table_pdf(table, d)))[:, None]
+        return f.reshape(m, samples, 3).sum(axis=1)
 
 
 @dataclass(frozen=True)

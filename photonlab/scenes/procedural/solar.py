@@ -205,13 +205,15 @@ def sky_radiance(elevation_deg, aerosol=0.05, solar_constant=SOLAR_CONSTANT_RGB)
     return down / math.pi
 
 
-def sun_direction(elevation_deg, azimuth_deg):
+def sun_direction(elevation_deg, azimuth_deg, z_azimuth=180.0):
     """Direction of travel of sunlight (unit, pointing down) in scene axes.
 
-    Scene axes: +y up, +x east, −z north (so +z south). The azimuth is measured from north
-    towards east.
+    Scene axes: +y up and, by default, +x east, −z north (so +z south). The azimuth is
+    measured from north towards east. ``z_azimuth`` is the compass azimuth of the scene's
+    +z axis: 180 for those axes; a building turned θ west of south has ``180 + θ``, and
+    the sun turns by −θ about +y in its axes.
     """
-    el, az = math.radians(elevation_deg), math.radians(azimuth_deg)
+    el, az = math.radians(elevation_deg), math.radians(azimuth_deg - z_azimuth + 180.0)
     to_sun = np.array([math.cos(el) * math.sin(az), math.sin(el), -math.cos(el) * math.cos(az)])
     return -to_sun
 
@@ -243,12 +245,13 @@ class Daylight:
         return out
 
 
-def daylight(day, local_time_h, latitude, longitude, utc_offset, turbidity=2.2, scene="scene"):
+def daylight(day, local_time_h, latitude, longitude, utc_offset, turbidity=2.2, scene="scene", z_azimuth=180.0):
     """Sun direction, sun irradiance and sky of Preetham's model at a place and moment.
 
     One turbidity sets both: the sun's colour is the transmittance of the model's
     atmosphere along the air mass (:func:`.sky.sun_transmittance`), the sky is its Perez
-    distribution (:class:`.sky.PreethamSky`).
+    distribution (:class:`.sky.PreethamSky`). ``z_azimuth`` is the compass direction of the
+    scene's +z axis (:func:`sun_direction`); the sky turns with the sun.
 
     Raises
     ------
@@ -266,7 +269,7 @@ def daylight(day, local_time_h, latitude, longitude, utc_offset, turbidity=2.2, 
             f"scene {scene!r}: the sun is {'below' if pos.elevation_deg <= 0 else 'on'} the horizon at "
             f"{_clock(local_time_h)} on {_as_date(day).isoformat()} (elevation {pos.elevation_deg:.1f}°); "
             f"{when} there; choose a time in between")
-    direction = sun_direction(pos.elevation_deg, pos.azimuth_deg)
+    direction = sun_direction(pos.elevation_deg, pos.azimuth_deg, z_azimuth)
     m = air_mass(pos.elevation_deg)
     sun = SOLAR_CONSTANT_RGB * sun_transmittance(m, turbidity, WAVELENGTHS_UM)
     sky = PreethamSky(-direction, turbidity)
