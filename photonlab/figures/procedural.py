@@ -259,7 +259,8 @@ def _make_mies(out_path, quality, time_of_day):
 
 
 def make_mies_3pm(out_path, quality="final"):
-    """The Mies house, a modernist glass pavilion, in the sun and sky of 3 pm (June).
+    """The Mies house, a modernist glass pavilion, in the sun and sky of 3 pm at the
+    September equinox (the scene's default date, 2026-09-22).
 
     Returns
     -------
@@ -271,7 +272,8 @@ def make_mies_3pm(out_path, quality="final"):
 
 
 def make_mies_6pm(out_path, quality="final"):
-    """The Mies house at 6 pm: a lower, warmer sun from the west and longer shadows.
+    """The Mies house at 6 pm the same day: a lower, dimmer, redder sun (9° high, from
+    the west-south-west) on the house's front and longer shadows, under the same exposure.
 
     Returns
     -------
