@@ -69,3 +69,15 @@ def test_sky_irradiance_is_unbiased_and_less_noisy_than_cosine_rays(rng):
     dc = to_world(cosine_hemisphere(u[:, 0], u[:, 1]), np.repeat(normal, 16, axis=0))
     cos_only = (np.pi * (sky(dc) @ lum) * (dc[:, 1] > 0)).reshape(len(normals), reps, 16).mean(axis=2)
     assert (e.std(axis=1) < 0.8 * cos_only.std(axis=1)).all(), (e.std(axis=1), cos_only.std(axis=1))
+
+
+def test_stratified_grid_gives_every_sample_a_stratum(rng):
+    from photonlab.stages.sampling import stratified_grid, stratified_square
+
+    g = stratified_grid(500, 8, rng)                     # 2 × 4 strata
+    cell = np.floor(g * [2, 4]).astype(int)
+    ids = cell[..., 0] * 4 + cell[..., 1]
+    assert (np.sort(ids, axis=1) == np.arange(8)).all()
+    # A square count draws what stratified_square draws.
+    a = stratified_grid(4, 16, np.random.default_rng(3))
+    assert np.array_equal(a, stratified_square(4, 16, np.random.default_rng(3)))

@@ -22,7 +22,7 @@ from functools import cached_property
 import numpy as np
 
 from ..stages.aiming import aim_at_spheres, aim_parallel, aim_parallel_each
-from ..stages.sampling import cosine_hemisphere, stratified_square, to_world, uniform_cone
+from ..stages.sampling import cosine_hemisphere, stratified_grid, stratified_square, to_world, uniform_cone
 from ..stages.sky_sampling import sky_table_pdf, sky_table_sample, tabulate_sky
 from .walls import isotropic_density, open_density, open_side, touching_planes
 
@@ -453,12 +453,13 @@ class SkyLight(Light):
         n_c = samples // 2
         n_s = samples - n_c
         table = self.sampling_table
-        st = stratified_square(m, n_c, rng).reshape(-1, 2)
+        # Each half on a grid of strata of its own (2 × 4 for 8 rays).
+        st = stratified_grid(m, n_c, rng).reshape(-1, 2)
         d_c = to_world(cosine_hemisphere(st[:, 0], st[:, 1]), np.repeat(normal, n_c, axis=0))
         # A cosine-weighted ray below the horizon would only find the ground: mirrored up,
         # it looks at the sky (on a wall, every ray then does).
         d_c -= 2 * np.minimum(d_c @ self.up, 0.0)[:, None] * self.up
-        st = stratified_square(m, n_s, rng).reshape(-1, 2)
+        st = stratified_grid(m, n_s, rng).reshape(-1, 2)
         d_s, _ = sky_table_sample(table, st[:, 0], st[:, 1])
         d = np.concatenate([d_c.reshape(m, n_c, 3), d_s.reshape(m, n_s, 3)], axis=1).reshape(-1, 3)
         n = np.repeat(normal, samples, axis=0)

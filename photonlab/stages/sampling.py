@@ -248,6 +248,28 @@ def stratified_square(n_points, samples, rng):
     return np.where(strat[None, :, None], (cell[None] + u) / s, u)
 
 
+def stratified_grid(n_points, samples, rng):
+    """``samples`` jittered points per shading point on an ``a × b`` grid of strata.
+
+    ``a = ⌊√samples⌋`` columns and ``b = ⌊samples / a⌋`` rows, so that every sample has a
+    stratum of its own when ``samples`` is ``a · b`` (8 = 2 × 4, 12 = 3 × 4), where
+    :func:`stratified_square` stratifies only its largest square (4 of 8); the rest are
+    uniform. For a square count it draws exactly what :func:`stratified_square` draws.
+    Its density is :func:`stratified_square_pdf`'s.
+
+    Returns
+    -------
+    ndarray of shape (n_points, samples, 2)
+    """
+    a = max(int(np.floor(np.sqrt(samples))), 1)
+    b = max(samples // a, 1)
+    k = np.arange(samples)
+    strat = k < a * b
+    cell = np.stack([k % a, (k // a) % b], axis=1).astype(float)
+    u = rng.random((n_points, samples, 2))
+    return np.where(strat[None, :, None], (cell[None] + u) / np.array([a, b], dtype=float), u)
+
+
 def stratified_square_pdf(points):
     """Density of a sample of :func:`stratified_square` taken at random among a point's
     samples: uniform on the unit square, ``p(u, v) = 1``.
