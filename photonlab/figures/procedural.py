@@ -239,9 +239,15 @@ def _sun(scene):
 #: Caustic photons of the Mies house and the photons per caustics estimate. Inside the
 #: glass room the sun and the sky arrive only through the panes (L S+ D): the onyx wall
 #: and the floor are lit by the caustics map. The 2 400 of 50 000 caustic photons that
-#: reach the onyx wall, 60 per estimate, drew blotches a foot wide on it; 800 000, 200 per
-#: estimate without the cone filter, light it evenly (tracing them costs about a minute).
-MIES_CAUSTIC = dict(n_caustic=800_000, caustic_k=200, caustic_filter="none")
+#: reach the onyx wall, 60 per estimate, drew blotches a foot wide on it; 125 per
+#: estimate still mottled it, 200 lit it evenly (an estimate's noise is about 1/√k,
+#: whatever the photon count; the photon count sets the size of its blotches). 160 per
+#: estimate from 500 000 photons (the disc of 200 from 600 000) cost a third less than
+#: 200 (14.7 s against 21.8 s of CPU on 310 000 hits) and fewer photons to trace.
+MIES_CAUSTIC = dict(n_caustic=500_000, caustic_k=160, caustic_filter="none")
+#: Final gathering rays of the Mies house (not :data:`DAYLIGHT_GATHER_RAYS`): the indirect
+#: term is 6 % of its image at 6 pm, and 96 rays per cache record keep it smooth.
+MIES_GATHER_RAYS = 96
 
 
 def _make_mies(out_path, quality, time_of_day):
@@ -250,11 +256,13 @@ def _make_mies(out_path, quality, time_of_day):
 
     with timer() as t:
         scene = _load("mies", quality, time=time_of_day)
-        result, photons = _render_wide(scene, out_path, quality, MIES_ASPECT, SHOWCASE_WIDTH,
-                                       mies_exposure(), n_global=200_000, **MIES_CAUSTIC)
+        result, photons = _render_wide(scene, out_path, quality, MIES_ASPECT, SHOWCASE_WIDTH, mies_exposure(),
+                                       n_global=200_000, gather_rays=MIES_GATHER_RAYS, **MIES_CAUSTIC)
     elevation, rgb = _sun(scene)
+    image = result.image.reshape(-1, 3).astype(float)
     return {"photons": photons, "seconds": t["seconds"], "size": result.image.shape[1::-1],
             "sun_elevation_deg": round(elevation, 1), "sun_rgb": [round(float(c), 1) for c in rgb],
+            "red_over_blue": round(float(image[:, 0].mean() / image[:, 2].mean()), 3),
             "shadowed_fraction": round(float(shadowed_fraction(sun_only(scene), *ground_points())), 3)}
 
 
@@ -266,7 +274,8 @@ def make_mies_3pm(out_path, quality="final"):
     -------
     dict
         ``photons``, ``seconds``, ``size``, the sun's ``sun_elevation_deg`` and ``sun_rgb``,
-        and ``shadowed_fraction`` (of the ground around the house).
+        the image's ``red_over_blue`` (mean linear red over mean blue, how warm it is) and
+        ``shadowed_fraction`` (of the ground around the house).
     """
     return _make_mies(out_path, quality, "15:00")
 
