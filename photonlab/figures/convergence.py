@@ -107,3 +107,88 @@ def _convergence_job(quality, method, amount):
     at = tuple(2**i for i in range(int(np.log2(amount)) + 1))
     _, images = ProgressivePhotonMapping(scene, s, Pipeline()).passes(Task(0, n, np.random.SeedSequence(0)), at)
     return images
+
+
+def make_progressive_convergence(out_path, quality="final"):
+    """Error against time on the Box for photon mapping, progressive photon mapping and path tracing.
+
+    Returns
+    -------
+    dict
+        ``photons`` (the largest photon-mapping run's and the progressive run's), ``seconds``.
+    """
+    with timer() as t:
+        curves = convergence_runs(quality)
+        run = RUNS[quality]
+        fig = new_figure(9.5, 5.2)
+        ax = fig.add_subplot()
+        styles = {"path tracing": "o-", "photon mapping": "s-", "progressive photon mapping": "^-"}
+        for name, points in curves.items():
+            sec, err = np.array(points).T
+            ax.loglog(sec, 100 * err, styles[name], label=name, ms=7, lw=2)
+        from matplotlib.ticker import FuncFormatter
+
+        # Plain numbers on the log axes (0.6, 2, 10), not powers of ten.
+        plain = FuncFormatter(lambda v, _: f"{v:g}")
+        some = FuncFormatter(lambda v, _: f"{v:g}" if f"{v:g}"[0] in "236" else "")
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_major_formatter(plain)
+            axis.set_minor_formatter(some)
+        ax.tick_params(labelsize=15, which="both")
+        ax.set_xlabel("seconds", fontsize=16)
+        ax.set_ylabel(f"mean error over {run['block']}×{run['block']} blocks (%)", fontsize=16)
+        ax.set_title(f"the Box at {run['size']}², against path tracing at {run['ref_spp']} spp", fontsize=17)
+        ax.legend(fontsize=15)
+        ax.grid(True, which="both", lw=0.3)
+        save_figure(fig, out_path, quality, floor=16)
+    return {"photons": {"global": run["photons"][-1], "progressive": run["passes"] * run["per_pass"]},
+            "seconds": t["seconds"]}
+
+
+def progressive_table(reference, passes=256, per_pass=100_000, spp=16, size=64, seed=0):
+    """The error of one progressive run on the Box after 1, 2, 4, ... passes (the table of
+    lessons/11_progressive/README.md).
+
+    Parameters
+    ----------
+    reference : ndarray of shape (size, size, 3)
+        A path-traced image of the Box (``photonlab render box --method path --hdr REF.npy``).
+
+    Returns
+    -------
+    list of (int, float, float, float, float)
+        Passes, seconds, error of the mean luminance, mean and worst error over 8 × 8 blocks.
+    """
+    from ..geometry import scene_geometry
+    from ..pipeline import Pipeline
+    from ..render.integrators.base import Task
+    from ..render.integrators.sppm import ProgressivePhotonMapping
+    from ..render.renderer import settings_for
+    from ..scenes import load_scene
+
+    scene = load_scene("box")
+    scene_geometry(scene)
+    s = settings_for("default", width=size, height=size, spp=spp, method="sppm", iterations=passes,
+                     photons_per_iteration=per_pass, workers=1).validated()
+    at = tuple(2**i for i in range(int(np.log2(passes)) + 1))
+    _, images = ProgressivePhotonMapping(scene, s, Pipeline()).passes(Task(0, size, np.random.SeedSequence(seed)), at)
+    ref = np.asarray(reference, float)
+    rows = []
+    for k, (img, sec) in sorted(images.items()):
+        rel = np.abs(block_luminance(img, 8) / block_luminance(ref, 8) - 1)
+        rows.append((k, sec, float((img @ LUMINANCE).mean() / (ref @ LUMINANCE).mean() - 1), float(rel.mean()),
+                     float(rel.max())))
+    return rows
+
+
+if __name__ == "__main__":
+    # python -m photonlab.figures.convergence draft|final [OUT.png]
+    # python -m photonlab.figures.convergence table REF.npy [PASSES]
+    import sys
+
+    q = sys.argv[1] if len(sys.argv) > 1 else "final"
+    if q == "table":
+        for k, sec, mean, blocks, worst in progressive_table(np.load(sys.argv[2]), *map(int, sys.argv[3:4])):
+            print(f"K = {k:4d}  {sec:7.1f} s  mean {100 * mean:+.2f} %  blocks {100 * blocks:.2f} %  worst {100 * worst:.2f} %")
+    else:
+        print(make_progressive_convergence(sys.argv[2] if len(sys.argv) > 2 else f"progressive_convergence_{q}.png", q))
