@@ -106,6 +106,24 @@ def test_fractal_box_light_is_not_buried_and_spheres_are_free():
             assert d.min() >= s["radius"] - 1e-9, m["name"]
 
 
+@pytest.mark.parametrize("resolution", [10, 32, 100, 200])
+def test_fractal_box_triangles_stay_out_of_the_spheres(resolution):
+    # The mesh is flat between its vertices: a triangle around the point where a sphere
+    # rests on the floor could rise through the sphere while every corner stays out (at
+    # resolution 100 photons got into the mirror ball that way and bounced there 370 times).
+    # Points spread over each triangle near a sphere (corners, edge midpoints, centre and
+    # more) are checked, not only the vertices.
+    tree = fractal_box.build(**fractal_box.options({"resolution": resolution}))
+    w = np.array([(a, b, 8 - a - b) for a in range(9) for b in range(9 - a)], dtype=float) / 8
+    for m in tree["meshes"]:
+        tri = m["vertices"][m["faces"]]
+        for s in tree["spheres"]:
+            c, r = np.asarray(s["center"], float), float(s["radius"])
+            near = np.linalg.norm(tri.mean(axis=1) - c, axis=1) < r + 100.0
+            pts = np.einsum("kj,tjd->tkd", w, tri[near]).reshape(-1, 3)
+            assert np.all(np.linalg.norm(pts - c, axis=-1) >= r - 1e-9), (m["name"], resolution)
+
+
 def test_fractal_box_ceiling_is_gentle_near_the_light():
     # No recess around the light and nothing hanging next to it: the ceiling's relief is
     # under height · smoothstep(d / light_margin) at distance d from the light's rectangle,

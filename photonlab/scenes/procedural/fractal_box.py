@@ -94,7 +94,7 @@ def light_clearance(points, light_lo, light_hi, light_margin):
     return _smoothstep(d / light_margin) if light_margin > 0 else (d > 0).astype(float)
 
 
-def sphere_clearance(points, spheres, height):
+def sphere_clearance(points, spheres, height, cell=0.0):
     """The relief factor that keeps displacements of at most ``height`` out of the spheres.
 
     At a point whose gap to a sphere's surface is ``g = |p − c| − r`` the factor is
@@ -103,6 +103,13 @@ def sphere_clearance(points, spheres, height):
     ``g ≈ d² / (2r)`` at distance d from its contact point, so the floor's bumps fade out
     quadratically towards it and the sphere still rests on the floor.
 
+    The mesh is flat between its vertices, so the gap is taken ``cell`` (the diagonal of a
+    grid cell) smaller than at the vertex: every point of a triangle lies within ``cell`` of
+    each of its corners, so its gap is at least a corner's gap minus ``cell``, and the
+    triangle clears the sphere as its corners do. Without it, the triangles around a
+    contact point rose through the sphere between their corners, and photons that got
+    inside the mirror ball bounced there until the tracer stopped them.
+
     Parameters
     ----------
     points : ndarray of shape (..., 3)
@@ -110,6 +117,8 @@ def sphere_clearance(points, spheres, height):
         Centres and radii.
     height : float
         The largest displacement.
+    cell : float
+        The longest distance between two corners of one grid cell.
 
     Returns
     -------
@@ -119,7 +128,7 @@ def sphere_clearance(points, spheres, height):
     if height <= 0:
         return factor
     for c, r in spheres:
-        gap = np.linalg.norm(points - c, axis=-1) - r
+        gap = np.linalg.norm(points - c, axis=-1) - r - cell
         factor = np.minimum(factor, np.clip(gap / (1.5 * height), 0.0, 1.0))
     return factor
 
@@ -143,7 +152,9 @@ def build(resolution, amplitude, roughness, seed, light_margin):
         q = np.asarray(quads[wall]["vertices"], dtype=float)
         h = fractal.fbm_heightfield(n, n, -np.log2(roughness), np.random.default_rng(stream))
         points, u, v = fractal.bilinear_grid(q, n, n)
-        mask = fractal.edge_taper(u, v, EDGE_MARGIN) * sphere_clearance(points, spheres, height)
+        cell = max(np.linalg.norm(points[1:, 1:] - points[:-1, :-1], axis=-1).max(),
+                   np.linalg.norm(points[1:, :-1] - points[:-1, 1:], axis=-1).max())
+        mask = fractal.edge_taper(u, v, EDGE_MARGIN) * sphere_clearance(points, spheres, height, cell)
         if wall == "ceiling":
             # The ceiling's relief is folded upwards (−|h|, a ridged fractal): nothing of it
             # hangs below the light's plane, where the light would graze it (a speckled
