@@ -121,8 +121,8 @@ FIGURES = (
     _fig("box_indirect_irradiance", "renders", ["Box: Indirect Irradiance"], "08_irradiance_caching",
          "the Box's indirect illumination with the irradiance cache's records as dots"),
     _fig("progressive_convergence", "convergence", ["Progressive photon mapping: error against time"], "11_progressive",
-         "error against time on the Box: photon mapping plateaus at its bias, progressive photon mapping "
-         "keeps falling"),
+         "error against time on the Box: path tracing falls as 1/√t, progressive photon mapping keeps "
+         "falling with its passes, photon mapping costs its final gathering whatever its photon count"),
 )
 
 NAMES = tuple(f.name for f in FIGURES)

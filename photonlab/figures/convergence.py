@@ -1,6 +1,6 @@
-"""Error against time on the Box: photon mapping plateaus at its bias, progressive photon
-mapping keeps falling, path tracing falls as 1/√t (appendix slide "Progressive photon
-mapping", lesson 11).
+"""Error against time on the Box: path tracing falls as 1/√t, progressive photon mapping
+keeps falling with its passes, and photon mapping's time is its final gathering whatever
+its photon count (appendix slide "Progressive photon mapping", lesson 11).
 
 Every point is a real run of the renderer: photon mapping (the four terms) with ever more
 photons, path tracing with ever more samples, and one progressive run whose image is taken
