@@ -30,8 +30,8 @@ from .geometry import put_rows, scene_geometry, take_rows
 from .pipeline import Pipeline
 from .stages.media import AIR, glass_crossing
 from .stages.roulette import REFLECT, TRANSMIT
+from .stages.color import LUMINANCE
 
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 
 
 @dataclass

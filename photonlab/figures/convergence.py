@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .common import new_figure, save_figure, timer
+from ..stages.color import LUMINANCE
 
 #: Per quality: image side, reference spp, path-tracing spp, photon-mapping global photons,
 #: progressive passes (and photons per pass, eye samples per pixel), block side.
@@ -25,7 +26,6 @@ RUNS = {
                   passes=256, per_pass=100_000, sppm_spp=16, block=8),
 }
 
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 
 
 def block_error(image, reference, block):

@@ -12,6 +12,7 @@ import numpy as np
 
 from .common import COLORS, new_figure, preset, save_figure, timer
 from .renders import _save_render, capped_exposure, render_scene, showcase, showcase_size
+from ..stages.color import LUMINANCE
 
 #: Width : height of the outdoor renders. The daylight scenes' cameras are square; a wide
 #: frame crops sky and lawn (the renderer keeps square pixels by narrowing the vertical
@@ -46,8 +47,6 @@ def _load(name, quality, **options):
     return load_scene(name, **{**builds.get(name, {}), **options})
 
 
-#: Luminance weights of linear sRGB.
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 
 
 def sunlit_exposure(day, albedo, level=0.92):

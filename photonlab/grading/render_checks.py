@@ -25,13 +25,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import scenes
+from ..stages.color import LUMINANCE
 
 #: The photon maps every check renders from (the reference's, traced once).
 PHOTONS = (20_000, 5_000)
 PHOTON_SEED = 20240603
 RUNS = 24
 DATA = scenes.DATA.parent / "render_checks.npz"
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 
 
 @dataclass(frozen=True)

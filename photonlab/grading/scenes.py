@@ -24,9 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..stages.color import LUMINANCE
+
 VOXELS = 4
 MAX_COUNT = 8
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 DATA = Path(__file__).resolve().parent / "data" / "reference.npz"
 
 

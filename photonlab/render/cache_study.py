@@ -19,6 +19,8 @@ import argparse
 
 import numpy as np
 
+from ..stages.color import LUMINANCE
+
 
 def study_points(scene, size, seed):
     """Diffuse points seen directly by the camera, one per pixel of a size × size image."""
@@ -47,7 +49,6 @@ def cache_irradiance(scene, hits, precomputed, a, gradients, gather_rays, rng):
     return e, len(cache)
 
 
-LUM = np.array([0.2126, 0.7152, 0.0722])
 
 
 def run(size=48, n_global=200_000, gather_rays=256, bounds=(0.4, 0.2, 0.1, 0.05), repeats=4, seed=0, rms=True,
@@ -67,7 +68,7 @@ def run(size=48, n_global=200_000, gather_rays=256, bounds=(0.4, 0.2, 0.1, 0.05)
     rng = np.random.default_rng(seed + 3)
     # Reference: 4x the rays at every point, twice, so its own noise is known.
     if rms:
-        refs = [gather_irradiance(scene, hits.point, hits.normal, pre, 4 * gather_rays, rng)[0] @ LUM
+        refs = [gather_irradiance(scene, hits.point, hits.normal, pre, 4 * gather_rays, rng)[0] @ LUMINANCE
                 for _ in range(2)]
         ref = 0.5 * (refs[0] + refs[1])
         ref_noise2 = np.mean(((refs[0] - refs[1]) / 2) ** 2)  # variance of the mean of the two
@@ -80,9 +81,9 @@ def run(size=48, n_global=200_000, gather_rays=256, bounds=(0.4, 0.2, 0.1, 0.05)
                 rng_r = np.random.default_rng([seed, r, int(a * 1000), grad])
                 e, k = cache_irradiance(scene, hits, pre, a, grad, gather_rays, rng_r)
                 plain, _ = gather_irradiance(scene, hits.point, hits.normal, pre, gather_rays, rng_r)
-                lum = e @ LUM
-                mean_ref = (plain @ LUM).mean() if mean_ref is None else mean_ref
-                diffs.append((lum.mean() - (plain @ LUM).mean()) / mean_ref)
+                lum = e @ LUMINANCE
+                mean_ref = (plain @ LUMINANCE).mean() if mean_ref is None else mean_ref
+                diffs.append((lum.mean() - (plain @ LUMINANCE).mean()) / mean_ref)
                 rms2.append(max(np.mean((lum - ref) ** 2) - ref_noise2, 0.0) / mean_ref**2 if rms else np.nan)
                 records.append(k)
             diffs = np.array(diffs)

@@ -17,6 +17,7 @@ import numpy as np
 from ..geometry import scene_geometry
 from ..pipeline import Pipeline
 from ..stages.sampling import stratified_square  # noqa: F401  (re-exported)
+from ..stages.color import LUMINANCE
 
 
 def shadow_rays(geom):
@@ -92,5 +93,4 @@ def shadowed_fraction(scene, points, normals, rng=0, threshold=0.5):
         return np.ones(len(origin), dtype=bool)
     full = sum(light.direct_irradiance(origin, normals, unblocked, 1, rng, stages, scene, geom)
                for light in scene.lights)
-    lum = np.array([0.2126, 0.7152, 0.0722])
-    return float(np.mean(e @ lum < threshold * (full @ lum)))
+    return float(np.mean(e @ LUMINANCE < threshold * (full @ LUMINANCE)))

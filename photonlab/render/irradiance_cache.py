@@ -49,6 +49,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..stages.color import LUMINANCE
+
 #: Points interpolated at a time by a replaced stage, and (point, candidate) pairs at a time
 #: by the reference: the temporaries of a batch stay in the cache.
 _CHUNK = 4096
@@ -94,21 +96,20 @@ class IrradianceCache:
             # within R, R is too long. With R ≤ E / |∇_t E| a record's first-order step stays
             # below a·E inside its valid region (|x − x_i| < a R): it never turns the light
             # negative, and records crowd where the irradiance changes fast.
-            lum = np.array([0.2126, 0.7152, 0.0722])
-            slope = np.linalg.norm(grad_t @ lum, axis=1)
+            slope = np.linalg.norm(grad_t @ LUMINANCE, axis=1)
             if self.limit_radius:
                 with np.errstate(divide="ignore", invalid="ignore"):
-                    r = np.minimum(r, np.where(slope > 0, (irradiance @ lum) / slope, np.inf))
+                    r = np.minimum(r, np.where(slope > 0, (irradiance @ LUMINANCE) / slope, np.inf))
         r = np.clip(r, self.r_min, self.r_max)
         if self.gradients and grad_t is not None:
             # Where R was raised to r_min (a corner, where gather rays meet the next wall a
             # hair away and 1 / r makes the gradient huge), scale the gradient down to
             # |∇_t E| ≤ E / R, and the rotational one to |∇_r E| ≤ E: a record's step then
             # stays below about 2a·E wherever its weight is valid.
-            e_lum = irradiance @ lum
+            e_lum = irradiance @ LUMINANCE
             with np.errstate(divide="ignore", invalid="ignore"):
                 k_t = np.where(slope * r > e_lum, e_lum / (slope * r), 1.0)
-                turn = np.linalg.norm(grad_r @ lum, axis=1)
+                turn = np.linalg.norm(grad_r @ LUMINANCE, axis=1)
                 k_r = np.where(turn > e_lum, e_lum / turn, 1.0)
             grad_t = grad_t * np.nan_to_num(k_t)[:, None, None]
             grad_r = grad_r * np.nan_to_num(k_r)[:, None, None]

@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from ..stages.color import LUMINANCE
+
 
 def auto_exposure(hdr, key=0.35, percentile=50.0):
     """A scale that maps the image's median luminance (over lit pixels) to ``key``.
@@ -15,7 +17,7 @@ def auto_exposure(hdr, key=0.35, percentile=50.0):
     -------
     float
     """
-    lum = hdr @ np.array([0.2126, 0.7152, 0.0722])
+    lum = hdr @ LUMINANCE
     lit = lum[lum > 0]
     if len(lit) == 0:
         return 1.0

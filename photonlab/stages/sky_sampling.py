@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: Luminance weights of linear sRGB.
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
+from .color import LUMINANCE
+
 
 
 @dataclass(frozen=True, eq=False)

@@ -7,6 +7,7 @@ from .. import scenes
 from ..checks import bernoulli_hint, bernoulli_pvalue, mean_pvalue, z_pvalue
 from ..domain import declare_xi_test
 from ..framework import Fail, Suite
+from ...stages.color import LUMINANCE
 
 SUITE = Suite("03_roulette")
 N = 200_000
@@ -99,7 +100,6 @@ def _colour(seed):
     return refl, np.zeros((N, 3)), rng.random(N)
 
 
-LUMA = np.array([0.2126, 0.7152, 0.0722])
 
 
 @SUITE.test("coloured surface: a photon survives with probability P_R = max(R_r, R_g, R_b)", points=2,
@@ -121,7 +121,7 @@ def _(out, seed, ctx):
         ("photons survive with the mean of the channels, (R_r + R_g + R_b)/3: use the largest channel, "
          "P_R = max(R_r, R_g, R_b), so that no channel's power grows (R_c/P_R ≤ 1)", refl.mean(axis=1)),
         ("photons survive with the red channel's reflectance only: use P_R = max(R_r, R_g, R_b)", refl[:, 0]),
-        ("photons survive with the luminance of R: use P_R = max(R_r, R_g, R_b)", refl @ LUMA),
+        ("photons survive with the luminance of R: use P_R = max(R_r, R_g, R_b)", refl @ LUMINANCE),
         ("photons survive with probability 1 − max(R): reflect when ξ < P_R", 1 - prob),
     ]), "colour frequencies")
     return f"survives with probability max(R) (p = {p:.2g})"
