@@ -24,16 +24,21 @@ SHOWCASE_SIZE = 1024
 #: smoothness from the 16 shadow rays (4 × 4 strata of the light) of every sample.
 SHOWCASE = dict(spp=2, edge_spp=8, light_samples=16)
 #: The indirect light of the Cornell box and the Box (final gathering through the
-#: irradiance cache), chosen with ``python -m photonlab.figures.accuracy --image`` against
-#: converged path tracing of the Cornell box at 256² (``tests/data/cornell_path_256.npz``,
-#: 3 008 paths per pixel). With the renderer's defaults (200 000 photons, 100 per
-#: estimate, 256 gather rays) the worst 8 × 8 block was 12-15 % off and the 99th
-#: percentile 6-8 % (two seeds; the photons' disc reaches past the corners, the short
-#: block's shadowed face blotchy); a million photons, 50 per estimate (a disc a third
-#: as wide) and 1 024 gather rays per record: mean +0.1 %, 99th percentile 3.6 %, median
-#: 0.3 %, but the worst block still 9 % (block (29, 22), the crease where the short block
-#: meets the floor): issue 14's 4 % in every block is not met yet.
-INDIRECT = dict(n_global=1_000_000, global_k=50, gather_rays=1024, cache_a=0.2)
+#: irradiance cache), chosen with ``python -m photonlab.figures.accuracy`` against
+#: converged path tracing of the Cornell box at 256² (``tests/data/cornell_path_256.npz``).
+#: With the renderer's defaults (200 000 photons, 100 per estimate, 256 gather rays) the
+#: worst 8 × 8 block was 12-15 % off (the photons' disc reaches past the corners, the short
+#: block's shadowed face blotchy). A million photons, 50 per estimate and 1 024 gather
+#: rays per record left one bias: +9 % where the short block meets the floor. Its front face
+#: gathers the floor just in front of it from a few millimetres away, and there a gather
+#: ray reads the precomputed point nearest its hit, from an estimate whose disc is wider
+#: than the distance to the crease. Four million photons, every fourth a precomputed point
+#: (a million points), halve the disc and the spacing of the points: the crease is then
+#: within +3.5 %. Only both together do it: a million points from a million photons (stride
+#: 1), or four million photons with a quarter of a million points (stride 16), left it at
+#: 7.7 % and 8.5 %; computing the near gather hits one bounce further (16 rays of their
+#: own) reached 4.0-6.0 % at four times the cost, and even density of the points 8.5 %.
+INDIRECT = dict(n_global=4_000_000, global_k=50, gather_rays=1024, cache_a=0.2, precompute_stride=4)
 #: Caustic photons of the Box's renders and the photons per caustics estimate. The mirror
 #: ball spreads its caustic photons over the whole room, a few per estimate: the lecture's
 #: 50 000 photons and 60 per estimate (1 / √60: 13 % noise) leave brown blotches on every
