@@ -76,13 +76,14 @@ class PackedColumn(np.lib.mixins.NDArrayOperatorsMixin):
 
     def __getitem__(self, key):
         rows, rest = (key[0], key[1:]) if isinstance(key, tuple) else (key, ())
-        raw = self.records[self.field]
         if isinstance(rows, np.ndarray) and rows.dtype.kind in "iu":
             # The estimate's (m, k) photon indices: take() gathers them several times
-            # faster than fancy indexing does.
-            raw = raw.take(rows, axis=0)
+            # faster than fancy indexing does, and it gathers whole records, then the field.
+            # On the field's own view (strided, one column of the records) take() first
+            # copies the whole column of the map: 26 times slower for k = 50 on 1.8 M photons.
+            raw = self.records.take(rows, axis=0)[self.field]
         else:
-            raw = raw[rows]
+            raw = self.records[self.field][rows]
         out = DECODERS[self.field](raw)
         if rest:
             # The row index may have added axes ((m, k) indices): keep those, then the rest.

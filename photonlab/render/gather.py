@@ -23,6 +23,10 @@ from .estimate import irradiance_estimate, on_surface
 from .surfaces import AIR, glass_crossing, hit_surfaces
 
 
+#: Points per block of the precomputation's shadow rays, each block on its own random stream.
+DIRECT_BLOCK = 1 << 15
+
+
 class PrecomputedIrradiance:
     """Irradiance from the global map, precomputed at every ``stride``-th photon (Christensen).
 
@@ -48,9 +52,9 @@ class PrecomputedIrradiance:
     pipeline : photonlab.pipeline.Pipeline, optional
         Whose ``direct_irradiance`` stage computes the direct part (the reference by default).
     workers : int
-        Forked processes that share the photon estimates (each point's is its own, so the
-        result does not depend on how many); the shadow rays stay in this process, on
-        ``rng``'s one stream.
+        Forked processes that share the photon estimates and the shadow rays (each point's
+        estimate is its own, and the shadow rays of each block of :data:`DIRECT_BLOCK`
+        points have their own stream, so the result does not depend on how many).
     """
 
     def __init__(self, global_map, k=100, max_radius=np.inf, stride=4, scene=None, light_samples=16, rng=None,
@@ -58,10 +62,16 @@ class PrecomputedIrradiance:
         from scipy.spatial import cKDTree
 
         g = global_map
-        keep = g.bounces > 0 if scene is not None else np.ones(len(g), dtype=bool)
+        keep = np.flatnonzero(g.bounces > 0) if scene is not None else np.arange(len(g))
+        # The photons and the points in spatial order (a k-d tree's leaves): an estimate's
+        # k photons, and the next point's, then lie close together in memory. In the order
+        # they were traced, nearly every photon gathered was a cache miss (a million points
+        # of four million photons: estimates twice as fast sorted).
+        keep = keep[_spatial_order(g.position[keep])]
         pm = PhotonMap(g.position[keep], g.direction[keep], g.power[keep], normal=g.normal[keep],
                        surface=g.surface[keep])
-        sel = slice(0, None, stride)
+        sel = np.arange(0, len(g), stride)
+        sel = sel[_spatial_order(g.position[sel])]
         self.points = np.ascontiguousarray(g.position[sel])
         self.normals = np.ascontiguousarray(g.normal[sel])
         self.surfaces = np.ascontiguousarray(g.surface[sel])
@@ -83,8 +93,14 @@ class PrecomputedIrradiance:
             if scene is not None:
                 from .direct import irradiance_direct
 
-                self.irradiance += irradiance_direct(scene, self.points, self.normals,
-                                                     np.random.default_rng(rng), light_samples, pipeline=pipeline)
+                # Blocks of a fixed size, each on its own stream (SeedSequence.spawn): the
+                # shadow rays run on every worker and the result does not depend on how many.
+                blocks = np.array_split(np.arange(len(self.points)), -(-len(self.points) // DIRECT_BLOCK))
+                streams = np.random.default_rng(rng).spawn(len(blocks))
+                direct = map_forked(lambda i: irradiance_direct(scene, self.points[blocks[i]], self.normals[blocks[i]],
+                                                                streams[i], light_samples, pipeline=pipeline),
+                                    range(len(blocks)), workers)
+                self.irradiance += np.concatenate(direct)
             self.tree = cKDTree(self.points)
         else:
             self.irradiance, self.radius, self.tree = np.zeros((0, 3)), np.zeros(0), None
@@ -143,6 +159,14 @@ class PrecomputedIrradiance:
         if surface is not None:
             agree &= (self.surfaces[idx] == surface) | (self.surfaces[idx] < 0)
         return agree
+
+
+def _spatial_order(points):
+    """An order of ``points`` (ndarray of shape (n, 3)) in which near points are mostly
+    neighbours: the leaves of a k-d tree, left to right."""
+    from scipy.spatial import cKDTree
+
+    return cKDTree(points).indices if len(points) else np.zeros(0, dtype=np.intp)
 
 
 def gather_irradiance(scene, point, normal, precomputed, n_rays, rng, max_specular=4, chunk=1 << 17,
