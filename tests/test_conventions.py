@@ -66,6 +66,21 @@ def test_import_stays_lazy():
     assert out.split() == ["False", "False"]
 
 
+def test_trace_command_does_not_import_scipy(tmp_path):
+    # Issue 15, goal 1: `photonlab trace` is timed as a whole process, and importing
+    # scipy.spatial (for the k-d tree, which writing a photon-map file does not need) cost a
+    # third of a second of it.
+    import subprocess
+
+    out = tmp_path / "box.npz"
+    code = ("import sys; from photonlab.cli import main; "
+            f"main(['trace', 'box', '--global', '2000', '--caustic', '200', '--out', {str(out)!r}]); "
+            "print('RESULT', 'scipy.spatial' in sys.modules)")
+    text = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.exists()
+    assert text.split("RESULT")[-1].split() == ["False"]
+
+
 def test_photon_maps_repr_summarises():
     from photonlab import trace_photons
 

@@ -24,7 +24,6 @@ nearest-neighbour questions with one of two interchangeable backends:
 import time
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .kdtree import BalancedKDTree
 from .packing import DECODERS, pack_photons
@@ -198,6 +197,11 @@ class PhotonMap:
         if backend == "kdtree":
             self.tree = BalancedKDTree(stored)
         else:
+            # SciPy is imported here, not with the module: writing a photon-map file
+            # (photonlab trace) needs no tree, and importing scipy.spatial costs a third
+            # of a second.
+            from scipy.spatial import cKDTree
+
             self.tree = cKDTree(stored)
 
     def __len__(self):
