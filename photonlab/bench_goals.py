@@ -30,6 +30,7 @@ pure, so the tests check them without timing anything.
 
 from __future__ import annotations
 
+import compileall
 import os
 import shutil
 import statistics
@@ -153,6 +154,10 @@ def _note(progress, text):
 def measure_trace(workdir, exe, repeats, progress):
     """Goals 1 and 2 (on disk): whole-process trace of the Box and of the C tracer, in turns."""
     out = workdir / "box.npz"
+    # The C tracer is compiled before it is timed; so is photonlab, to bytecode, as every
+    # installed Python package is (pip compiles it on install). Run from a source tree with
+    # PYTHONDONTWRITEBYTECODE set, as here, each run would compile 0.1 s of modules anew.
+    compileall.compile_dir(str(ROOT / "photonlab"), quiet=1)
     cmd, env = cli_command("trace", "box", "--global", BOX_GLOBAL, "--caustic", BOX_CAUSTIC, "--out", out, "--quiet")
     ours, ours_cpu, theirs, theirs_cpu, c_runs = [], [], [], [], []
     for i in range(repeats):
