@@ -64,6 +64,8 @@ def pytest_collection_modifyitems(config, items):
         if module in PER_SCENE_MODULES:
             fixture, default = PER_SCENE_MODULES[module]
             params = getattr(getattr(item, "callspec", None), "params", {})
-            item.add_marker(pytest.mark.xdist_group(f"{module}[{params.get(fixture, default)}]"))
+            # No brackets in the name: xdist reads a group after the last "@" only when no "]"
+            # follows it.
+            item.add_marker(pytest.mark.xdist_group(f"{module}-{params.get(fixture, default)}"))
         elif module in SHARED_FIXTURE_MODULES:
             item.add_marker(pytest.mark.xdist_group(module))
