@@ -46,13 +46,26 @@ def rng():
 #: draft, an installed grader) or fixed resources (the hostile tests' folder, port and uid
 #: range): under pytest-xdist all their tests run on one worker, so the fixture is made once.
 SHARED_FIXTURE_MODULES = {
-    "test_against_path_tracing", "test_dask", "test_exercises", "test_figures", "test_hostile",
+    "test_dask", "test_exercises", "test_figures", "test_hostile",
     "test_lesson_stubs", "test_scenes_procedural", "test_slides", "test_viewer", "test_viewer_html",
 }
+
+
+#: Modules whose module-level fixture is parametrised by scene, one expensive render per
+#: scene: each scene's tests form their own group, so that the two workers render the
+#: scenes side by side instead of one worker rendering both. Tests without the parameter
+#: go with the scene they name.
+PER_SCENE_MODULES = {"test_against_path_tracing": ("images", "box")}
 
 
 def pytest_collection_modifyitems(config, items):
     for item in items:
         module = item.path.stem
-        if module in SHARED_FIXTURE_MODULES:
+        if module in PER_SCENE_MODULES:
+            fixture, default = PER_SCENE_MODULES[module]
+            params = getattr(getattr(item, "callspec", None), "params", {})
+            # No brackets in the name: xdist reads a group after the last "@" only when no "]"
+            # follows it.
+            item.add_marker(pytest.mark.xdist_group(f"{module}-{params.get(fixture, default)}"))
+        elif module in SHARED_FIXTURE_MODULES:
             item.add_marker(pytest.mark.xdist_group(module))

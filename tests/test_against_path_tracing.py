@@ -29,11 +29,12 @@ def block_means(img):
 @functools.lru_cache(maxsize=None)
 def _photon_mapped(name):
     """(scene, render result) of a lecture scene at 64², default settings, seed 1: rendered once
-    for every test of this module."""
+    for every test of this module. One worker process: the two scenes render side by side on
+    the suite's two xdist workers, and the image does not depend on the number of workers."""
     from photonlab.scenes import load_scene
 
     scene = load_scene(name)
-    return scene, render(scene, settings_for("default", width=64, height=64, seed=1))
+    return scene, render(scene, settings_for("default", width=64, height=64, seed=1, workers=1))
 
 
 @pytest.fixture(scope="module", params=["cornell", "box"])
