@@ -23,8 +23,9 @@ from .estimate import irradiance_estimate, on_surface
 from .surfaces import AIR, glass_crossing, hit_surfaces
 
 
-#: Points per block of the precomputation's shadow rays, each block on its own random stream.
-DIRECT_BLOCK = 1 << 15
+#: Points per block of the precomputation (photon estimates and shadow rays), each block
+#: with its own random stream.
+PRECOMPUTE_BLOCK = 1 << 15
 
 
 class PrecomputedIrradiance:
@@ -53,7 +54,7 @@ class PrecomputedIrradiance:
         Whose ``direct_irradiance`` stage computes the direct part (the reference by default).
     workers : int
         Forked processes that share the photon estimates and the shadow rays (each point's
-        estimate is its own, and the shadow rays of each block of :data:`DIRECT_BLOCK`
+        estimate is its own, and the shadow rays of each block of :data:`PRECOMPUTE_BLOCK`
         points have their own stream, so the result does not depend on how many).
     """
 
@@ -80,27 +81,28 @@ class PrecomputedIrradiance:
             # point's own photon lies at distance 0, not a rounding error off its tangent
             # plane; the shadow rays below leave from the points on the surface.
             stored = self.points.astype(np.float32).astype(np.float64)
+            from .direct import irradiance_direct
             from .parallel import map_forked
 
             # Christensen's precomputation is the serial part of a render: while it runs, the
-            # other cores would wait for the bands.
-            parts = np.array_split(np.arange(len(stored)), max(1, min(workers, len(stored) // 4096)))
-            estimates = map_forked(lambda rows: irradiance_estimate(pm, stored[rows], self.normals[rows], k,
-                                                                    max_radius, surface=self.surfaces[rows]),
-                                   parts, workers)
-            self.irradiance = np.concatenate([e for e, _ in estimates])
-            self.radius = np.concatenate([r for _, r in estimates])
-            if scene is not None:
-                from .direct import irradiance_direct
+            # other cores would wait for the bands. Blocks of a fixed size, each with its own
+            # stream for the shadow rays (SeedSequence.spawn), share it among the workers, and
+            # the result does not depend on how many there are.
+            blocks = np.array_split(np.arange(len(stored)), -(-len(stored) // PRECOMPUTE_BLOCK))
+            streams = np.random.default_rng(rng).spawn(len(blocks)) if scene is not None else None
 
-                # Blocks of a fixed size, each on its own stream (SeedSequence.spawn): the
-                # shadow rays run on every worker and the result does not depend on how many.
-                blocks = np.array_split(np.arange(len(self.points)), -(-len(self.points) // DIRECT_BLOCK))
-                streams = np.random.default_rng(rng).spawn(len(blocks))
-                direct = map_forked(lambda i: irradiance_direct(scene, self.points[blocks[i]], self.normals[blocks[i]],
-                                                                streams[i], light_samples, pipeline=pipeline),
-                                    range(len(blocks)), workers)
-                self.irradiance += np.concatenate(direct)
+            def block(i):
+                rows = blocks[i]
+                e, r = irradiance_estimate(pm, stored[rows], self.normals[rows], k, max_radius,
+                                           surface=self.surfaces[rows])
+                if scene is not None:
+                    e = e + irradiance_direct(scene, self.points[rows], self.normals[rows], streams[i], light_samples,
+                                              pipeline=pipeline)
+                return e, r
+
+            parts = map_forked(block, range(len(blocks)), workers)
+            self.irradiance = np.concatenate([e for e, _ in parts])
+            self.radius = np.concatenate([r for _, r in parts])
             self.tree = cKDTree(self.points)
         else:
             self.irradiance, self.radius, self.tree = np.zeros((0, 3)), np.zeros(0), None
