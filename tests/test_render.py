@@ -48,6 +48,26 @@ def test_estimate_of_a_uniform_photon_density_is_unbiased(rng, kind, cone_k):
     assert abs(mean / total - 1) < 0.03, mean
 
 
+def test_unbiased_estimate_leaves_out_the_photon_the_disc_was_drawn_to(rng):
+    """On a uniform density Jensen's sum of all k photons is k / (k − 1) times the irradiance
+    (the k-th always lies on the rim); without the k-th, the mean is the irradiance. With k =
+    20 the two differ by 5.3 %; 4 000 discs too small to overlap give the mean to 1/√(k·4000)
+    ≈ 0.35 % (σ), and the test allows 5σ."""
+    n, total, k, m = 400_000, 2.0, 20, 4000
+    pos = np.column_stack([rng.random(n), rng.random(n), np.zeros(n)])
+    pm = PhotonMap(pos, np.tile([0.0, 0.0, -1.0], (n, 1)), np.full((n, 3), total / n))
+    q = np.column_stack([0.05 + 0.9 * rng.random(m), 0.05 + 0.9 * rng.random(m), np.zeros(m)])
+    up = np.tile([0.0, 0.0, 1.0], (m, 1))
+    sigma = 1.0 / np.sqrt(k * m)
+    jensen = irradiance_estimate(pm, q, up, k)[0][:, 0].mean() / total
+    unbiased, r = irradiance_estimate(pm, q, up, k, unbiased=True)
+    assert abs(unbiased[:, 0].mean() / total - 1) < 5 * sigma
+    assert abs(jensen - k / (k - 1)) < 5 * sigma
+    # A disc of max_radius that holds fewer than k photons keeps them all.
+    small = irradiance_estimate(pm, q[:5], up[:5], 10_000, max_radius=0.01, unbiased=True)[0]
+    assert np.allclose(small, irradiance_estimate(pm, q[:5], up[:5], 10_000, max_radius=0.01)[0])
+
+
 def test_cone_filter_normalisation_holds_for_every_k():
     # ∫ w dA / (π r²) over the disc must be 1 for the normalised weights.
     r = np.linspace(0, 1, 200_001)
@@ -227,3 +247,28 @@ def test_precomputed_irradiance_is_the_same_on_any_number_of_workers(rng):
     one, two = (PrecomputedIrradiance(stored, 30, 0.2, 1, workers=w) for w in (1, 2))
     assert np.array_equal(one.irradiance, two.irradiance) and np.array_equal(one.radius, two.radius)
     assert one.irradiance.mean() > 0
+
+
+def test_precomputed_irradiance_in_a_scene_corrects_edges_and_gathers_in_creases():
+    """In the Cornell box: the discs that reach past the open front are corrected without a
+    gather, those that meet a wall are gathered, and the result, shadow rays, probes and crease
+    gathers included, is the same on one and on two workers."""
+    from photonlab.render.gather import PrecomputedIrradiance
+    from photonlab.scenes import load_scene
+    from photonlab.tracer import trace_photons
+
+    scene = load_scene("cornell")
+    g = trace_photons(scene, 20_000, 0, rng=3).global_map
+    kw = dict(k=50, max_radius=0.1 * scene.scale, stride=8, scene=scene, light_samples=4, rng=5, crease_rays=16)
+    one, two = (PrecomputedIrradiance(g, workers=w, **kw) for w in (1, 2))
+    assert np.array_equal(one.irradiance, two.irradiance) and np.array_equal(one.crease, two.crease)
+    front = one.points[:, 2] < 0.5 * one.radius
+    assert (one.coverage[front] < 1).all() and not one.crease[front & (one.points[:, 0] > 100)
+                                                             & (one.points[:, 0] < 450)
+                                                             & (one.points[:, 1] > 100)
+                                                             & (one.points[:, 1] < 450)].any()
+    assert one.crease.any() and (one.coverage[~one.crease & ~front] <= 1).all()
+    plain = PrecomputedIrradiance(g, workers=1, **{**kw, "coverage_probes": 0})
+    assert (plain.coverage == 1).all() and not plain.crease.any()
+    # Corrected, the front's points are brighter than the whole-disc estimate.
+    assert one.irradiance[front].sum() > plain.irradiance[front].sum()

@@ -93,8 +93,14 @@ def filter_weights(dist2, r2, kind="none", cone_k=1.0):
 
 
 def irradiance_estimate(photon_map, position, normal, k=50, max_radius=np.inf, filter="none", cone_k=1.0,
-                        surface=None):
+                        surface=None, unbiased=False):
     """Irradiance ``E = Σ_p w_p Φ_p / (π r²)`` from the k nearest photons.
+
+    Jensen's sum takes all k photons, the k-th on the disc's rim among them. The disc is
+    drawn to reach that photon, so it always holds it: on a uniform density the sum is
+    ``k / (k − 1)`` times the irradiance (+2 % at k = 50). ``unbiased`` leaves the k-th photon
+    out when the search found k (the k-nearest-neighbour density ``(k − 1) / (π r²)``, whose
+    mean is the density); a disc of ``max_radius`` holding fewer is unbiased as it is.
 
     Parameters
     ----------
@@ -109,6 +115,8 @@ def irradiance_estimate(photon_map, position, normal, k=50, max_radius=np.inf, f
     surface : ndarray of shape (m,) int, optional
         The object each point lies on; with a map that knows its photons' objects, only
         photons of the same object and on the point's tangent plane count.
+    unbiased : bool
+        Leave the k-th photon out of a full search's sum (see above).
 
     Returns
     -------
@@ -127,11 +135,11 @@ def irradiance_estimate(photon_map, position, normal, k=50, max_radius=np.inf, f
     for s in range(0, m, step):
         e[s:s + step], radius[s:s + step] = _estimate_chunk(
             photon_map, position[s:s + step], normal[s:s + step], k, max_radius, filter, cone_k,
-            None if surface is None else surface[s:s + step])
+            None if surface is None else surface[s:s + step], unbiased)
     return e, radius
 
 
-def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k, surface=None):
+def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k, surface=None, unbiased=False):
     dist2, index = photon_map.nearest(position, k, max_radius, exact=False)
     found = index >= 0
     safe = np.where(found, index, 0)
@@ -149,6 +157,9 @@ def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k,
         use &= on_surface(photon_map.position[safe] - position[:, None, :], normal)
     if surface is not None and getattr(photon_map, "surface", None) is not None:
         use &= photon_map.surface[safe] == surface[:, None]
+    if unbiased and k > 1:
+        # The photon the disc was drawn to reach: the last of a full search (nearest first).
+        use[full, -1] = False
     w = filter_weights(np.where(found, dist2, 0.0), r2, filter, cone_k) * use
     flux = np.einsum("mk,mkj->mj", w, photon_map.power[safe])
     with np.errstate(invalid="ignore", divide="ignore"):

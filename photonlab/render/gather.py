@@ -19,6 +19,7 @@ import numpy as np
 from ..geometry import scene_geometry
 from ..photonmap import PhotonMap
 from ..stages.scattering import fresnel, reflect, refract
+from .coverage import disc_coverage
 from .estimate import irradiance_estimate, on_surface
 from .surfaces import AIR, glass_crossing, hit_surfaces
 
@@ -26,6 +27,10 @@ from .surfaces import AIR, glass_crossing, hit_surfaces
 #: Points per block of the precomputation (photon estimates and shadow rays), each block
 #: with its own random stream.
 PRECOMPUTE_BLOCK = 1 << 15
+
+#: Passes of final gathering at the precomputed points in creases (see
+#: :meth:`PrecomputedIrradiance._gather_creases`).
+CREASE_PASSES = 2
 
 
 class PrecomputedIrradiance:
@@ -36,6 +41,18 @@ class PrecomputedIrradiance:
     photons' blur is worst at shadow edges, and final gathering would carry that blur into
     nearby corners (the floor's light leaking up a box's shadowed side); computed exactly,
     the direct part has no blur.
+
+    With a scene the estimates also know how much of their disc lies on their surface
+    (:mod:`.coverage`): each divides by the covered area ``c π r²``, not ``π r²``, so that a
+    point near the edge of a surface, or where it meets a wall, is not darkened by the part of
+    its disc that could hold no photon (the Cornell box's ceiling and walls along the open
+    front and in the corners, 2 to 5 % too dark otherwise). In a crease the irradiance falls
+    towards the corner within less than a disc's radius, and the covered part of the disc lies
+    away from it: there the estimate is too bright (at the foot of the Cornell box's short block,
+    +20 % on the floor and +45 % on the block, against −35 % and −20 % uncorrected, measured
+    against path tracing). The points whose disc meets another surface therefore take their
+    indirect irradiance from a final gather of ``crease_rays`` rays instead, one bounce
+    further, reading the other points' estimates.
 
     Parameters
     ----------
@@ -54,12 +71,30 @@ class PrecomputedIrradiance:
         Whose ``direct_irradiance`` stage computes the direct part (the reference by default).
     workers : int
         Forked processes that share the photon estimates and the shadow rays (each point's
-        estimate is its own, and the shadow rays of each block of :data:`PRECOMPUTE_BLOCK`
+        estimate is its own, and the rays of each block of :data:`PRECOMPUTE_BLOCK`
         points have their own stream, so the result does not depend on how many).
+    coverage_probes : int
+        Probes per disc that measure its covered fraction (:func:`.coverage.disc_coverage`),
+        with a scene; 0 divides by the whole disc, as Jensen does.
+    crease_rays : int
+        Gather rays at each point whose disc meets another surface; 0 keeps its corrected
+        estimate.
+
+    Attributes
+    ----------
+    points, normals : ndarray of shape (n, 3)
+    surfaces : ndarray of shape (n,) int
+    irradiance : ndarray of shape (n, 3)
+    radius : ndarray of shape (n,)
+        Each estimate's disc radius ``r``.
+    coverage : ndarray of shape (n,)
+        The fraction of each disc on its surface (1 without a scene or probes).
+    crease : ndarray of shape (n,) bool
+        The points whose disc meets another surface.
     """
 
     def __init__(self, global_map, k=100, max_radius=np.inf, stride=4, scene=None, light_samples=16, rng=None,
-                 pipeline=None, workers=1):
+                 pipeline=None, workers=1, coverage_probes=16, crease_rays=256):
         from scipy.spatial import cKDTree
 
         g = global_map
@@ -89,23 +124,70 @@ class PrecomputedIrradiance:
             # stream for the shadow rays (SeedSequence.spawn), share it among the workers, and
             # the result does not depend on how many there are.
             blocks = np.array_split(np.arange(len(stored)), -(-len(stored) // PRECOMPUTE_BLOCK))
-            streams = np.random.default_rng(rng).spawn(len(blocks)) if scene is not None else None
+            root = np.random.default_rng(rng)
+            streams = root.spawn(len(blocks)) if scene is not None else None
+            probes = coverage_probes if scene is not None else 0
 
             def block(i):
                 rows = blocks[i]
                 e, r = irradiance_estimate(pm, stored[rows], self.normals[rows], k, max_radius,
-                                           surface=self.surfaces[rows])
+                                           surface=self.surfaces[rows], unbiased=True)
+                c, crease = disc_coverage(scene_geometry(scene), self.points[rows], self.normals[rows], r,
+                                          streams[i], probes) if probes else (np.ones(len(rows)), None)
+                # A disc of which no probe found the surface (a point at a corner of its
+                # surface) still holds the point itself: at least one probe's worth.
+                e = e / np.maximum(c, 1.0 / max(probes, 1))[:, None]
+                direct = None
                 if scene is not None:
-                    e = e + irradiance_direct(scene, self.points[rows], self.normals[rows], streams[i], light_samples,
-                                              pipeline=pipeline)
-                return e, r
+                    direct = irradiance_direct(scene, self.points[rows], self.normals[rows], streams[i],
+                                               light_samples, pipeline=pipeline)
+                return e, r, c, crease, direct
 
             parts = map_forked(block, range(len(blocks)), workers)
-            self.irradiance = np.concatenate([e for e, _ in parts])
-            self.radius = np.concatenate([r for _, r in parts])
+            self.radius = np.concatenate([p[1] for p in parts])
+            self.coverage = np.concatenate([p[2] for p in parts])
+            self.crease = (np.concatenate([p[3] for p in parts]) if probes
+                           else np.zeros(len(self.points), dtype=bool))
+            self.irradiance = np.concatenate([p[0] for p in parts])
+            if scene is not None:
+                direct = np.concatenate([p[4] for p in parts])
+                self.irradiance += direct
             self.tree = cKDTree(self.points)
+            if scene is not None and crease_rays > 0 and self.crease.any():
+                self._gather_creases(scene, direct, crease_rays, root, pipeline, workers)
         else:
             self.irradiance, self.radius, self.tree = np.zeros((0, 3)), np.zeros(0), None
+            self.coverage, self.crease = np.ones(0), np.zeros(0, dtype=bool)
+
+    def _gather_creases(self, scene, direct, n_rays, root, pipeline, workers):
+        """Indirect irradiance by final gathering at the points whose disc meets another surface.
+
+        A gather ray from a crease reads the estimate where it lands, and many land in the same
+        crease, on the other surface, whose estimates are as wrong. Each pass replaces the
+        crease points' irradiance by a gather that reads the last pass's, so the error left
+        shrinks by the albedo times the solid angle the crease fills (about a quarter or less
+        at its foot) per pass: :data:`CREASE_PASSES` passes (a Jacobi iteration of the
+        light bouncing within the crease, the photons giving the light from farther away).
+        """
+        from .parallel import map_forked
+
+        rows = np.flatnonzero(self.crease)
+        # About 2**18 rays per block: enough to keep the workers busy between handovers.
+        blocks = np.array_split(rows, -(-len(rows) * n_rays // (1 << 18)))
+        final_gather = pipeline.final_gather if pipeline is not None else None
+        for _ in range(CREASE_PASSES):
+            streams = root.spawn(len(blocks))
+
+            def block(i):
+                r = blocks[i]
+                e, _ = gather_irradiance(scene, self.points[r], self.normals[r], self, n_rays, streams[i],
+                                         final_gather=final_gather)
+                return e
+
+            gathered = np.concatenate(map_forked(block, range(len(blocks)), workers))
+            irradiance = self.irradiance.copy()
+            irradiance[rows] = gathered + direct[rows]
+            self.irradiance = irradiance
 
     def lookup(self, point, normal, surface=None, candidates=8, widen=64):
         """Irradiance at the nearest precomputed point on the same side of the same surface.

@@ -56,6 +56,8 @@ class RenderSettings:
     global_k: int = 100
     global_radius: float = 0.1
     precompute_stride: int = 4
+    coverage_probes: int = 16
+    crease_rays: int = 256
     gather_rays: int = 256
     irradiance_cache: bool = True
     cache_gradients: bool = True
@@ -90,6 +92,10 @@ class RenderSettings:
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:
                 raise OptionError(f"{name} must be a positive whole number, got {v!r}")
+        for name in ("coverage_probes", "crease_rays"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
+                raise OptionError(f"{name} must be zero (off) or a positive whole number, got {v!r}")
         for name in ("n_global", "n_caustic"):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:

@@ -97,7 +97,9 @@ class PhotonMapping(Integrator):
             self.precomputed = PrecomputedIrradiance(maps.global_map, settings.global_k,
                                                      settings.global_radius * scene.scale,
                                                      settings.precompute_stride, scene=scene, rng=rng, pipeline=pipeline,
-                                                     workers=settings.workers or default_workers())
+                                                     workers=settings.workers or default_workers(),
+                                                     coverage_probes=settings.coverage_probes,
+                                                     crease_rays=settings.crease_rays)
 
     def render_task(self, task):
         scene, s, stages = self.scene, self.settings, self.pipeline
