@@ -259,7 +259,8 @@ def test_precomputed_irradiance_in_a_scene_corrects_edges_and_gathers_in_creases
 
     scene = load_scene("cornell")
     g = trace_photons(scene, 20_000, 0, rng=3).global_map
-    kw = dict(k=50, max_radius=0.1 * scene.scale, stride=8, scene=scene, light_samples=4, rng=5, crease_rays=16)
+    kw = dict(k=50, max_radius=0.1 * scene.scale, stride=8, scene=scene, light_samples=4, rng=5, coverage_probes=16,
+              crease_rays=16)
     one, two = (PrecomputedIrradiance(g, workers=w, **kw) for w in (1, 2))
     assert np.array_equal(one.irradiance, two.irradiance) and np.array_equal(one.crease, two.crease)
     front = one.points[:, 2] < 0.5 * one.radius

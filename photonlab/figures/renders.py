@@ -38,7 +38,17 @@ SHOWCASE = dict(spp=2, edge_spp=8, light_samples=16)
 #: 1), or four million photons with a quarter of a million points (stride 16), left it at
 #: 7.7 % and 8.5 %; computing the near gather hits one bounce further (16 rays of their
 #: own) reached 4.0-6.0 % at four times the cost, and even density of the points 8.5 %.
-INDIRECT = dict(n_global=4_000_000, global_k=50, gather_rays=1024, cache_a=0.2, precompute_stride=4)
+#: Then three corrections of the precomputed estimates (``python -m photonlab.figures.accuracy``,
+#: seeds 1 / 2 / 3, against the 4 912-path reference): without them the worst block was 3.10 /
+#: 4.88 / 4.73 % and the mean +0.14 %, the worst at the top-left corner (−4.9 %), where the
+#: ceiling meets the red wall at the open front and estimates' discs reach past both. With
+#: them, 3.66 / 3.11 / 3.52 % and mean +0.00 / −0.01 / +0.00 %. Each estimate divides by the
+#: part of its disc on its surface (16 probes, ``coverage_probes``); in a crease, where the
+#: irradiance falls within less than a disc, that makes it too bright, so those points gather
+#: instead (``crease_rays``, two passes); and the estimate leaves out the k-th photon, which
+#: Jensen's sum always counts (+2 %: the interior walls were +1.3 to +4.1 % against path tracing).
+INDIRECT = dict(n_global=4_000_000, global_k=50, gather_rays=1024, cache_a=0.2, precompute_stride=4,
+                coverage_probes=16, crease_rays=256)
 #: Caustic photons of the Box's renders and the photons per caustics estimate. The mirror
 #: ball spreads its caustic photons over the whole room, a few per estimate: the lecture's
 #: 50 000 photons and 60 per estimate (1 / √60: 13 % noise) leave brown blotches on every

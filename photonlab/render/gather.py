@@ -75,10 +75,13 @@ class PrecomputedIrradiance:
         points have their own stream, so the result does not depend on how many).
     coverage_probes : int
         Probes per disc that measure its covered fraction (:func:`.coverage.disc_coverage`),
-        with a scene; 0 divides by the whole disc, as Jensen does.
+        with a scene. Then each estimate is the k-nearest-neighbour density over the covered
+        area, ``Σ_{p<k} Φ_p / (c π r²)`` (``unbiased`` in
+        :func:`~photonlab.render.estimate.irradiance_estimate`). 0 is Jensen's estimate,
+        ``Σ_{p≤k} Φ_p / (π r²)``.
     crease_rays : int
-        Gather rays at each point whose disc meets another surface; 0 keeps its corrected
-        estimate.
+        Gather rays at each point whose disc meets another surface (with probes); 0 keeps
+        its corrected estimate.
 
     Attributes
     ----------
@@ -94,7 +97,7 @@ class PrecomputedIrradiance:
     """
 
     def __init__(self, global_map, k=100, max_radius=np.inf, stride=4, scene=None, light_samples=16, rng=None,
-                 pipeline=None, workers=1, coverage_probes=16, crease_rays=256):
+                 pipeline=None, workers=1, coverage_probes=0, crease_rays=0):
         from scipy.spatial import cKDTree
 
         g = global_map
@@ -131,7 +134,7 @@ class PrecomputedIrradiance:
             def block(i):
                 rows = blocks[i]
                 e, r = irradiance_estimate(pm, stored[rows], self.normals[rows], k, max_radius,
-                                           surface=self.surfaces[rows], unbiased=True)
+                                           surface=self.surfaces[rows], unbiased=probes > 0)
                 c, crease = disc_coverage(scene_geometry(scene), self.points[rows], self.normals[rows], r,
                                           streams[i], probes) if probes else (np.ones(len(rows)), None)
                 # A disc of which no probe found the surface (a point at a corner of its

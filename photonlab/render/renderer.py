@@ -56,8 +56,10 @@ class RenderSettings:
     global_k: int = 100
     global_radius: float = 0.1
     precompute_stride: int = 4
-    coverage_probes: int = 16
-    crease_rays: int = 256
+    # The precomputed irradiance's corrections for discs that reach past their surface
+    # (render/gather.py, render/coverage.py): probes per disc, gather rays in creases.
+    coverage_probes: int = 0
+    crease_rays: int = 0
     gather_rays: int = 256
     irradiance_cache: bool = True
     cache_gradients: bool = True
