@@ -26,6 +26,12 @@ def _samples(text):
     return samples(text)
 
 
+def _probe_count(text):
+    from ..cli import _int_in
+
+    return _int_in(0, 1 << 16, "zero (off) or a whole number of rays")(text)
+
+
 def _seed(text):
     from ..cli import _seed as seed
 
@@ -99,6 +105,12 @@ def register(sub):
     p.add_argument("--terms", type=_terms, default=None, metavar="LIST",
                    help="comma-separated subset of direct,specular,caustics,indirect (default: all)")
     p.add_argument("--gather-rays", type=_samples, help="final-gathering rays per irradiance record")
+    p.add_argument("--coverage-probes", type=_probe_count, metavar="N",
+                   help="probes per photon estimate's disc that find the part of it on its surface "
+                        "(edges, corners; 0, the default, is Jensen's whole disc; the figures use 16)")
+    p.add_argument("--crease-rays", type=_probe_count, metavar="N",
+                   help="with --coverage-probes: gather rays at the precomputed points whose disc "
+                        "meets another surface (default 0; the figures use 256)")
     p.add_argument("--no-irradiance-cache", action="store_true",
                    help="final-gather at every eye sample instead of interpolating records")
     p.add_argument("--cache-a", type=_float_in(0.01, 10, "the irradiance cache's error bound a",
@@ -146,7 +158,7 @@ def register(sub):
 def _warn_unused(args):
     """Options that the chosen method does not read: say so rather than ignore them silently."""
     method_only = {"photon": ("terms", "gather_rays", "no_irradiance_cache", "cache_a", "cache_points",
-                              "save_terms", "n_caustic"),
+                              "save_terms", "n_caustic", "coverage_probes", "crease_rays"),
                    "ao": ("ao_rays", "ao_distance"),
                    "sppm": ("iterations", "photons_per_iteration", "alpha", "initial_radius")}
     uses_photons = {"photon": True, "global": True}
@@ -215,7 +227,8 @@ def _cmd_render(args):
     settings = settings_for(
         args.quality, width=args.width, height=args.height, spp=args.spp, n_global=args.n_global,
         n_caustic=args.n_caustic, seed=args.seed, method=args.method, terms=args.terms,
-        gather_rays=args.gather_rays, irradiance_cache=False if args.no_irradiance_cache else None,
+        gather_rays=args.gather_rays, coverage_probes=args.coverage_probes, crease_rays=args.crease_rays,
+        irradiance_cache=False if args.no_irradiance_cache else None,
         cache_a=args.cache_a, cache_gradients=False if args.no_gradients else None, ao_rays=args.ao_rays,
         ao_distance=args.ao_distance, iterations=args.iterations, photons_per_iteration=args.photons_per_iteration,
         alpha=args.alpha, initial_radius=args.initial_radius, workers=args.workers)
