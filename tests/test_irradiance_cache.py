@@ -64,3 +64,31 @@ def test_a_replaced_stage_sees_every_candidate_and_agrees():
     assert set(widths) == {24}
     assert np.array_equal(c_ref, c_rep)
     assert np.allclose(e_ref, e_rep, rtol=1e-12, atol=0)
+
+
+def test_neighbour_lists_kept_as_records_arrive_are_a_fresh_querys():
+    """The clamp's neighbour lists, merged round by round, against a fresh k-d tree query
+    after every round: the same distances, and the same radii as clamping with them, for
+    batches of every size, spread out and crowded, on a plane and in space."""
+    from scipy.spatial import cKDTree
+
+    rng = np.random.default_rng(4)
+    for flat in (True, False):
+        cache = IrradianceCache(0.2, 1e-3, 0.5)
+        radius_fresh = np.zeros(0)
+        for size in (3, 40, 1, 200, 17, 500, 64, 2):
+            centre = rng.random(3)
+            p = centre + (0.01 if size > 100 else 0.3) * rng.normal(size=(size, 3))
+            if flat:
+                p[:, 2] = 0.0
+            harmonic = rng.uniform(0.01, 0.5, size)
+            cache.add(p, np.tile([0.0, 0.0, 1.0], (size, 1)), rng.random((size, 3)), harmonic)
+            # The same clamp with a fresh query of every record's neighbours.
+            radius_fresh = np.concatenate([radius_fresh, np.clip(harmonic, cache.r_min, cache.r_max)])
+            k = min(16, len(cache))
+            d, i = cKDTree(cache.position).query(cache.position, k=k)
+            assert np.array_equal(cache._nn_dist, d)
+            if k >= 2:
+                for _ in range(2):
+                    radius_fresh = np.minimum(radius_fresh, (radius_fresh[i] + d).min(axis=1))
+            assert np.array_equal(cache.radius, radius_fresh)

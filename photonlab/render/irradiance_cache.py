@@ -80,6 +80,10 @@ class IrradianceCache:
     changed: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     _tree: object = None
     _extrapolation: np.ndarray = field(default_factory=lambda: np.zeros((0, 7, 3)))
+    #: Each record's nearest records (itself first) and their distances, kept up to date
+    #: as records arrive (see :meth:`_neighbours`).
+    _nn_dist: np.ndarray = None
+    _nn_idx: np.ndarray = None
 
     def __len__(self):
         return len(self.position)
@@ -145,9 +149,50 @@ class IrradianceCache:
         k = min(neighbours, len(self))
         if k < 2:
             return
-        dist, idx = self._tree.query(self.position, k=k)
+        dist, idx = self._neighbours(k)
         for _ in range(passes):
             self.radius = np.minimum(self.radius, (self.radius[idx] + dist).min(axis=1))
+
+    def _neighbours(self, k):
+        """The k nearest records of every record, ``(dist, idx)`` of shape (n, k).
+
+        Asking the tree for every record's neighbours after every round of new records cost
+        more than all the rest of the cache on a rough mesh (the fractal Box: a quarter of
+        its render). A new record changes an old record's list only if it comes nearer than
+        the old k-th neighbour: the old records within that distance of a new one are found
+        in the new records' tree and their lists merged; the new records ask the whole tree.
+        The lists, and so the radii, are those a fresh query would give.
+        """
+        from scipy.spatial import cKDTree
+
+        n = len(self)
+        old = 0 if self._nn_idx is None or self._nn_idx.shape[1] != k else len(self._nn_idx)
+        if old < 4 * k:
+            self._nn_dist, self._nn_idx = self._tree.query(self.position, k=k)
+            return self._nn_dist, self._nn_idx
+        fresh_dist, fresh_idx = self._tree.query(self.position[old:], k=k)
+        reach = self._nn_dist[:, -1]
+        dist = np.concatenate([self._nn_dist, fresh_dist])
+        idx = np.concatenate([self._nn_idx, fresh_idx])
+        # The old records within the farthest reach of some new record, then those of them
+        # that a new record comes nearer than their k-th.
+        around = self._tree.query_ball_point(self.position[old:], r=reach.max(), return_sorted=False)
+        rows = np.unique(np.concatenate([np.asarray(a, dtype=np.intp) for a in around]))
+        rows = rows[rows < old]
+        if len(rows):
+            new_dist, new_idx = cKDTree(self.position[old:]).query(self.position[rows], k=k,
+                                                                   distance_upper_bound=reach.max())
+            near = new_dist < reach[rows, None]
+            keep = near.any(axis=1)
+            rows, new_dist, new_idx, near = rows[keep], new_dist[keep], new_idx[keep], near[keep]
+        if len(rows):
+            both_d = np.concatenate([self._nn_dist[rows], np.where(near, new_dist, np.inf)], axis=1)
+            both_i = np.concatenate([self._nn_idx[rows], np.where(near, new_idx + old, n)], axis=1)
+            order = np.argsort(both_d, axis=1, kind="stable")[:, :k]
+            dist[rows] = np.take_along_axis(both_d, order, axis=1)
+            idx[rows] = np.take_along_axis(both_i, order, axis=1)
+        self._nn_dist, self._nn_idx = dist, idx
+        return dist, idx
 
     def candidates(self, point, neighbours=24):
         """Each point's candidate records: its ``neighbours`` nearest within ``a·r_max``.
