@@ -167,10 +167,12 @@ class PrecomputedIrradiance:
 
         A gather ray from a crease reads the estimate where it lands, and many land in the same
         crease, on the other surface, whose estimates are as wrong. Each pass replaces the
-        crease points' irradiance by a gather that reads the last pass's, so the error left
-        shrinks by the albedo times the solid angle the crease fills (about a quarter or less
-        at its foot) per pass: :data:`CREASE_PASSES` passes (a Jacobi iteration of the
-        light bouncing within the crease, the photons giving the light from farther away).
+        crease points' irradiance by a gather that reads the last pass's (a Jacobi iteration
+        of the light bouncing within the crease, the photons giving the light from farther
+        away): :data:`CREASE_PASSES` passes. The error left would shrink by the albedo times
+        the solid angle the crease fills per pass; measured at the foot of the Cornell box's
+        short block, 0.5 units up its face, it went from +41 % to +24 % in two passes (the
+        lookup reads the nearest point, a little farther from the crease, where it is brighter).
         """
         from .parallel import map_forked
 
