@@ -42,7 +42,9 @@ SHOWCASE = dict(spp=2, edge_spp=8, light_samples=16)
 #: seeds 1 / 2 / 3, against the 4 912-path reference): without them the worst block was 3.10 /
 #: 4.88 / 4.73 % and the mean +0.14 %, the worst at the top-left corner (−4.9 %), where the
 #: ceiling meets the red wall at the open front and estimates' discs reach past both. With
-#: them, 3.66 / 3.11 / 3.52 % and mean +0.00 / −0.01 / +0.00 %. Each estimate divides by the
+#: them, 3.66 / 3.11 / 3.52 % and mean +0.00 / −0.01 / +0.00 % (seeds 4 and 5: 2.97 and 4.84 %,
+#: the latter at the bottom edge's block (31, 26): the floor's last rows before the open front,
+#: deep in the short block's penumbra, +14 % in direct light there and +2.8 % in indirect). Each estimate divides by the
 #: part of its disc on its surface (16 probes, ``coverage_probes``); in a crease, where the
 #: irradiance falls within less than a disc, that makes it too bright, so those points gather
 #: instead (``crease_rays``, two passes); and the estimate leaves out the k-th photon, which
