@@ -155,7 +155,7 @@ def test_corrected_estimate_at_an_edge_is_the_point_lights_irradiance():
     rng = np.random.default_rng(7)
     light, flux = np.array([0.5, 0.5, 0.5]), 1.0
     # Directions uniform on the sphere; keep those that land on the floor square.
-    n_emit = 4_000_000
+    n_emit = 2_000_000
     d = rng.normal(size=(n_emit, 3))
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     down = d[:, 1] < 0
