@@ -87,22 +87,12 @@ def compare(image, ref, light, ref_noise=None, block=BLOCK):
     return out
 
 
-#: Shadow rays per eye sample: at least as many per unit of image as the figures cast (2 eye
-#: samples × 16 shadow rays per pixel at 1024², 512 per pixel of a 256² image; here 16 × 36 =
-#: 576). With the renderer's 9, a block in the short block's penumbra at the bottom edge was
-#: +14 % in direct light on seed 5 (4.84 %, the only block past 4 % in five seeds); with 36,
-#: 3.05 %.
-LIGHT_SAMPLES = 36
-
-
 def render_cornell(size=SIZE, seed=1, progress=False):
-    """The default Cornell box at ``size``² with the figures' indirect light and their density
-    of shadow rays (:data:`LIGHT_SAMPLES`): linear radiance."""
+    """The default Cornell box at ``size``² with the figures' indirect light: linear radiance."""
     from ..render.renderer import render, settings_for
     from .renders import INDIRECT
 
-    settings = settings_for("default", width=size, height=size, seed=seed,
-                            **{**INDIRECT, "n_caustic": 0, "light_samples": LIGHT_SAMPLES})
+    settings = settings_for("default", width=size, height=size, seed=seed, **{**INDIRECT, "n_caustic": 0})
     return render("cornell", settings, progress=progress).image
 
 
