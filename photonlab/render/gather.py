@@ -42,8 +42,8 @@ class PrecomputedIrradiance:
     nearby corners (the floor's light leaking up a box's shadowed side); computed exactly,
     the direct part has no blur.
 
-    With a scene the estimates also know how much of their disc lies on their surface
-    (:mod:`.coverage`): each divides by the covered area ``c π r²``, not ``π r²``, so that a
+    With a scene and ``coverage_probes`` the estimates also know how much of their disc lies
+    on their surface (:mod:`.coverage`): each divides by the covered area ``c π r²``, not ``π r²``, so that a
     point near the edge of a surface, or where it meets a wall, is not darkened by the part of
     its disc that could hold no photon (the Cornell box's ceiling and walls along the open
     front and in the corners, 2 to 5 % too dark otherwise). In a crease the irradiance falls
@@ -189,10 +189,7 @@ class PrecomputedIrradiance:
                                          final_gather=final_gather)
                 return e
 
-            gathered = np.concatenate(map_forked(block, range(len(blocks)), workers))
-            irradiance = self.irradiance.copy()
-            irradiance[rows] = gathered + direct[rows]
-            self.irradiance = irradiance
+            self.irradiance[rows] = np.concatenate(map_forked(block, range(len(blocks)), workers)) + direct[rows]
 
     def lookup(self, point, normal, surface=None, candidates=8, widen=64):
         """Irradiance at the nearest precomputed point on the same side of the same surface.

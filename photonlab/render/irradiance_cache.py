@@ -157,8 +157,8 @@ class IrradianceCache:
         """The k nearest records of every record, ``(dist, idx)`` of shape (n, k).
 
         Asking the tree for every record's neighbours after every round of new records cost
-        more than all the rest of the cache on a rough mesh (the fractal Box: a quarter of
-        its render). A new record changes an old record's list only if it comes nearer than
+        its records × its rounds: on a rough mesh with many records (the fractal Box at 24²) about
+        a tenth of the render. A new record changes an old record's list only if it comes nearer than
         the old k-th neighbour: the old records within that distance of a new one are found
         in the new records' tree and their lists merged; the new records ask the whole tree.
         The lists, and so the radii, are those a fresh query would give.
