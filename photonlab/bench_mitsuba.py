@@ -212,8 +212,8 @@ def relative_rmse(image, reference, variance=None):
     return float(np.sqrt(mse) / np.mean(reference))
 
 
-def make_reference(out, size=256, spp=2048, chunks=32, workdir=None, seed=2025, progress=True):
-    """A converged image of the Box by Mitsuba's path tracer: ``chunks`` independent renders
+def make_reference(out, size=256, spp=2048, chunks=32, workdir=None, seed=2025, progress=True, scene="box"):
+    """A converged image of ``scene`` (the Box) by Mitsuba's path tracer: ``chunks`` independent renders
     of ``spp / chunks`` samples per pixel, kept in ``workdir`` as they finish (a stopped run
     goes on where it stopped), then their mean and the variance of that mean per pixel."""
     import json
@@ -230,17 +230,23 @@ def make_reference(out, size=256, spp=2048, chunks=32, workdir=None, seed=2025, 
         if part.exists():
             continue
         t0 = time.time()
-        np.save(part, render_mitsuba("box", size, size, per, seed + i, mi))
+        # Written whole or not at all: a run stopped mid-save must not leave a short chunk.
+        tmp = part.with_name(part.stem + ".partial.npy")
+        np.save(tmp, render_mitsuba(scene, size, size, per, seed + i, mi))
+        tmp.replace(part)
         seconds += time.time() - t0
         if progress:
             print(f"chunk {i + 1}/{chunks}: {per} spp in {time.time() - t0:.1f} s", file=sys.stderr, flush=True)
     parts = np.stack([np.load(workdir / f"chunk{i:03d}.npy") for i in range(chunks)]).astype(np.float64)
-    note = {"scene": "box", "size": size, "spp": per * chunks, "chunks": chunks, "seed": seed, "variant": VARIANT,
+    note = {"scene": scene, "size": size, "spp": per * chunks, "chunks": chunks, "seed": seed, "variant": VARIANT,
             "mitsuba": mi.__version__, "integrator": "path, max_depth -1 (Russian roulette from depth 5)",
             "seconds_this_run": round(seconds, 1), "python": platform.python_version(),
             "date": time.strftime("%Y-%m-%d")}
     np.savez_compressed(out, image=parts.mean(axis=0).astype(np.float32),
                         variance=(parts.var(axis=0, ddof=1) / chunks).astype(np.float32),
+                        # The RGB sum's own variance: the channels of one path are correlated,
+                        # so the channels' variances do not add up to it.
+                        variance_sum=(parts.sum(axis=-1).var(axis=0, ddof=1) / chunks).astype(np.float32),
                         spp=per * chunks, variant=VARIANT, mitsuba=mi.__version__, note=json.dumps(note))
     return note
 
@@ -324,6 +330,9 @@ def main(argv=None):
     p.add_argument("--size", type=int, default=256)
     p.add_argument("--spp", type=int, default=2048)
     p.add_argument("--chunks", type=int, default=32)
+    p.add_argument("--scene", default="box")
+    p.add_argument("--seed", type=int, default=2025)
+    p.add_argument("--workdir", help="where the chunks are kept (default: OUT with .chunks)")
     p = sub.add_parser("render", help="render the Box for a wall time, whole process (the bench runs this)")
     p.add_argument("--size", type=int, default=256)
     p.add_argument("--deadline", type=float, required=True, help="time.time() at which to stop")
@@ -336,7 +345,8 @@ def main(argv=None):
     p.add_argument("--save", metavar="RUNS.npz", help="keep the four renders")
     args = parser.parse_args(argv)
     if args.what == "reference":
-        print(json.dumps(make_reference(args.out, args.size, args.spp, args.chunks)))
+        print(json.dumps(make_reference(args.out, args.size, args.spp, args.chunks, args.workdir, args.seed,
+                                        scene=args.scene)))
     elif args.what == "render":
         image, spp = render_mitsuba_for("box", args.size, args.size, args.deadline, args.seed)
         np.save(args.out, image)

@@ -4,9 +4,11 @@
 
 renders the default Cornell box at 256² (the renderer's default eye samples, 16 per pixel
 and 64 on edges, with the figures' indirect light, :data:`.renders.INDIRECT`) and compares
-it with the path-traced reference ``tests/data/cornell_path_256.npz`` (:mod:`.reference`:
-9 424 paths per pixel (the file records how many), its own noise per 8 × 8 block measured from every pixel's sample
-variance). It prints
+it with the path-traced reference ``tests/data/cornell_path_256.npz`` (:mod:`.reference`):
+two independent path tracers, photonlab's own with 9 424 paths per pixel and Mitsuba 3's
+with 16 384 (the file records how many), combined block by block by the inverse of their
+noise, which is measured (per 8 × 8 block, worst 0.39 %, median 0.07 %). The two agree
+block by block within that noise (``tests/test_accuracy_tool.py``). It prints
 
 - the mean error: the image's mean radiance against the reference's;
 - per 8 × 8 block (RGB summed): the worst error, the 99th percentile and the median, and
@@ -39,10 +41,12 @@ def reference_file(scene="cornell", size=SIZE):
 
 
 def load_reference(scene="cornell", size=SIZE):
-    """``image (S, S, 3)``, ``light (S, S) bool``, ``block_noise (S/8, S/8)`` and ``spp`` of
-    the reference (:mod:`.reference`)."""
+    """``image (S, S, 3)``, ``light (S, S) bool``, ``block_noise (S/8, S/8)``, ``spp`` and
+    ``mitsuba_spp`` (0 where Mitsuba's paths are not in it) of the reference (:mod:`.reference`)."""
     with np.load(reference_file(scene, size)) as f:
-        return {k: f[k] for k in ("image", "light", "block_noise", "spp")}
+        ref = {k: f[k] for k in ("image", "light", "block_noise", "spp")}
+        ref["mitsuba_spp"] = int(f["mitsuba_spp"]) if "mitsuba_spp" in f.files else 0
+    return ref
 
 
 def block_means(img, block=BLOCK):
@@ -104,6 +108,7 @@ def check(image=None, seed=1):
     r = compare(image, ref["image"], ref["light"], ref["block_noise"])
     r["passed"] = abs(r["mean_error"]) < MEAN_BOUND and r["worst"] < BLOCK_BOUND
     r["reference_spp"] = int(ref["spp"])
+    r["reference_mitsuba_spp"] = ref["mitsuba_spp"]
     return r
 
 
@@ -120,7 +125,10 @@ def main(argv=None):
         np.save(args.save, image)
     r = check(image)
     made = f"read from {args.image}" if args.image else f"rendered in {seconds:.0f} s (seed {args.seed})"
-    print(f"Cornell box at {SIZE}², {made}; reference: {r['reference_spp']} paths per pixel")
+    paths = f"{r['reference_spp']} paths per pixel"
+    if r["reference_mitsuba_spp"]:
+        paths = f"{r['reference_spp']} photonlab and {r['reference_mitsuba_spp']} Mitsuba paths per pixel"
+    print(f"Cornell box at {SIZE}², {made}; reference: {paths}")
     print(f"mean radiance: {r['mean_error']:+.2%} (bound ±{MEAN_BOUND:.0%})")
     print(f"{BLOCK}×{BLOCK} blocks ({r['blocks']} compared, those that see the light left out): worst "
           f"{r['worst']:.2%} at block {r['worst_block']} ({r['worst_signed']:+.2%}; the reference's own noise "

@@ -58,6 +58,15 @@ SHOWCASE = dict(spp=2, edge_spp=8, light_samples=16)
 #: 2.57 / 3.78 / 4.02 / 3.07 / 3.32 % (the mean of the eight worst blocks 3.43 -> 3.28 %, the
 #: worst of them 4.49 -> 4.02 %, seed 6 at the floor's front edge in the short block's
 #: shadow), in the same time (104-133 s a render against 99-138 s).
+#: Against the reference with Mitsuba 3's 16 384 paths per pixel added (worst block noise
+#: 0.39 %; Mitsuba had read the reference's (27, 22) 1.5 % low), the same eight renders:
+#: 2.87 / 2.67 / 2.86 / 2.90 / 3.70 / 3.94 / 2.61 / 3.04 %, means +0.005 to +0.044 %. What
+#: is left, averaged over the eight: +1.2 to +1.7 % on the short block's front face at its
+#: foot (blocks (27..29, 19..22), the crease the secondary gather below was made for) and
+#: +1.4 % at (31, 26), the floor's front edge right of the block, whose seed-to-seed spread
+#: of 1.8 % is two parts: the direct light in the block's penumbra (9 shadow rays per eye
+#: sample, 1.3 % of the block; 0.5 % with 36) and the indirect light (the cached value there
+#: is the uncached gather's +0.5 % for seed 6).
 #: The secondary gather (``secondary_gather = 1``: a gather ray that lands within a disc radius
 #: of the estimate it would read bounces once more) is left off: it took the short block's
 #: front face (rows 26-29 of blocks) from +0.59 % to +0.16 % on average over seeds 1-3, and

@@ -11,7 +11,9 @@ For each scene it writes ``tests/data/<scene>_path_64.npz`` with
 - ``spp``, ``seed``: how it was made.
 
 The Cornell box's 256² reference of the figures (``cornell_path_256.npz``, with its measured
-noise) is made by ``python -m photonlab.figures.reference``.
+noise) is made by ``python -m photonlab.figures.reference`` (photonlab's paths) and
+``python -m photonlab.bench_mitsuba reference --scene cornell`` (Mitsuba's), combined with
+``python -m photonlab.figures.reference --combine``; that module's docstring gives the runs.
 """
 
 import sys
