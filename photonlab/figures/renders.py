@@ -60,7 +60,12 @@ SHOWCASE = dict(spp=2, edge_spp=8, light_samples=16)
 #: shadow), in the same time (104-133 s a render against 99-138 s).
 #: Against the reference with Mitsuba 3's 16 384 paths per pixel added (worst block noise
 #: 0.39 %; Mitsuba had read the reference's (27, 22) 1.5 % low), the same eight renders:
-#: 2.87 / 2.67 / 2.86 / 2.90 / 3.70 / 3.94 / 2.61 / 3.04 %, means +0.005 to +0.044 %. What
+#: 2.87 / 2.67 / 2.86 / 2.90 / 3.70 / 3.94 / 2.61 / 3.04 %, means +0.005 to +0.044 %; seeds
+#: 9-12: 4.30 / 3.95 / 2.43 / 4.66 %, the two misses at the front face's foot, (27, 22) and
+#: (29, 21). Sixteen million photons (stride 16, the same million points) shrink the bias
+#: there (the mean of seven foot blocks for seed 6: +2.76 / +1.66 / +1.01 % with four, eight
+#: and sixteen million) but not the spread: seeds 1-9 read 2.80 / 2.51 / 2.75 / 2.90 /
+#: 4.74 / 3.95 / 2.88 / 4.39 / 3.38 %, the misses again at the foot, (29, 21) and (29, 19). What
 #: is left, averaged over the eight: +1.2 to +1.7 % on the short block's front face at its
 #: foot (blocks (27..29, 19..22), the crease the secondary gather below was made for) and
 #: +1.4 % at (31, 26), the floor's front edge right of the block, whose seed-to-seed spread
@@ -68,15 +73,16 @@ SHOWCASE = dict(spp=2, edge_spp=8, light_samples=16)
 #: sample, 1.3 % of the block; 0.5 % with 36) and the indirect light (the cached value there
 #: is the uncached gather's +0.5 % for seed 6).
 #: The secondary gather (``secondary_gather = 1``: a gather ray that lands within a disc radius
-#: of the estimate it would read bounces once more) is left off: it took the short block's
-#: front face (rows 26-29 of blocks) from +0.59 % to +0.16 % on average over seeds 1-3, and
-#: its foot (row 29) from +1.4 % to +0.6 %, in the same time, but seed 2's block (23, 22) on
-#: that face went from +0.6 % to -4.7 % with it (also with 2 048 gather rays; the darker region
-#: ends at a band's edge, so it is that band's cache records), where the gather without the
-#: cache reads the same +0.5 % either way; at 0.3 disc radii seed 2 was within 2.8 % but seed
-#: 6's foot of the face 4.9 % (4.5 % without).
+#: of the estimate it would read bounces once more) lowers that bias: over seeds 1-12 the
+#: nine foot blocks (27..29, 19..23) read +0.81 % on average instead of +1.11 % (their
+#: seed-to-seed spread stays 1.2 %), and the worst blocks of seeds 1-12 are 2.77 / 2.72 /
+#: 2.72 / 3.20 / 3.21 / 3.61 / 2.83 / 3.73 / 3.75 / 3.58 / 2.63 / 3.28 %, all within 4 %
+#: (without it 4.30 and 4.66 % for seeds 9 and 12; the mean of the twelve worst 3.33 -> 3.17 %),
+#: means -0.009 to +0.043 %. (With four million photons and the 9 424-path reference it had
+#: taken seed 2's block (23, 22) to -4.7 %; with eight million and this reference seed 2
+#: reads 2.72 %.) It costs no measurable time: the renders took 128-165 s with it.
 INDIRECT = dict(n_global=8_000_000, global_k=50, gather_rays=1024, cache_a=0.2, precompute_stride=8,
-                coverage_probes=16, crease_rays=256)
+                coverage_probes=16, crease_rays=256, secondary_gather=1.0)
 #: Caustic photons of the Box's renders and the photons per caustics estimate. The mirror
 #: ball spreads its caustic photons over the whole room, a few per estimate: the lecture's
 #: 50 000 photons and 60 per estimate (1 / √60: 13 % noise) leave brown blotches on every

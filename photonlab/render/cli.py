@@ -114,7 +114,7 @@ def register(sub):
     p.add_argument("--secondary-gather", type=_float_in(0, 100, "the secondary gather's reach in disc radii"),
                    metavar="F",
                    help="gather rays that land closer than F disc radii of the photon estimate they "
-                        "would read bounce once more (corners; default 0, off)")
+                        "would read bounce once more (corners; default 0, off; the figures use 1)")
     p.add_argument("--no-irradiance-cache", action="store_true",
                    help="final-gather at every eye sample instead of interpolating records")
     p.add_argument("--cache-a", type=_float_in(0.01, 10, "the irradiance cache's error bound a",
