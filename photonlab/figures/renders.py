@@ -80,7 +80,9 @@ SHOWCASE = dict(spp=2, edge_spp=8, light_samples=16)
 #: (without it 4.30 and 4.66 % for seeds 9 and 12; the mean of the twelve worst 3.33 -> 3.17 %),
 #: means -0.009 to +0.043 %. (With four million photons and the 9 424-path reference it had
 #: taken seed 2's block (23, 22) to -4.7 %; with eight million and this reference seed 2
-#: reads 2.72 %.) It costs no measurable time: the renders took 128-165 s with it.
+#: reads 2.72 %.) At 256² it cost no measurable time (128-165 s a render against 104-150 s);
+#: the final figures took longer with it, the Box 309 s instead of 260 s and the Cornell box
+#: 186 s instead of 140 s (figures/README.md).
 INDIRECT = dict(n_global=8_000_000, global_k=50, gather_rays=1024, cache_a=0.2, precompute_stride=8,
                 coverage_probes=16, crease_rays=256, secondary_gather=1.0)
 #: Caustic photons of the Box's renders and the photons per caustics estimate. The mirror
