@@ -152,6 +152,36 @@ def test_callable_objects_and_partials_are_functions_too(tmp_path):
 
 
 @needs_jail
+def test_a_child_started_while_stop_all_ran_is_stopped_at_once(tmp_path, monkeypatch):
+    # The race behind Ctrl-C: a worker thread is still starting its child when stop_all looks
+    # for children to stop, so stop_all cannot see it. Here stop_all runs just after each
+    # start and before the child is registered; the sleeping test must still end at once,
+    # not after its time limit (it sleeps 100 s; its limit is 10 s).
+    from photonlab.grading import runner
+
+    f = tmp_path / "exercise.py"
+    f.write_text("import time\n" + GOOD.replace("def normalize(v):", "def normalize(v):\n    time.sleep(100)"))
+    start = runner.jail.start
+
+    def start_then_interrupt(*args, **kwargs):
+        proc = start(*args, **kwargs)
+        runner.stop_all()
+        return proc
+
+    monkeypatch.setattr(runner.jail, "start", start_then_interrupt)
+    t0 = time.monotonic()
+    try:
+        result = run_lesson(SETUP, f, jobs=1)
+    finally:
+        runner._stopping.clear()
+    assert time.monotonic() - t0 < 6.0
+    assert result.outcomes and not any(o.passed for o in result.outcomes)
+    assert all("interrupted" in o.feedback for o in result.outcomes if o.name.startswith("normalize")), \
+        [(o.name, o.feedback) for o in result.outcomes]
+    assert not [p for uid in range(62500, 62564) for p in sandbox.processes_of(uid)]
+
+
+@needs_jail
 def test_ctrl_c_stops_grading_at_once_and_leaves_nothing(tmp_path):
     sub = tmp_path / "sub" / "00_setup"
     sub.mkdir(parents=True)

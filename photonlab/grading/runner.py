@@ -117,6 +117,10 @@ JAIL_SUBMISSION = "/submission"
 #: Launchers running now, stopped all at once on Ctrl-C.
 _active = set()
 _active_lock = threading.Lock()
+#: Set by :func:`stop_all`. A thread that was still starting its child while stop_all looked
+#: for children to stop registers it afterwards; it must then stop it at once, or the
+#: interrupted grader would wait for that test's whole time limit.
+_stopping = threading.Event()
 
 
 @dataclass
@@ -247,6 +251,7 @@ def _stop(proc):
 def stop_all():
     """Stop every running child at once (Ctrl-C)."""
     with _active_lock:
+        _stopping.set()
         procs = list(_active)
     for proc in procs:
         try:
@@ -295,6 +300,7 @@ def _run_child(request, staged, test_limit, masks=()):
             os.close(w_out)
         with _active_lock:
             _active.add(proc)
+            stopped = _stopping.is_set()
         readers = [threading.Thread(target=_result_reader, args=(r_res, MAX_RESULT_BYTES, res, imported),
                                     daemon=True),
                    threading.Thread(target=_tail_reader, args=(r_out, 1500, out), daemon=True)]
@@ -303,9 +309,14 @@ def _run_child(request, staged, test_limit, masks=()):
         status = None
         try:
             t0 = time.monotonic()
-            while not imported.is_set() and proc.poll() is None and time.monotonic() - t0 < IMPORT_TIMEOUT:
+            if stopped:
+                status = {"ok": False, "message": "grading was interrupted"}
+            while (status is None and not imported.is_set() and proc.poll() is None
+                   and time.monotonic() - t0 < IMPORT_TIMEOUT):
                 imported.wait(0.02)
-            if not imported.is_set() and proc.poll() is None:
+            if status is not None:
+                pass
+            elif not imported.is_set() and proc.poll() is None:
                 status = {"ok": False, "import_timeout": True}
             else:
                 try:
@@ -562,6 +573,8 @@ def run_tests(tests, path, *, seed=0, jobs=None, sandbox=True, time_scale=1.0, m
     path = Path(path).resolve()
     if not tests:
         return []
+    # A new run: an earlier run's stop_all (its Ctrl-C was caught by the caller) is over.
+    _stopping.clear()
     needed = sorted({name for t in tests for name in t.uses})
     reference = is_reference(path)
     findings = {}
