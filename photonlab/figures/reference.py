@@ -103,9 +103,8 @@ def block_noise(s1, s2, n, size, block=BLOCK):
     """
     mean = s1 / n
     var = np.maximum(s2 / n - mean * mean, 0.0) * n / (n - 1)       # each pixel's sample variance
-    g = size // block
-    block_mean = mean.reshape(g, block, g, block).mean(axis=(1, 3))
-    block_var = (var / n).reshape(g, block, g, block).sum(axis=(1, 3)) / block ** 4
+    block_mean = _block_sums(mean.reshape(size, size), block) / block ** 2
+    block_var = _block_sums((var / n).reshape(size, size), block) / block ** 4
     return np.sqrt(block_var) / np.maximum(block_mean, 1e-300)
 
 

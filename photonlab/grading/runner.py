@@ -314,11 +314,9 @@ def _run_child(request, staged, test_limit, masks=()):
             while (status is None and not imported.is_set() and proc.poll() is None
                    and time.monotonic() - t0 < IMPORT_TIMEOUT):
                 imported.wait(0.02)
-            if status is not None:
-                pass
-            elif not imported.is_set() and proc.poll() is None:
+            if status is None and not imported.is_set() and proc.poll() is None:
                 status = {"ok": False, "import_timeout": True}
-            else:
+            elif status is None:
                 try:
                     proc.wait(timeout=test_limit)
                 except subprocess.TimeoutExpired:
