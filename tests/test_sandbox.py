@@ -185,6 +185,62 @@ def test_a_child_started_while_stop_all_ran_is_stopped_at_once(tmp_path, monkeyp
     assert not [p for uid in range(62500, 62564) for p in sandbox.processes_of(uid)]
 
 
+def test_an_interrupted_pool_waits_for_no_judge_and_starts_no_test():
+    # Ctrl-C while a worker thread judges a result (here a 30 s judge): the interrupt must
+    # come through at once, and no test still queued may start afterwards.
+    import threading
+
+    from photonlab.grading import runner
+
+    started, judging = [], threading.Event()
+
+    class T:
+        def __init__(self, name):
+            self.name = name
+
+    def run(test):
+        started.append(test.name)
+        if test.name == "slow":
+            judging.set()
+            time.sleep(30)
+        return test.name
+
+    main = threading.get_ident()
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        threading.Thread(target=lambda: judging.wait(10) and signal.pthread_kill(main, signal.SIGINT),
+                         daemon=True).start()
+        t0 = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            runner._run_pool([T("slow")] + [T(f"t{i}") for i in range(50)], 1, run)
+        assert time.monotonic() - t0 < 3.0
+        time.sleep(0.2)
+        assert started == ["slow"]
+    finally:
+        signal.signal(signal.SIGINT, old)
+        runner._stopping.clear()
+
+
+def test_the_pool_returns_every_outcome_and_raises_a_workers_error():
+    from photonlab.grading import runner
+
+    class T:
+        def __init__(self, name):
+            self.name = name
+
+    tests = [T(f"t{i}") for i in range(40)]
+    for jobs in (1, 2, 7, 100):
+        assert runner._run_pool(tests, jobs, lambda t: t.name.upper()) == {t.name: t.name.upper() for t in tests}
+
+    def broken(test):
+        if test.name == "t3":
+            raise ValueError("a bug in the grader")
+        return 1
+
+    with pytest.raises(ValueError, match="a bug in the grader"):
+        runner._run_pool(tests, 2, broken)
+
+
 @needs_jail
 def test_ctrl_c_stops_grading_at_once_and_leaves_nothing(tmp_path):
     sub = tmp_path / "sub" / "00_setup"
@@ -209,13 +265,9 @@ def test_ctrl_c_stops_grading_at_once_and_leaves_nothing(tmp_path):
     t0 = time.monotonic()
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=10)
-    # The tests would sleep 100 s; a grader that waited for them takes that long. It should
-    # stop at once (a second or two on a loaded machine), but a known, still open bug makes it
-    # sometimes wait out the running tests' 10 s limit instead: 9.2 to 9.4 s in three of four
-    # clean-clone CI runs on 2026-12-21, after the race of stop_all with a starting child was
-    # fixed in one of them. Until that is found, the bound only refuses a grader that lets
-    # the sleeping tests run on.
-    assert time.monotonic() - t0 < 15.0
+    # The tests would sleep 100 s and their limit is 10 s; a grader that waited for either, or
+    # for judging the results that came back before the interrupt, takes seconds more.
+    assert time.monotonic() - t0 < 3.0
     assert proc.returncode == 130 and b"interrupted" in err and b"Traceback" not in err
     if os.geteuid() == 0:
         assert not [p for uid in range(62500, 62564) for p in sandbox.processes_of(uid)]

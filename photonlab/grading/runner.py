@@ -27,7 +27,6 @@ import tempfile
 import threading
 import time
 import zlib
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -117,6 +116,10 @@ JAIL_SUBMISSION = "/submission"
 #: Launchers running now, stopped all at once on Ctrl-C.
 _active = set()
 _active_lock = threading.Lock()
+#: Calls of :func:`_run_child` under way (from before their child starts until it is reaped
+#: and its pipes are read): an interrupted grader waits for these, never for a judge.
+_children = 0
+_children_done = threading.Condition(_active_lock)
 #: Set by :func:`stop_all`. A thread that was still starting its child while stop_all looked
 #: for children to stop registers it afterwards; it must then stop it at once, or the
 #: interrupted grader would wait for that test's whole time limit.
@@ -285,54 +288,70 @@ def _run_child(request, staged, test_limit, masks=()):
     argv = [sys.executable, "-I", "-B", "-c", _WORKER_BOOT, jail._package_root()]
     out, res = [b"", False], [b"", False]
     imported = threading.Event()
-    with jail.claim_uid() as uid, tempfile.TemporaryDirectory(prefix="photonlab_grade_") as box:
-        jail_root = Path(box) / "root"
-        jail_root.mkdir()
-        r_res, w_res = os.pipe()
-        r_out, w_out = os.pipe()
-        try:
-            proc = jail.start(argv, json.dumps(request).encode(), uid=uid, limits=limits,
-                                 jail_root=str(jail_root), submission=staged.folder,
-                                 masks=[*masks, str(Path(__file__).resolve().parent / "data")],
-                                 result_fd=w_res, output_fd=w_out)
-        finally:
-            os.close(w_res)
-            os.close(w_out)
+    global _children
+    with _active_lock:
+        _children += 1
+    try:
+        with jail.claim_uid() as uid, tempfile.TemporaryDirectory(prefix="photonlab_grade_") as box:
+            status, proc = _child_in_jail(argv, request, staged, masks, uid, box, limits, test_limit, out, res,
+                                          imported)
+    finally:
         with _active_lock:
-            _active.add(proc)
-            stopped = _stopping.is_set()
-        readers = [threading.Thread(target=_result_reader, args=(r_res, MAX_RESULT_BYTES, res, imported),
-                                    daemon=True),
-                   threading.Thread(target=_tail_reader, args=(r_out, 1500, out), daemon=True)]
-        for t in readers:
-            t.start()
-        status = None
-        try:
-            t0 = time.monotonic()
-            if stopped:
-                status = {"ok": False, "message": "grading was interrupted"}
-            while (status is None and not imported.is_set() and proc.poll() is None
-                   and time.monotonic() - t0 < IMPORT_TIMEOUT):
-                imported.wait(0.02)
-            if status is None and not imported.is_set() and proc.poll() is None:
-                status = {"ok": False, "import_timeout": True}
-            elif status is None:
-                try:
-                    proc.wait(timeout=test_limit)
-                except subprocess.TimeoutExpired:
-                    status = {"ok": False, "timeout": True}
-        finally:
-            _stop(proc)
-            with _active_lock:
-                _active.discard(proc)
-        for t in readers:
-            t.join(timeout=2)
+            _children -= 1
+            _children_done.notify_all()
     printed = out[0].decode("utf-8", "replace").strip()
     printed = ("..." if out[1] else "") + printed
     if status is not None:
         return status, {}, printed, {}
     status, arrays, info = _parse_result(res, proc.returncode, nonce, request)
     return status, arrays, printed, info
+
+
+def _child_in_jail(argv, request, staged, masks, uid, box, limits, test_limit, out, res, imported):
+    """Start the launcher, wait for the import and then for the test's time; stop it and read
+    its pipes to their end. Returns (status or None if the child ended by itself, proc)."""
+    jail_root = Path(box) / "root"
+    jail_root.mkdir()
+    r_res, w_res = os.pipe()
+    r_out, w_out = os.pipe()
+    try:
+        proc = jail.start(argv, json.dumps(request).encode(), uid=uid, limits=limits,
+                          jail_root=str(jail_root), submission=staged.folder,
+                          masks=[*masks, str(Path(__file__).resolve().parent / "data")],
+                          result_fd=w_res, output_fd=w_out)
+    finally:
+        os.close(w_res)
+        os.close(w_out)
+    with _active_lock:
+        _active.add(proc)
+        stopped = _stopping.is_set()
+    readers = [threading.Thread(target=_result_reader, args=(r_res, MAX_RESULT_BYTES, res, imported),
+                                daemon=True),
+               threading.Thread(target=_tail_reader, args=(r_out, 1500, out), daemon=True)]
+    for t in readers:
+        t.start()
+    status = None
+    try:
+        t0 = time.monotonic()
+        if stopped:
+            status = {"ok": False, "message": "grading was interrupted"}
+        while (status is None and not imported.is_set() and proc.poll() is None
+               and time.monotonic() - t0 < IMPORT_TIMEOUT):
+            imported.wait(0.02)
+        if status is None and not imported.is_set() and proc.poll() is None:
+            status = {"ok": False, "import_timeout": True}
+        elif status is None:
+            try:
+                proc.wait(timeout=test_limit)
+            except subprocess.TimeoutExpired:
+                status = {"ok": False, "timeout": True}
+    finally:
+        _stop(proc)
+        with _active_lock:
+            _active.discard(proc)
+    for t in readers:
+        t.join(timeout=2)
+    return status, proc
 
 
 def _import_report(frames):
@@ -503,6 +522,9 @@ def run_one(test, path, seed, *, sandbox=True, student=None, time_scale=1.0, sta
         finally:
             if tmp:
                 shutil.rmtree(tmp, ignore_errors=True)
+        if _stopping.is_set():
+            # Ctrl-C: whatever came back, nobody reads this test's grade; do not judge it.
+            return _outcome(test, False, "grading was interrupted", time.perf_counter() - t0, printed=printed)
         if status.get("timeout"):
             return _outcome(test, False, _timeout_message(test, limit), time.perf_counter() - t0, printed=printed)
         if status.get("import_timeout"):
@@ -545,6 +567,55 @@ def is_reference(path):
     """True if ``path`` is one of the installed reference solutions."""
     solutions = Path(__file__).resolve().parent / "solutions"
     return Path(path).resolve().parent == solutions
+
+
+#: Seconds an interrupted grader waits for its children to be stopped and reaped.
+STOP_WAIT = 10.0
+
+
+def _run_pool(tests, jobs, run):
+    """``run(test)`` for every test on ``jobs`` threads; a dict of the outcomes by test name.
+
+    On Ctrl-C it stops every child (:func:`stop_all`), waits until they are reaped, and
+    re-raises at once. A thread still judging a result that came back before the interrupt
+    is left to it: the threads are daemons, so neither this call nor the interpreter's exit
+    waits for a judge (a chi-square over many photons, say), and none takes another test.
+    """
+    queue = list(reversed(tests))
+    outcomes, errors = {}, []
+    cancelled = threading.Event()
+    take = threading.Lock()
+
+    def worker():
+        while not cancelled.is_set():
+            with take:
+                if not queue:
+                    return
+                test = queue.pop()
+            try:
+                outcomes[test.name] = run(test)
+            except BaseException as exc:  # noqa: BLE001 - re-raised in the calling thread
+                errors.append(exc)
+                cancelled.set()
+
+    threads = [threading.Thread(target=worker, daemon=True, name=f"photonlab-grade-{i}")
+               for i in range(max(1, min(jobs, len(tests))))]
+    try:
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+    except BaseException:
+        cancelled.set()
+        stop_all()
+        deadline = time.monotonic() + STOP_WAIT
+        with _children_done:
+            while _children and time.monotonic() < deadline:
+                _children_done.wait(deadline - time.monotonic())
+        raise
+    if errors:
+        raise errors[0]
+    return outcomes
 
 
 def run_tests(tests, path, *, seed=0, jobs=None, sandbox=True, time_scale=1.0, masks=()):
@@ -616,23 +687,11 @@ def run_tests(tests, path, *, seed=0, jobs=None, sandbox=True, time_scale=1.0, m
             else:
                 runnable.append(t)
         if sandbox:
-            jobs = jobs or os.cpu_count() or 1
-            # Longest tests first, so the pool finishes together.
+            # Longest tests first, so the workers finish together.
             order = sorted(runnable, key=lambda t: -t.timeout)
-            pool = ThreadPoolExecutor(max_workers=jobs)
-            try:
-                futures = {t.name: pool.submit(run_one, t, path, test_seed(t, seed), time_scale=time_scale,
-                                               staged=staged, masks=masks, reference=reference)
-                           for t in order}
-                for name, fut in futures.items():
-                    results[name] = fut.result()
-            except BaseException:
-                # Ctrl-C: stop the queue and every running child now, not one timeout at a time.
-                pool.shutdown(wait=False, cancel_futures=True)
-                stop_all()
-                pool.shutdown(wait=True)
-                raise
-            pool.shutdown(wait=True)
+            results.update(_run_pool(order, jobs or os.cpu_count() or 1,
+                                     lambda t: run_one(t, path, test_seed(t, seed), time_scale=time_scale,
+                                                       staged=staged, masks=masks, reference=reference)))
         else:
             from .student import Student
 

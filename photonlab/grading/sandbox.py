@@ -427,6 +427,13 @@ def launch(config):
 def _enter_jail(config, request_fd):
     """In the child: namespaces' first process. Build the jail, drop everything, exec."""
     m, limits = config["mode"], config["limits"]
+    # Die with the launcher while the jail is built, too (a Ctrl-C that reaches the launcher
+    # before its handlers are set kills it at once); the uid change below clears this, so it
+    # is set again after it.
+    try:
+        prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except OSError:
+        pass
     os.setsid()
     if m != "basic":
         _build_root(config)
