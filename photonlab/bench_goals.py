@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import compileall
 import os
+import re
 import shutil
 import statistics
 import subprocess
@@ -248,6 +249,7 @@ def measure_renders(workdir, repeats, progress, fractal=True, box512=True):
     (``fractal``), and the Box at 512² (``box512``: four terms, the machine's cores)."""
     runs = {"fractal64": [], "box64": [], "box512": []}
     cpu = {k: [] for k in runs}
+    cache = {}
     jobs = ([("box64", ("box", 64)), ("fractal64", ("fractal_box", 64))] if fractal else []) + \
         ([("box512", ("box", 512))] if box512 else [])
     for i in range(repeats):
@@ -256,11 +258,31 @@ def measure_renders(workdir, repeats, progress, fractal=True, box512=True):
                             f"(run {i + 1} of {repeats})")
             cmd, env = cli_command("render", name, "--width", size, "--height", size, "--quiet",
                                    "--out", workdir / f"{key}_{i}.png")
-            wall, seconds, _ = _timed_process(cmd, env)
+            wall, seconds, out = _timed_process(cmd, env)
             runs[key].append(wall)
             cpu[key].append(seconds)
+            cache[key] = render_cache_figures(out)
     return {**{f"render_{k}_s": statistics.median(v) for k, v in runs.items() if v},
-            **{f"render_{k}_cpu_s": statistics.median(v) for k, v in cpu.items() if v}}
+            **{f"render_{k}_cpu_s": statistics.median(v) for k, v in cpu.items() if v},
+            **{f"render_{k}_{name}": value for k, c in cache.items() for name, value in c.items()}}
+
+
+def render_cache_figures(text):
+    """The irradiance cache's records and the indirect term's seconds (summed over the workers), from what
+    ``photonlab render`` prints (``{}`` for what it did not print).
+
+    Goal 4's ratio is the product of two: how many records each image needs (a gather of
+    ``gather_rays`` rays each), and what a record costs. They are printed apart, because
+    they call for different remedies (the cache's criteria, the ray casting).
+    """
+    found = {}
+    m = re.search(r"irradiance cache: (\d+) records", text)
+    if m:
+        found["records"] = int(m.group(1))
+    m = re.search(r"^\s*indirect\s+([0-9.]+) s\s*$", text, re.M)
+    if m:
+        found["indirect_s"] = float(m.group(1))
+    return found
 
 
 def measure_bvh(quick, progress):
@@ -473,6 +495,13 @@ def format_details(m):
     renders = [f"{name} {m[f'render_{k}_cpu_s']:.1f} s" for k, name in names.items() if f"render_{k}_cpu_s" in m]
     if renders:
         lines.append("renders in CPU seconds, all their processes: " + ", ".join(renders))
+    rec = {k: m.get(f"render_{k}_records", 0) for k in ("box64", "fractal64")}
+    if all(rec.values()) and all(f"render_{k}_indirect_s" in m for k in rec):
+        per = {k: m[f"render_{k}_indirect_s"] / rec[k] * 1e3 for k in rec}
+        lines.append(f"goal 4 taken apart: irradiance-cache records fractal_box {rec['fractal64']} against box "
+                     f"{rec['box64']} (x{rec['fractal64'] / rec['box64']:.2f}); the indirect term's time per record, "
+                     f"summed over the workers, {per['fractal64']:.2f} ms against {per['box64']:.2f} ms "
+                     f"(x{per['fractal64'] / max(per['box64'], 1e-9):.2f})")
     if "error_ours" in m:
         lines.append(f"equal time: photonlab {m['error_ours_s']:.1f} s (default settings at {m['error_size']}x"
                      f"{m['error_size']}), Mitsuba {m['error_theirs_s']:.1f} s ({m['error_theirs_spp']} spp); "

@@ -140,3 +140,19 @@ def test_goal_3_alone_is_still_compared_with_the_c_tracer(monkeypatch):
     assert "trace_box_s" not in m, "goal 1's whole-process trace is not measured when not asked for"
     m.update(cornell_bounces_per_photon=1.86, cornell_stored_power=np.array([1.65, 1.53, 1.31]))
     assert "C tracer:" in format_details(m)
+
+
+def test_goal_4_is_taken_apart_into_records_and_cost_per_record():
+    from photonlab.bench_goals import render_cache_figures
+
+    printed = ("timings (CPU seconds)\n  direct              1.20 s\n  indirect            61.50 s\n"
+               "  total               70.00 s\n  irradiance cache: 38976 records\nwrote x.png\n")
+    assert render_cache_figures(printed) == {"records": 38976, "indirect_s": 61.5}
+    assert render_cache_figures("wrote x.png\n") == {}
+    m = figures(render_box64_records=7278, render_box64_indirect_s=5.6, render_fractal64_records=38976,
+                render_fractal64_indirect_s=61.5)
+    line = [x for x in format_details(m).splitlines() if x.startswith("goal 4 taken apart")]
+    assert line == ["goal 4 taken apart: irradiance-cache records fractal_box 38976 against box 7278 (x5.36); "
+                    "the indirect term's time per record, summed over the workers, 1.58 ms against 0.77 ms (x2.05)"]
+    # Without the cache's figures (an older photonlab's output), no line and no error.
+    assert "taken apart" not in format_details(figures())
