@@ -603,8 +603,11 @@ def _run_pool(tests, jobs, run):
     try:
         for t in threads:
             t.start()
+        # Short timed waits: Python runs a Ctrl-C's handler when a wait returns, and an
+        # untimed join is not woken by the signal everywhere (under pytest-xdist it was not).
         for t in threads:
-            t.join()
+            while t.is_alive():
+                t.join(0.05)
     except BaseException:
         cancelled.set()
         stop_all()
