@@ -603,8 +603,10 @@ def _run_pool(tests, jobs, run):
     try:
         for t in threads:
             t.start()
-        # Short timed waits: Python runs a Ctrl-C's handler when a wait returns, and an
-        # untimed join is not woken by the signal everywhere (under pytest-xdist it was not).
+        # Short timed waits. The kernel may hand a Ctrl-C (a signal to the process) to any of
+        # its threads; Python then only flags it for the main thread, whose untimed wait
+        # would not wake until a test ended, at its time limit perhaps. Python checks the
+        # flag each time a timed wait returns.
         for t in threads:
             while t.is_alive():
                 t.join(0.05)
