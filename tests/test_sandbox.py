@@ -187,38 +187,42 @@ def test_a_child_started_while_stop_all_ran_is_stopped_at_once(tmp_path, monkeyp
 
 def test_an_interrupted_pool_waits_for_no_judge_and_starts_no_test():
     # Ctrl-C while a worker thread judges a result (here a 30 s judge): the interrupt must
-    # come through at once, and no test still queued may start afterwards.
+    # come through at once, and no test still queued may start afterwards. The kernel may
+    # hand a process's Ctrl-C to any of its threads: here once to the main thread, and once
+    # to the judging worker itself, where Python only flags it for the main thread.
     import threading
 
     from photonlab.grading import runner
-
-    started, judging = [], threading.Event()
 
     class T:
         def __init__(self, name):
             self.name = name
 
-    def run(test):
-        started.append(test.name)
-        if test.name == "slow":
-            judging.set()
-            time.sleep(30)
-        return test.name
+    for to_worker in (False, True):
+        started, judging, worker = [], threading.Event(), []
 
-    main = threading.get_ident()
-    old = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        threading.Thread(target=lambda: judging.wait(10) and signal.pthread_kill(main, signal.SIGINT),
-                         daemon=True).start()
-        t0 = time.monotonic()
-        with pytest.raises(KeyboardInterrupt):
-            runner._run_pool([T("slow")] + [T(f"t{i}") for i in range(50)], 1, run)
-        assert time.monotonic() - t0 < 3.0
-        time.sleep(0.2)
-        assert started == ["slow"]
-    finally:
-        signal.signal(signal.SIGINT, old)
-        runner._stopping.clear()
+        def run(test):
+            started.append(test.name)
+            if test.name == "slow":
+                worker.append(threading.get_ident())
+                judging.set()
+                time.sleep(30)
+            return test.name
+
+        main = threading.get_ident()
+        old = signal.signal(signal.SIGINT, signal.default_int_handler)
+        try:
+            threading.Thread(target=lambda: judging.wait(10) and signal.pthread_kill(
+                worker[0] if to_worker else main, signal.SIGINT), daemon=True).start()
+            t0 = time.monotonic()
+            with pytest.raises(KeyboardInterrupt):
+                runner._run_pool([T("slow")] + [T(f"t{i}") for i in range(50)], 1, run)
+            assert time.monotonic() - t0 < 3.0, f"signal to the {'worker' if to_worker else 'main'} thread"
+            time.sleep(0.2)
+            assert started == ["slow"]
+        finally:
+            signal.signal(signal.SIGINT, old)
+            runner._stopping.clear()
 
 
 def test_the_pool_returns_every_outcome_and_raises_a_workers_error():
