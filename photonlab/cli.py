@@ -284,7 +284,7 @@ def build_parser():
                         "replaces every stage the file defines")
     p.add_argument("--paths", type=_int_in(0, 100_000, "a number of photon paths"), default=0, metavar="K",
                    help="record the paths of the first K photons of each map, for 'show --paths'")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="trace in seeded chunks on a Dask cluster: 'local' (one on this machine) or a "
                         "scheduler's address, tcp://HOST:8786; the maps depend on the seed and --chunks, "
@@ -316,7 +316,7 @@ def build_parser():
     p.add_argument("--goals", type=_goal_list, default=(1, 2, 3, 4, 5), metavar="LIST",
                    help="goals: only these, comma-separated (default: 1,2,3,4,5)")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
-    p.add_argument("--quiet", action="store_true", help="no progress messages")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
     p.add_argument("--figure", metavar="OUT.png", default=None,
                    help="scenes: also draw the photon cost against triangle count (the Fractal Box slide's "
                         "benchmark figure) to this PNG")

@@ -228,6 +228,14 @@ def test_version(capsys):
     assert code == 0 and out.strip() == f"photonlab {photonlab.__version__}"
 
 
+@pytest.mark.parametrize("argv", [["trace", "box"], ["render", "box"], ["bench"], ["figures"]])
+def test_every_quiet_option_has_the_usual_short_form(argv):
+    from photonlab.cli import build_parser
+
+    parser = build_parser()
+    assert parser.parse_args(argv + ["-q"]).quiet and not parser.parse_args(argv).quiet
+
+
 # --- fuzzing --------------------------------------------------------------------------------
 
 json_leaf = st.one_of(st.none(), st.booleans(), st.integers(-10**30, 10**30),

@@ -35,7 +35,7 @@ def register(sub):
     p.add_argument("--out", default=None, metavar="DIR",
                    help=f"output folder (default: figures/ of the repository for final quality, "
                         f"{DRAFT_OUT}/ for drafts, so drafts never replace the committed figures)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_figures)
 
     p = sub.add_parser(

@@ -152,7 +152,7 @@ def register(sub):
                    help="replace a stage of either pass by the function in FILE.py (repeatable), e.g. "
                         "final_gather=my_gather.py; FILE.py alone replaces every stage the file defines "
                         "('photonlab stages' lists them)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     from ..cli import add_scene_options
 
     add_scene_options(p)
