@@ -169,8 +169,6 @@ def _cmd_trace(args):
     from .pipeline import Pipeline
     from .scenes import load_scene
     from .tracer import trace_photons
-
-
     from .io import NPZ_FORMATS, check_output
 
     out = check_output(args.out, "--out", NPZ_FORMATS) if args.out else None
@@ -180,6 +178,9 @@ def _cmd_trace(args):
         check_scheduler(args.scheduler)
         if args.paths:
             warnings.warn("--paths ignored with --scheduler: the chunks record no paths", UserWarning, stacklevel=2)
+        if args.workers:
+            warnings.warn("--workers ignored with --scheduler: the cluster's workers trace the chunks", UserWarning,
+                          stacklevel=2)
     warn_unused(args, args.scene)
     scene = load_scene(args.scene, **scene_options(args))
     pipeline = Pipeline.from_uses(args.use)
@@ -192,8 +193,11 @@ def _cmd_trace(args):
         maps = trace_photons_chunked(scene, args.n_global, args.n_caustic, seed=args.seed, pipeline=pipeline,
                                      chunks=args.chunks, scheduler=args.scheduler, progress=not args.quiet)
     else:
+        from .forked import default_workers
+
         maps = trace_photons(scene, args.n_global, args.n_caustic, rng=args.seed, pipeline=pipeline,
-                             progress=not args.quiet, record_paths=args.paths)
+                             progress=not args.quiet, record_paths=args.paths,
+                             workers=args.workers or default_workers())
     elapsed = time.perf_counter() - t0
     save_photon_maps(out, maps, scene_source=args.scene, units=scene.units)
     for name, m in (("global", maps.global_map), ("caustic", maps.caustic_map)):
@@ -285,6 +289,9 @@ def build_parser():
     p.add_argument("--paths", type=_int_in(0, 100_000, "a number of photon paths"), default=0, metavar="K",
                    help="record the paths of the first K photons of each map, for 'show --paths'")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--workers", type=_int_in(1, 256, "a number of worker processes"), metavar="W",
+                   help="processes on this machine (default: its cores); with two or more the caustic map is "
+                        "traced beside the global one, the maps the same bit for bit")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="trace in seeded chunks on a Dask cluster: 'local' (one on this machine) or a "
                         "scheduler's address, tcp://HOST:8786; the maps depend on the seed and --chunks, "

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import OptionError
+from .forked import ForkedCall, can_fork
 from .geometry import put_rows, scene_geometry, take_rows
 from .pipeline import Pipeline
 from .stages.media import AIR, glass_crossing
@@ -543,6 +544,12 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     return StoredPhotons(position, direction, power, n_emitted, normal, n_bounces, surface), bounces, rays, paths
 
 
+def _check_workers(value):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise OptionError(f"workers must be a positive whole number, got {value!r}")
+    return int(value)
+
+
 def _check_count(value, name):
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         if isinstance(value, float) and value.is_integer():
@@ -563,7 +570,7 @@ def checked_request(scene, n_global, n_caustic):
 
 
 def trace_photons(scene, n_global, n_caustic=0, *, rng=None, pipeline=None, max_bounces=1000,
-                  progress=False, record_paths=0):
+                  progress=False, record_paths=0, workers=1):
     """Trace photons from the scene's lights into a global and a caustics photon map.
 
     Parameters
@@ -586,27 +593,45 @@ def trace_photons(scene, n_global, n_caustic=0, *, rng=None, pipeline=None, max_
         Show a progress bar for large maps.
     record_paths : int
         Keep the path segments of this many photons of each pass (for the 3D view).
+    workers : int
+        With 2 or more (and ``fork``), the caustic map is filled in a forked process while
+        this one fills the global map. The maps are the same, bit for bit: each pass has its
+        own random stream.
 
     Returns
     -------
     PhotonMaps
     """
     scene, n_global, n_caustic = checked_request(scene, n_global, n_caustic)
+    workers = _check_workers(workers)
     rng = np.random.default_rng(rng)
     pipeline = pipeline or Pipeline()
     # Independent streams for the two passes: changing one map's size leaves the other's
     # photons as they were.
     rng_global, rng_caustic = rng.spawn(2)
     paths = {}
-    if n_global:
-        global_map, bounces, rays, p = _fill_map(scene, pipeline, n_global, rng_global, False,
-                                                 max_bounces, progress, record_paths)
-        paths["global"] = p
-    else:
-        global_map, bounces, rays = StoredPhotons.empty(), 0, 0
-    if n_caustic and len(scene.specular_bounding_spheres[1]):
-        caustic_map, b, r, p = _fill_map(scene, pipeline, n_caustic, rng_caustic, True, max_bounces,
-                                         progress, record_paths)
+    caustic = bool(n_caustic and len(scene.specular_bounding_spheres[1]))
+    forked = None
+    if caustic and n_global and workers > 1 and can_fork():
+        # Two passes, two streams, two cores. The child's progress bar would fight the
+        # parent's for the terminal line: only the global pass shows one.
+        forked = ForkedCall(lambda: _fill_map(scene, pipeline, n_caustic, rng_caustic, True, max_bounces, False,
+                                              record_paths))
+    try:
+        if n_global:
+            global_map, bounces, rays, p = _fill_map(scene, pipeline, n_global, rng_global, False,
+                                                     max_bounces, progress, record_paths)
+            paths["global"] = p
+        else:
+            global_map, bounces, rays = StoredPhotons.empty(), 0, 0
+    except BaseException:
+        if forked is not None:
+            forked.cancel()
+        raise
+    if caustic:
+        caustic_map, b, r, p = (forked.result() if forked is not None else
+                                _fill_map(scene, pipeline, n_caustic, rng_caustic, True, max_bounces, progress,
+                                          record_paths))
         bounces += b
         rays += r
         paths["caustic"] = p

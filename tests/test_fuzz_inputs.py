@@ -173,6 +173,8 @@ def _npz(**arrays):
 
 @pytest.mark.parametrize("argv,words", [
     (["trace", "box", "--seed", "-1"], ["--seed", "non-negative"]),
+    (["trace", "box", "--workers", "0"], ["--workers", "worker processes"]),
+    (["trace", "box", "--workers", "two"], ["--workers", "worker processes"]),
     (["render", "box", "--width", "100000"], ["--width", "too large"]),
     (["render", "box", "--width", "5000", "--height", "5000"], ["pixels"]),
     (["render", "box", "--cache-a", "1e-300"], ["--cache-a", "0.01"]),

@@ -59,7 +59,8 @@ def convergence_runs(quality="final", workers=None):
     the longest first, so that two cores finish them in about half the time without
     changing any run's own time.
     """
-    from ..render.parallel import default_workers, map_forked
+    from ..forked import default_workers
+    from ..render.parallel import map_forked
 
     run = RUNS[quality]
     jobs = ([("reference", run["ref_spp"]), ("progressive photon mapping", run["passes"])]

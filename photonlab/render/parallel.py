@@ -19,17 +19,6 @@ import traceback
 from ..errors import OptionError, StageError
 
 
-def default_workers():
-    """The cores this process may use (a container or taskset may allow fewer than the machine has)."""
-    if not hasattr(os, "fork"):
-        return 1
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:
-        cores = os.cpu_count() or 1
-    return max(1, cores)
-
-
 def _serve(integrator, tasks, results):
     while True:
         i = tasks.get()

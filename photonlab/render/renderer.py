@@ -205,7 +205,8 @@ def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, sc
     from ..scenes import load_scene
     from ..tracer import trace_photons
     from .integrators import integrator_class
-    from .parallel import default_workers, run_tasks
+    from ..forked import default_workers
+    from .parallel import run_tasks
 
     scene = load_scene(scene)
     settings = replace(settings or RenderSettings(), **options).validated()
@@ -240,7 +241,7 @@ def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, sc
             n_caustic = settings.n_caustic if method.caustic_photons else 0
             if scheduler is None:
                 maps = trace_photons(scene, settings.n_global, n_caustic, rng=np.random.default_rng(seeds[0]),
-                                     pipeline=pipeline, progress=progress)
+                                     pipeline=pipeline, progress=progress, workers=workers)
             else:
                 from ..trace_chunks import trace_photons_chunked
 

@@ -18,7 +18,7 @@ from ...photonmap import PhotonMap
 from ..direct import irradiance_direct
 from ..gather import PrecomputedIrradiance, gather_irradiance
 from ..irradiance_cache import IrradianceCache, cached_irradiance
-from ..parallel import default_workers
+from ...forked import default_workers
 from . import TERMS  # noqa: F401  (the terms this integrator renders)
 from .base import Accumulator, Integrator
 from .eye import see_diffuse
