@@ -613,8 +613,10 @@ def trace_photons(scene, n_global, n_caustic=0, *, rng=None, pipeline=None, max_
     caustic = bool(n_caustic and len(scene.specular_bounding_spheres[1]))
     forked = None
     if caustic and n_global and workers > 1 and can_fork():
-        # Two passes, two streams, two cores. The child's progress bar would fight the
-        # parent's for the terminal line: only the global pass shows one.
+        # Two passes, two streams, two cores. The scene's ray caster is built first, once,
+        # for both. The child's progress bar would fight the parent's for the terminal line:
+        # only the global pass shows one.
+        scene_geometry(scene)
         forked = ForkedCall(lambda: _fill_map(scene, pipeline, n_caustic, rng_caustic, True, max_bounces, False,
                                               record_paths))
     try:
