@@ -574,12 +574,31 @@ STOP_WAIT = 10.0
 
 
 def _run_pool(tests, jobs, run):
-    """``run(test)`` for every test on ``jobs`` threads; a dict of the outcomes by test name.
+    """``run(test)`` for every test on ``jobs`` threads, the tests taken in their order.
 
     On Ctrl-C it stops every child (:func:`stop_all`), waits until they are reaped, and
     re-raises at once. A thread still judging a result that came back before the interrupt
     is left to it: the threads are daemons, so neither this call nor the interpreter's exit
     waits for a judge (a chi-square over many photons, say), and none takes another test.
+
+    Parameters
+    ----------
+    tests : list of GradedTest
+    jobs : int
+        Threads, each running one sandboxed child at a time.
+    run : callable
+        ``run(test)`` gives the test's :class:`Outcome`.
+
+    Returns
+    -------
+    dict of str to Outcome
+        By test name.
+
+    Raises
+    ------
+    BaseException
+        The first error a thread's ``run`` raised (the other threads finish the test they
+        hold and take no other), or the KeyboardInterrupt.
     """
     queue = list(reversed(tests))
     outcomes, errors = {}, []
