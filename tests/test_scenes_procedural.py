@@ -239,6 +239,27 @@ def test_matterhorn_is_a_big_sunlit_peak_seen_from_its_foot():
     assert to_peak @ cam.direction > np.cos(np.radians(20)) and cam.direction[1] > 0
 
 
+def test_matterhorn_palette_seeding_draws_in_proportion_to_squared_distance():
+    # k-means++: the first centre is uniform over the colours, the next one is colour j with
+    # probability d²(j, nearest centre) / Σ d². Here k = 2 over 5 colours, 3 000 seeds, so
+    # (first, second) has an exact joint law: chi-square over its 25 cells (pooled below
+    # 5 expected), one test at 1 %.
+    from photonlab.stats import chi_square
+
+    colors = np.array([[0.0, 0, 0], [1, 0, 0], [0, 2, 0], [0, 0, 0.5], [1, 1, 1]])
+    index = {tuple(c): i for i, c in enumerate(colors)}
+    counts = np.zeros((5, 5))
+    for seed in range(3000):
+        first, second = matterhorn._kmeans_pp(colors, 2, seed)
+        counts[index[tuple(first)], index[tuple(second)]] += 1
+    d2 = ((colors[:, None] - colors[None]) ** 2).sum(axis=2)
+    expected = 3000 / 5 * d2 / d2.sum(axis=1, keepdims=True)
+    assert chi_square(counts, expected).p_value > 0.01
+    # Seeded, and every centre one of the colours.
+    a, b = matterhorn._kmeans_pp(colors, 4, 7), matterhorn._kmeans_pp(colors, 4, 7)
+    assert np.array_equal(a, b) and all(tuple(c) in index for c in a)
+
+
 def test_matterhorn_covers_blend_smoothly():
     # The two triangles of a grid cell share an edge: their reflectances differ by little
     # (no per-triangle blocks of forest or snow), and the palette uses many materials.

@@ -206,11 +206,46 @@ def quantize_colors(colors, k, seed):
 
     The scene format gives each mesh one material; a palette of ``k`` reflectances keeps a
     smooth blend to a few dozen materials.
+
+    Parameters
+    ----------
+    colors : ndarray of shape (n, 3)
+    k : int
+    seed : int
+
+    Returns
+    -------
+    centroids : ndarray of shape (k, 3)
+    label : ndarray of shape (n,) int
     """
     from scipy.cluster.vq import kmeans2
 
-    centroids, label = kmeans2(colors, k, minit="++", seed=seed, iter=12)
+    centroids, label = kmeans2(colors, _kmeans_pp(colors, k, seed), minit="matrix", iter=12)
     return centroids, label
+
+
+def _kmeans_pp(colors, k, seed):
+    """k-means++ seeding (Arthur and Vassilvitskii): each next centre is a colour drawn with
+    probability proportional to its squared distance from the nearest centre so far.
+
+    The same centres as ``kmeans2(colors, k, minit="++", seed=seed)`` (SciPy 1.17), which
+    made the Matterhorn before. That one measures every colour against every centre so far
+    at each step (k² n distances, 7 s for 250 000 colours and 96 centres); this keeps each
+    colour's nearest distance and measures it against the newest centre only (k n), and
+    draws from the same legacy ``RandomState(seed)``, so that the scene stays what it was.
+    """
+    from scipy.spatial.distance import cdist
+
+    rs = np.random.RandomState(seed)
+    init = np.empty((k, colors.shape[1]))
+    init[0] = colors[rs.randint(len(colors))]
+    d2 = cdist(init[:1], colors, metric="sqeuclidean")[0]
+    for i in range(1, k):
+        cumulative = (d2 / d2.sum()).cumsum()
+        init[i] = colors[int(np.searchsorted(cumulative, rs.uniform()))]
+        if i + 1 < k:
+            np.minimum(d2, cdist(init[i:i + 1], colors, metric="sqeuclidean")[0], out=d2)
+    return init
 
 
 def build(resolution, seed, height, time, date, latitude, longitude, utc_offset, turbidity, sky):
