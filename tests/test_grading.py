@@ -50,16 +50,20 @@ def _slow(path):
 
 # ----------------------------------------------------------------------------- the reference
 
-def test_reference_gets_full_marks_through_the_sandbox(tmp_path, capsys):
+@pytest.mark.parametrize("half", [0, 1])
+def test_reference_gets_full_marks_through_the_sandbox(half, tmp_path, capsys):
+    # Every lesson, hidden tests included, in two halves (every other lesson): a minute of
+    # grading in all, which the suite's two workers share.
+    lessons = LESSONS[half::2]
     out = tmp_path / "results.json"
-    assert cli(["grade", "--reference", "--results", str(out)]) == 0
+    assert cli(["grade", "--reference", "--lessons", ",".join(l.folder for l in lessons),
+                "--results", str(out)]) == 0
     text = capsys.readouterr().out
     assert "full marks" in text and "FAILED" not in text
     results = json.loads(out.read_text())
     assert results["score"] == results["extra_data"]["max_score"] > 0
     assert {t["status"] for t in results["tests"]} == {"passed"}
-    # Every lesson, hidden tests included.
-    assert {t["name"].split(":")[0] for t in results["tests"]} == {l.folder for l in LESSONS}
+    assert {t["name"].split(":")[0] for t in results["tests"]} == {l.folder for l in lessons}
     assert any(t["visibility"] == "hidden" for t in results["tests"])
 
 
@@ -343,15 +347,17 @@ def test_grade_runs_an_instructors_hidden_tests(tmp_path):
 
 # -------------------------------------------------------------------- lessons and data
 
-def test_walkthroughs_run_as_scripts_in_percent_format(tmp_path):
+@pytest.mark.parametrize("lesson", LESSONS, ids=lambda l: l.folder)
+def test_walkthrough_runs_as_a_script_in_percent_format(lesson, tmp_path):
+    # One test per lesson: the twelve scripts take 40 s together, which the suite's workers
+    # share better apart.
     env = dict(os.environ, MPLBACKEND="Agg", PHOTONLAB_FIGURE_DIR=str(tmp_path), PHOTONLAB_USE_REFERENCE="1")
-    for lesson in LESSONS:
-        path = ROOT / "lessons" / lesson.folder / "walkthrough.py"
-        text = path.read_text()
-        assert "format_name: percent" in text and "# %% [markdown]" in text
-        proc = subprocess.run([sys.executable, str(path)], capture_output=True, text=True, env=env, cwd=tmp_path)
-        assert proc.returncode == 0, (lesson.folder, proc.stderr[-2000:])
-    assert len(list(tmp_path.glob("*.png"))) == len(LESSONS)
+    path = ROOT / "lessons" / lesson.folder / "walkthrough.py"
+    text = path.read_text()
+    assert "format_name: percent" in text and "# %% [markdown]" in text
+    proc = subprocess.run([sys.executable, str(path)], capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert proc.returncode == 0, (lesson.folder, proc.stderr[-2000:])
+    assert len(list(tmp_path.glob("*.png"))) == 1, lesson.folder
 
 
 def test_lessons_have_their_readme():
