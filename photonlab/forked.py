@@ -24,13 +24,23 @@ def can_fork():
 
 def default_workers():
     """The cores this process may use (a container or taskset may allow fewer than the machine has)."""
-    if not hasattr(os, "fork"):
+    if not can_fork():
         return 1
     try:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:
         cores = os.cpu_count() or 1
     return max(1, cores)
+
+
+def raise_child_error(exc, text, what):
+    """Raise, in the parent, an error a forked ``what`` sent back: a
+    :class:`~photonlab.errors.StageError` or :class:`~photonlab.errors.OptionError` (a
+    student's stage, a bad option) as it was, any other as a RuntimeError that quotes the
+    child's traceback ``text``."""
+    if isinstance(exc, (StageError, OptionError)):
+        raise exc
+    raise RuntimeError(f"{what} failed:\n{text}") from exc
 
 
 def _child(fn, conn):
@@ -83,10 +93,8 @@ class ForkedCall:
 
     def result(self, stacklevel=2):
         """The call's value. The child's warnings are raised here again (``stacklevel`` as
-        for :func:`warnings.warn`, counted from the caller of this method), and its error is
-        raised: a :class:`~photonlab.errors.StageError` or
-        :class:`~photonlab.errors.OptionError` as it was, any other as a RuntimeError that
-        quotes its traceback."""
+        for :func:`warnings.warn`, counted from the caller of this method), and its error:
+        a KeyboardInterrupt as it was, any other as :func:`raise_child_error` raises it."""
         try:
             try:
                 # Read before joining: a large result fills the pipe, and the child waits
@@ -102,8 +110,7 @@ class ForkedCall:
         for message, category in raised:
             warnings.warn(message, category, stacklevel=stacklevel + 1)
         if error is not None:
-            exc, text = error
-            if isinstance(exc, (StageError, OptionError, KeyboardInterrupt)):
-                raise exc
-            raise RuntimeError(f"a forked worker failed:\n{text}") from exc
+            if isinstance(error[0], KeyboardInterrupt):
+                raise error[0]
+            raise_child_error(*error, "a forked worker")
         return value

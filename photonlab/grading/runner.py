@@ -13,6 +13,7 @@ measure the false-failure rate).
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import importlib.util
 import json
@@ -288,17 +289,48 @@ def _run_child(request, staged, test_limit, masks=()):
     argv = [sys.executable, "-I", "-B", "-c", _WORKER_BOOT, jail._package_root()]
     out, res = [b"", False], [b"", False]
     imported = threading.Event()
-    global _children
-    with _active_lock:
-        _children += 1
-    try:
-        with jail.claim_uid() as uid, tempfile.TemporaryDirectory(prefix="photonlab_grade_") as box:
-            status, proc = _child_in_jail(argv, request, staged, masks, uid, box, limits, test_limit, out, res,
-                                          imported)
-    finally:
+    with _counted_child(), jail.claim_uid() as uid, tempfile.TemporaryDirectory(prefix="photonlab_grade_") as box:
+        jail_root = Path(box) / "root"
+        jail_root.mkdir()
+        r_res, w_res = os.pipe()
+        r_out, w_out = os.pipe()
+        try:
+            proc = jail.start(argv, json.dumps(request).encode(), uid=uid, limits=limits,
+                              jail_root=str(jail_root), submission=staged.folder,
+                              masks=[*masks, str(Path(__file__).resolve().parent / "data")],
+                              result_fd=w_res, output_fd=w_out)
+        finally:
+            os.close(w_res)
+            os.close(w_out)
         with _active_lock:
-            _children -= 1
-            _children_done.notify_all()
+            _active.add(proc)
+            stopped = _stopping.is_set()
+        readers = [threading.Thread(target=_result_reader, args=(r_res, MAX_RESULT_BYTES, res, imported),
+                                    daemon=True),
+                   threading.Thread(target=_tail_reader, args=(r_out, 1500, out), daemon=True)]
+        for t in readers:
+            t.start()
+        status = None
+        try:
+            t0 = time.monotonic()
+            if stopped:
+                status = {"ok": False, "message": "grading was interrupted"}
+            else:
+                while not imported.is_set() and proc.poll() is None and time.monotonic() - t0 < IMPORT_TIMEOUT:
+                    imported.wait(0.02)
+                if not imported.is_set() and proc.poll() is None:
+                    status = {"ok": False, "import_timeout": True}
+                else:
+                    try:
+                        proc.wait(timeout=test_limit)
+                    except subprocess.TimeoutExpired:
+                        status = {"ok": False, "timeout": True}
+        finally:
+            _stop(proc)
+            with _active_lock:
+                _active.discard(proc)
+        for t in readers:
+            t.join(timeout=2)
     printed = out[0].decode("utf-8", "replace").strip()
     printed = ("..." if out[1] else "") + printed
     if status is not None:
@@ -307,51 +339,19 @@ def _run_child(request, staged, test_limit, masks=()):
     return status, arrays, printed, info
 
 
-def _child_in_jail(argv, request, staged, masks, uid, box, limits, test_limit, out, res, imported):
-    """Start the launcher, wait for the import and then for the test's time; stop it and read
-    its pipes to their end. Returns (status or None if the child ended by itself, proc)."""
-    jail_root = Path(box) / "root"
-    jail_root.mkdir()
-    r_res, w_res = os.pipe()
-    r_out, w_out = os.pipe()
-    try:
-        proc = jail.start(argv, json.dumps(request).encode(), uid=uid, limits=limits,
-                          jail_root=str(jail_root), submission=staged.folder,
-                          masks=[*masks, str(Path(__file__).resolve().parent / "data")],
-                          result_fd=w_res, output_fd=w_out)
-    finally:
-        os.close(w_res)
-        os.close(w_out)
+@contextlib.contextmanager
+def _counted_child():
+    """Count a :func:`_run_child` in :data:`_children` from before its child starts until
+    the child is reaped and its pipes are read."""
+    global _children
     with _active_lock:
-        _active.add(proc)
-        stopped = _stopping.is_set()
-    readers = [threading.Thread(target=_result_reader, args=(r_res, MAX_RESULT_BYTES, res, imported),
-                                daemon=True),
-               threading.Thread(target=_tail_reader, args=(r_out, 1500, out), daemon=True)]
-    for t in readers:
-        t.start()
-    status = None
+        _children += 1
     try:
-        t0 = time.monotonic()
-        if stopped:
-            status = {"ok": False, "message": "grading was interrupted"}
-        while (status is None and not imported.is_set() and proc.poll() is None
-               and time.monotonic() - t0 < IMPORT_TIMEOUT):
-            imported.wait(0.02)
-        if status is None and not imported.is_set() and proc.poll() is None:
-            status = {"ok": False, "import_timeout": True}
-        elif status is None:
-            try:
-                proc.wait(timeout=test_limit)
-            except subprocess.TimeoutExpired:
-                status = {"ok": False, "timeout": True}
+        yield
     finally:
-        _stop(proc)
         with _active_lock:
-            _active.discard(proc)
-    for t in readers:
-        t.join(timeout=2)
-    return status, proc
+            _children -= 1
+            _children_done.notify_all()
 
 
 def _import_report(frames):

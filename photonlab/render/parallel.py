@@ -16,7 +16,7 @@ import os
 import queue
 import traceback
 
-from ..errors import OptionError, StageError
+from ..forked import raise_child_error
 
 
 def _serve(integrator, tasks, results):
@@ -115,10 +115,7 @@ def run_tasks(integrator, tasks, workers, done=None, client=None):
                         from None
                 continue
             if error is not None:
-                exc, text = error
-                if isinstance(exc, (StageError, OptionError)):
-                    raise exc
-                raise RuntimeError(f"a render worker failed:\n{text}") from exc
+                raise_child_error(*error, "a render worker")
             out.append(result)
             if done:
                 done(result)
