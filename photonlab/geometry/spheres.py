@@ -21,7 +21,7 @@ def intersect_spheres(origin, direction, center, radius, t_min=0.0):
     origin, direction : ndarray of shape (N, 3)
     center : ndarray of shape (S, 3)
     radius : ndarray of shape (S,)
-    t_min : float
+    t_min : float, >= 0
         Only hits with ``t > t_min`` count (0: everything in front of the origin).
 
     Returns
@@ -41,13 +41,19 @@ def intersect_spheres(origin, direction, center, radius, t_min=0.0):
         b = np.einsum("ij,ij->i", oc, direction)
         c = np.einsum("ij,ij->i", oc, oc) - radius[s] ** 2
         disc = b * b - a * c
-        hit = disc >= 0
-        q = -(b + np.copysign(np.sqrt(np.maximum(disc, 0.0)), b))
+        # Most rays miss: the line passes the sphere (disc < 0), or the ray starts outside
+        # it and points away (c > 0, b > 0, both roots behind). The roots are solved only
+        # for the rest, with the same arithmetic, so the hits are the same bit for bit.
+        rows = np.flatnonzero((disc >= 0) & ((c <= 0) | (b <= 0)))
+        if len(rows) == 0:
+            continue
+        b, c, disc = b[rows], c[rows], disc[rows]
+        q = -(b + np.copysign(np.sqrt(disc), b))
         with np.errstate(divide="ignore", invalid="ignore"):
-            t0, t1 = q / a, c / q
+            t0, t1 = q / a[rows], c / q
         t_near, t_far = np.minimum(t0, t1), np.maximum(t0, t1)
         t = np.where(t_near > t_min, t_near, t_far)
-        t = np.where(hit & (t > t_min), t, np.inf)
-        best_i = np.where(t < best_t, s, best_i)
-        best_t = np.minimum(t, best_t)
+        closer = (t > t_min) & (t < best_t[rows])
+        best_t[rows[closer]] = t[closer]
+        best_i[rows[closer]] = s
     return best_t, best_i
