@@ -115,6 +115,9 @@ def register(sub):
                    metavar="F",
                    help="gather rays that land closer than F disc radii of the photon estimate they "
                         "would read bounce once more (corners; default 0, off; the figures use 1)")
+    p.add_argument("--shade-every-sample", action="store_true",
+                   help="compute caustics and indirect light at every eye sample, not once per pixel "
+                        "and surface (slower; the same image within noise)")
     p.add_argument("--no-irradiance-cache", action="store_true",
                    help="final-gather at every eye sample instead of interpolating records")
     p.add_argument("--cache-a", type=_float_in(0.01, 10, "the irradiance cache's error bound a",
@@ -163,9 +166,10 @@ def _warn_unused(args):
     """Options that the chosen method does not read: say so rather than ignore them silently."""
     method_only = {"photon": ("terms", "gather_rays", "no_irradiance_cache", "cache_a", "cache_points",
                               "save_terms", "n_caustic", "coverage_probes", "crease_rays",
-                              "secondary_gather"),
+                              "secondary_gather", "shade_every_sample"),
                    "ao": ("ao_rays", "ao_distance"),
                    "sppm": ("iterations", "photons_per_iteration", "alpha", "initial_radius")}
+    also_read_by = {"n_caustic": ("global",), "shade_every_sample": ("global",)}
     uses_photons = {"photon": True, "global": True}
     flag = {"n_global": "--global", "n_caustic": "--caustic"}
     ignored = []
@@ -173,7 +177,7 @@ def _warn_unused(args):
         if args.method != method:
             for name in names:
                 value = getattr(args, name)
-                if value not in (None, False) and not (name == "n_caustic" and args.method == "global"):
+                if value not in (None, False) and args.method not in also_read_by.get(name, ()):
                     ignored.append(flag.get(name, "--" + name.replace("_", "-")))
     if not uses_photons.get(args.method) and args.n_global is not None:
         ignored.append("--global")
@@ -235,6 +239,7 @@ def _cmd_render(args):
         gather_rays=args.gather_rays, coverage_probes=args.coverage_probes, crease_rays=args.crease_rays,
         secondary_gather=args.secondary_gather,
         irradiance_cache=False if args.no_irradiance_cache else None,
+        shade_once_per_pixel=False if args.shade_every_sample else None,
         cache_a=args.cache_a, cache_gradients=False if args.no_gradients else None, ao_rays=args.ao_rays,
         ao_distance=args.ao_distance, iterations=args.iterations, photons_per_iteration=args.photons_per_iteration,
         alpha=args.alpha, initial_radius=args.initial_radius, workers=args.workers)

@@ -39,6 +39,8 @@ class DiffuseHits:
     surface : ndarray of shape (m,) int
         The object hit (``Scene.objects`` index): photons and irradiance of other objects
         never light it.
+    primitive : ndarray of shape (m,) int
+        The triangle or sphere hit (the scene geometry's primitive index; -1 if unknown).
     """
 
     point: np.ndarray
@@ -49,10 +51,13 @@ class DiffuseHits:
     pixel: np.ndarray
     specular_depth: np.ndarray
     surface: np.ndarray = None
+    primitive: np.ndarray = None
 
     def __post_init__(self):
         if self.surface is None:
             self.surface = np.full(len(self.point), -1, dtype=np.int64)
+        if self.primitive is None:
+            self.primitive = np.full(len(self.point), -1, dtype=np.int64)
 
     def __len__(self):
         return len(self.point)
@@ -64,7 +69,7 @@ class DiffuseHits:
     def concatenate(cls, parts):
         if not parts:
             z = np.zeros((0, 3))
-            return cls(z, z, z, z, z, np.zeros(0, int), np.zeros(0, int), np.zeros(0, np.int64))
+            return cls(z, z, z, z, z, np.zeros(0, int), np.zeros(0, int), np.zeros(0, np.int64), np.zeros(0, np.int64))
         return cls(*(np.concatenate([getattr(p, f) for p in parts]) for f in cls.__dataclass_fields__))
 
 
@@ -124,7 +129,8 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
         origin, direction, throughput, pixel, depth = origin[ok], direction[ok], throughput[ok], pixel[ok], depth[ok]
         medium = medium[ok]
         point, mat = hit.point[ok], hit.material[ok]
-        surface = geom.object[hit.primitive[ok]]
+        primitive = hit.primitive[ok]
+        surface = geom.object[primitive]
         normal = facing_normal(hit.normal[ok], direction)
         geo_n = hit.normal[ok]
         a_d, a_s, ior = mats.diffuse[mat], mats.specular[mat], mats.ior[mat]
@@ -132,7 +138,7 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
         dif = a_d.max(axis=1) > 0
         if dif.any():
             parts.append(DiffuseHits(point[dif], normal[dif], direction[dif], a_d[dif], throughput[dif],
-                                     pixel[dif], depth[dif], surface[dif]))
+                                     pixel[dif], depth[dif], surface[dif], primitive[dif]))
         if level == max_depth:
             break
 

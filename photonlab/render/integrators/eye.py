@@ -73,3 +73,45 @@ def supersample_light_edges(scene, s, rng, pixel, emission, samples=256):
     keep = ~np.isin(em_pix, edge)
     return (np.concatenate([em_pix[keep], p2]), np.concatenate([em_rad[keep], r2]),
             np.concatenate([em_depth[keep], d2]), np.concatenate([em_sky[keep], s2]))
+
+
+def shading_groups(hits, rng):
+    """Group a pixel's directly seen samples by the primitive they land on.
+
+    The irradiance of the caustics and indirect terms changes over lengths of the photon
+    estimate's radius and the irradiance cache's record spacing, far more than a pixel's
+    footprint; the pixel's samples are there to resolve edges and shadows. So, as
+    multisample antialiasing shades once per pixel and triangle, these terms are computed
+    once per group, at a member chosen uniformly at random, and shared by the group:
+
+        L_i = ρ_i / π · E(x_r),   r uniform in the group g of sample i,
+
+    whose expectation over r is ρ / π times the group's mean E(x_j), the same as computing
+    E at every sample (ρ is one primitive's, so the same for the group). Samples seen
+    through mirrors or glass (``specular_depth > 0``), whose points a curved surface
+    spreads far apart, stay alone.
+
+    Parameters
+    ----------
+    hits : photonlab.render.specular.DiffuseHits
+        ``m`` samples, with their ``pixel``, ``primitive`` and ``specular_depth``.
+    rng : numpy.random.Generator
+        Picks each group's representative.
+
+    Returns
+    -------
+    representative : ndarray of shape (g,) int
+        One row of ``hits`` per group.
+    group : ndarray of shape (m,) int
+        Each sample's group: ``values[group]`` shares the representatives' values out.
+    """
+    m = len(hits)
+    alone = (hits.specular_depth > 0) | (hits.primitive < 0)
+    key = hits.pixel.astype(np.int64) * (int(hits.primitive.max(initial=0)) + 1) + hits.primitive
+    key[alone] = -1 - np.arange(int(alone.sum()))
+    # The first of each key in a random order is a uniformly chosen member.
+    shuffled = rng.permutation(m)
+    keys, first, group = np.unique(key[shuffled], return_index=True, return_inverse=True)
+    out = np.empty(m, dtype=np.intp)
+    out[shuffled] = group
+    return shuffled[first], out

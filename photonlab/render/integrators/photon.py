@@ -9,7 +9,8 @@ each computed where Jensen computes it, each by a stage of the pipeline. Eye ray
 followed through mirrors and glass to diffuse surfaces; everything seen through at least one
 specular bounce is the *specular* term, everything seen directly is split into direct,
 caustics and indirect. The four terms add up to the full image. Each task (a band of rows)
-keeps its own irradiance cache.
+keeps its own irradiance cache. Direct light is computed at every eye sample, caustics and
+indirect light once per pixel and primitive (:func:`~.eye.shading_groups`).
 """
 
 import numpy as np
@@ -21,7 +22,7 @@ from ..irradiance_cache import IrradianceCache, cached_irradiance
 from ...forked import default_workers
 from . import TERMS  # noqa: F401  (the terms this integrator renders)
 from .base import Accumulator, Integrator
-from .eye import see_diffuse
+from .eye import see_diffuse, shading_groups
 
 
 class SurfacePhotonMaps:
@@ -121,12 +122,17 @@ class PhotonMapping(Integrator):
             e = acc.timed("direct", irradiance_direct, scene, sub.point, sub.normal, rng, s.light_samples,
                           pipeline=stages)
             radiance["direct"] = sub.diffuse / np.pi * e
+        # Caustics and indirect light once per pixel and primitive (shading_groups), direct
+        # light at every sample: shadow edges need the samples, smooth irradiance does not.
+        rep, group = shading_groups(sub, rng) if s.shade_once_per_pixel else (slice(None), slice(None))
+        shaded = sub.take(rep)
         if want & {"caustics", "specular"} and self.caustic_map:
             radiance["caustics"] = acc.timed("caustics", self.caustic_map.radiance, stages.radiance_estimate,
-                                             sub.point, sub.normal, sub.diffuse, sub.surface, s.caustic_k,
-                                             s.caustic_radius * scene.scale, s.caustic_filter, 1.0)
+                                             shaded.point, shaded.normal, shaded.diffuse, shaded.surface, s.caustic_k,
+                                             s.caustic_radius * scene.scale, s.caustic_filter, 1.0)[group]
         if want & {"indirect", "specular"} and self.precomputed is not None:
-            radiance["indirect"] = sub.diffuse / np.pi * acc.timed("indirect", self._indirect, sub, rng, acc)
+            e = acc.timed("indirect", self._indirect, shaded, rng, acc)
+            radiance["indirect"] = sub.diffuse / np.pi * e[group]
 
         sd = seen_direct[sel]
         for t in ("direct", "caustics", "indirect"):

@@ -1,0 +1,142 @@
+"""Caustics and indirect light once per pixel and primitive (integrators/eye.py: shading_groups).
+
+The groups must hold only samples of one pixel on one primitive seen directly, every sample
+must get its own group's value, and the representative must be uniform over the group, so
+that the shared value has the per-sample estimator's expectation. The images themselves are
+checked against path tracing at 64 spp, where every pixel shares (test_against_path_tracing).
+"""
+
+import numpy as np
+import pytest
+
+from photonlab.render.integrators.eye import shading_groups
+from photonlab.render.specular import DiffuseHits
+from photonlab.stats import chi_square, sidak
+
+
+def hits_of(pixel, primitive, depth):
+    m = len(pixel)
+    z = np.zeros((m, 3))
+    return DiffuseHits(z, z, z, z, z, np.asarray(pixel, np.int64), np.asarray(depth, np.int64),
+                       np.zeros(m, np.int64), np.asarray(primitive, np.int64))
+
+
+def check_groups(hits, rep, group):
+    m = len(hits)
+    assert rep.shape == (len(np.unique(group)),) and group.shape == (m,)
+    assert np.array_equal(group[rep], np.arange(len(rep))), "a representative is not in its own group"
+    r = rep[group]
+    assert np.array_equal(hits.pixel[r], hits.pixel), "a group spans pixels"
+    assert np.array_equal(hits.primitive[r], hits.primitive), "a group spans primitives"
+    alone = (hits.specular_depth > 0) | (hits.primitive < 0)
+    assert np.array_equal(r[alone], np.flatnonzero(alone)), "a sample seen through a mirror or glass was shared"
+    shared = ~alone
+    key = hits.pixel[shared] * 10**8 + hits.primitive[shared]
+    assert len(rep) == len(np.unique(key)) + alone.sum(), "samples of one pixel and primitive were split"
+
+
+@pytest.mark.parametrize("m, pixels, primitives, p_specular, big", [
+    (0, 1, 1, 0.0, False), (1, 1, 1, 0.0, False), (7, 1, 1, 0.0, False), (1000, 30, 3, 0.0, False),
+    (1000, 30, 3, 0.3, False), (1000, 1000, 1, 1.0, False), (5000, 200, 50, 0.1, True),
+])
+def test_groups_hold_one_pixel_and_primitive_seen_directly(m, pixels, primitives, p_specular, big):
+    rng = np.random.default_rng(m + pixels)
+    pixel = rng.integers(0, pixels, m) + (4096 * 4096 - pixels if big else 0)
+    primitive = rng.integers(-1 if big else 0, primitives, m) + (10**7 if big else 0)
+    primitive[primitive == 10**7 - 1] = -1
+    depth = np.where(rng.random(m) < p_specular, rng.integers(1, 9, m), 0)
+    hits = hits_of(pixel, primitive, depth)
+    rep, group = shading_groups(hits, rng)
+    check_groups(hits, rep, group)
+
+
+def test_every_member_is_the_representative_equally_often():
+    # Groups of 1 to 16 samples (a pixel's 4 samples, an edge pixel's 16 over two primitives);
+    # each member must be drawn with probability 1 / size. One chi-square test per size,
+    # Šidák-corrected.
+    sizes = [2, 3, 4, 5, 8, 16]
+    pixel = np.concatenate([np.full(n, i) for i, n in enumerate(sizes)])
+    hits = hits_of(pixel, np.zeros(len(pixel)), np.zeros(len(pixel)))
+    counts = np.zeros(len(pixel))
+    rng = np.random.default_rng(2026)
+    draws = 4000
+    for _ in range(draws):
+        rep, _ = shading_groups(hits, rng)
+        counts[rep] += 1
+    level = sidak(0.01, len(sizes))
+    start = 0
+    for n in sizes:
+        res = chi_square(counts[start:start + n], np.full(n, draws / n))
+        assert res.passed(level), f"group of {n}: representatives {counts[start:start + n]}, p = {res.p_value:.2g}"
+        start += n
+
+
+def test_a_first_member_always_chosen_would_fail():
+    # The test above can fail: always taking the first sample (a stratum's corner, a
+    # quarter-pixel shift) is rejected outright.
+    counts = np.zeros(4)
+    counts[0] = 4000
+    assert not chi_square(counts, np.full(4, 1000.0)).passed(sidak(0.01, 6))
+
+
+def test_shared_values_reach_every_sample_and_scale_by_its_albedo():
+    # The photon integrator computes E at the representatives and shares it: values[group].
+    rng = np.random.default_rng(5)
+    pixel = np.repeat(np.arange(50), 4)
+    primitive = rng.integers(0, 2, 200)
+    hits = hits_of(pixel, primitive, np.zeros(200))
+    rep, group = shading_groups(hits, rng)
+    value = rng.random((len(rep), 3))
+    shared = value[group]
+    for i in range(200):
+        j = rep[group[i]]
+        assert hits.pixel[j] == hits.pixel[i] and hits.primitive[j] == hits.primitive[i]
+        assert np.array_equal(shared[i], value[group[i]])
+
+
+def _caustic_points(monkeypatch, every_sample):
+    from photonlab.render.integrators import photon
+    from photonlab.render.renderer import render, settings_for
+    from photonlab.scenes import load_scene
+
+    seen = []
+    original = photon.SurfacePhotonMaps.radiance
+
+    def counting(self, estimate, point, *args):
+        seen.append(len(point))
+        return original(self, estimate, point, *args)
+
+    monkeypatch.setattr(photon.SurfacePhotonMaps, "radiance", counting)
+    s = settings_for("draft", width=16, height=16, spp=4, terms=("caustics",), n_global=2000, n_caustic=5000,
+                     workers=1, shade_once_per_pixel=not every_sample)
+    result = render(load_scene("box"), s)
+    return sum(seen), result
+
+
+def test_once_per_pixel_estimates_at_about_one_point_per_pixel(monkeypatch):
+    shared, img_shared = _caustic_points(monkeypatch, False)
+    every, img_every = _caustic_points(monkeypatch, True)
+    # 256 pixels at 4 samples (16 on edges): every sample is estimated without sharing; with
+    # it, a pixel's directly seen samples on one primitive are estimated once.
+    assert every > 1024 and shared < every / 2, (shared, every)
+    assert np.isfinite(img_shared.image).all() and (img_shared.image >= 0).all()
+
+
+def test_the_cli_turns_sharing_off(tmp_path, monkeypatch):
+    from photonlab.cli import main
+    from photonlab.render import renderer
+
+    seen = []
+    original = renderer.render
+
+    def spy(scene, settings, **kw):
+        seen.append(settings.shade_once_per_pixel)
+        return original(scene, settings, **kw)
+
+    monkeypatch.setattr(renderer, "render", spy)
+    for flag, expected in (([], True), (["--shade-every-sample"], False)):
+        out = tmp_path / f"b{len(seen)}.png"
+        main(["render", "box", "--width", "8", "--height", "8", "--quality", "draft", "--global", "500",
+              "--caustic", "500", "--out", str(out), "-q", "--workers", "1", *flag])
+        assert out.exists()
+        assert seen[-1] is expected
