@@ -60,8 +60,15 @@ def irradiance_direct(scene, point, normal, rng, light_samples=4, pipeline=None)
     # Off the surface once, to the lit side: every shadow ray leaves into it.
     origin = geom.offset_origin(point, normal, normal)
     visible = shadow_rays(geom)
+    # In chunks of about 2**16 shadow rays: the stage's (m · samples, 3) temporaries then stay
+    # a few megabytes, reused by the allocator, where a band's million rays at once would be
+    # fresh pages of hundreds of megabytes. A light draws its random numbers point by point,
+    # so the chunks draw the same numbers in the same order as one call would.
+    step = max(1, (1 << 16) // max(light_samples, 1))
     for light in scene.lights:
-        e += light.direct_irradiance(origin, normal, visible, light_samples, rng, stages, scene, geom)
+        for a in range(0, m, step):
+            e[a:a + step] += light.direct_irradiance(origin[a:a + step], normal[a:a + step], visible, light_samples,
+                                                     rng, stages, scene, geom)
     return e
 
 

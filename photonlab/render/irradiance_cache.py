@@ -55,6 +55,8 @@ from ..stages.color import LUMINANCE
 #: by the reference: the temporaries of a batch stay in the cache.
 _CHUNK = 4096
 _PAIRS = 32768
+#: Points whose candidates are found and weighed at once by cached_irradiance.
+_INTERPOLATE_ROWS = 1 << 14
 
 
 @dataclass
@@ -371,16 +373,22 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
             d1, _ = cKDTree(cache.position[recent]).query(point[rows], k=1,
                                                            distance_upper_bound=cache.a * cache.r_max)
             near = rows[np.isfinite(d1)]
-        dist, idx = cache.candidates(point[near])
-        changed = np.append(cache.changed, -1)[idx]  # padding (idx = len) never changes
-        stale = np.flatnonzero((seen[near] < 0) | (changed > seen[near, None]).any(axis=1))
+        version = np.append(cache.changed, -1)  # padding (idx = len) never changes
+        # A chunk of points at a time: their (points, candidates) arrays stay a few
+        # megabytes, which the allocator reuses, where a band's would be fresh pages of a
+        # hundred. A point's result depends only on its own candidates.
+        for a in range(0, len(near), _INTERPOLATE_ROWS):
+            chunk = near[a:a + _INTERPOLATE_ROWS]
+            dist, idx = cache.candidates(point[chunk])
+            changed = version[idx]
+            stale = np.flatnonzero((seen[chunk] < 0) | (changed > seen[chunk, None]).any(axis=1))
+            if len(stale):
+                redo = chunk[stale]
+                e[redo], covered[redo] = cache.interpolate(point[redo], normal[redo],
+                                                           surface=None if surface is None else surface[redo],
+                                                           interpolate_irradiance=interpolate_irradiance,
+                                                           candidates=(dist[stale], idx[stale]))
         seen[rows] = cache.version
-        if len(stale):
-            redo = near[stale]
-            e[redo], covered[redo] = cache.interpolate(point[redo], normal[redo],
-                                                       surface=None if surface is None else surface[redo],
-                                                       interpolate_irradiance=interpolate_irradiance,
-                                                       candidates=(dist[stale], idx[stale]))
 
     todo = np.arange(m)
     while len(todo):
