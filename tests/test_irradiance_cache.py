@@ -66,6 +66,36 @@ def test_a_replaced_stage_sees_every_candidate_and_agrees():
     assert np.allclose(e_ref, e_rep, rtol=1e-12, atol=0)
 
 
+def test_coverage_only_rounds_make_the_records_and_irradiance_of_full_interpolation():
+    """With the reference stage the rounds ask only which points are covered, and the
+    irradiance is interpolated once from the final records; a replaced stage (here the
+    reference behind a wrapper) is asked for both every time. Both must make the same
+    records, in the same rounds, and the same irradiance."""
+    calls = []
+
+    def replaced(*args):
+        calls.append(len(args[0]))
+        return interpolate_irradiance(*args)
+
+    for m, seed in ((2000, 1), (500, 7), (64, 3)):
+        fast, point, normal, surface, e_fast = filled(m, seed)
+        rng = np.random.default_rng(seed)
+        slow = IrradianceCache(0.2, 0.05, 1.0, gradients=True)
+
+        def gather(p, n):
+            e, grad_t = field(p)
+            return e, rng.uniform(0.3, 1.5, len(p)), np.zeros_like(grad_t), grad_t
+
+        rng.uniform(0, 2, (m, 2)), rng.integers(0, 2, m)  # the draws filled() made first
+        e_slow = cached_irradiance(slow, point, normal, gather, rng, min_round=16, surface=surface,
+                                   interpolate_irradiance=replaced)
+        assert calls, "the replaced stage was not called"
+        assert slow.version == fast.version and np.array_equal(slow.position, fast.position)
+        assert np.array_equal(slow.radius, fast.radius)
+        assert np.allclose(e_fast, e_slow, rtol=1e-12, atol=0)
+        assert (e_fast > 0).all()
+
+
 def test_neighbour_lists_kept_as_records_arrive_are_a_fresh_querys():
     """The clamp's neighbour lists, merged round by round, against a fresh k-d tree query
     after every round: the same distances, and the same radii as clamping with them, for

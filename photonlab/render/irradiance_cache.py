@@ -220,7 +220,7 @@ class IrradianceCache:
         return dist.reshape(len(point), k), idx.reshape(len(point), k)
 
     def interpolate(self, point, normal, neighbours=24, surface=None, interpolate_irradiance=None,
-                    candidates=None):
+                    candidates=None, values=True):
         """Interpolated irradiance and whether any record is valid at each point.
 
         Each point's candidates are its ``neighbours`` nearest records (a record is valid
@@ -238,6 +238,10 @@ class IrradianceCache:
             The stage to call (a pipeline's); the reference by default.
         candidates : tuple of ndarray, optional
             ``(dist, idx)`` of :meth:`candidates` for these points, if already found.
+        values : bool
+            ``False``: only ``covered`` is wanted. The reference stage is then handed zero
+            irradiance instead of the extrapolated records' (its coverage depends only on
+            the weights and normals), and the irradiance returned is zero.
 
         Returns
         -------
@@ -280,15 +284,17 @@ class IrradianceCache:
             cols = np.argsort(~serves[rows], axis=1, kind="stable")[:, :width]
             e[rows], covered[rows] = self._weigh(stage, point[rows], normal[rows],
                                                  np.take_along_axis(safe[rows], cols, axis=1),
-                                                 np.take_along_axis(serves[rows], cols, axis=1))
+                                                 np.take_along_axis(serves[rows], cols, axis=1), values)
         return e, covered
 
-    def _weigh(self, stage, point, normal, safe, serves):
+    def _weigh(self, stage, point, normal, safe, serves, values=True):
         """The stage on candidates ``safe`` (m, k) of the points, of which ``serves`` may serve."""
         # A candidate that cannot serve the point (none found, or on another object) is
         # handed over facing away from it, which the stage's own rule n · n_i > 0 leaves out.
         n_i = np.where(serves[..., None], self.normal[safe], -normal[:, None, :])
         x_i = self.position[safe]
+        if not values:
+            return stage(point, normal, x_i, n_i, np.broadcast_to(np.zeros(3), x_i.shape), self.radius[safe], self.a)
         # E_i(x, n) = [1, n, x − x_i] · M_i (see extrapolation_matrix); without gradients
         # the rows of n and x − x_i are zero.
         q = np.concatenate([np.ones(safe.shape + (1,)), np.broadcast_to(normal[:, None, :], x_i.shape),
@@ -349,20 +355,29 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
     -------
     ndarray of shape (m, 3)
     """
+    from ..stages.irradiance_cache import interpolate_irradiance as reference
+
     m = len(point)
     e = np.zeros((m, 3))
     covered = np.zeros(m, dtype=bool)
-    # The cache version at which each point was last interpolated (-1: never). A point's
-    # result depends only on its candidates, so it is computed again only when one of them
-    # is newer than that (see the module docstring).
+    # The cache version at which each point's coverage was last found, and its irradiance
+    # (-1: never). A point's result depends only on its candidates, so it is computed again
+    # only when one of them is newer than that (see the module docstring).
     seen = np.full(m, -1, np.int64)
+    valued = np.full(m, -1, np.int64)
+    # The rounds need only to know which points are covered; the reference stage is asked
+    # for that alone, and the irradiance is interpolated once, from the final records. A
+    # replaced stage is always asked for both (its coverage may read the irradiance).
+    coverage_only = interpolate_irradiance is None or interpolate_irradiance is reference
 
-    def interpolate(rows):
-        """Bring ``e`` and ``covered`` up to date at ``rows``."""
+    def interpolate(rows, values=True):
+        """Bring ``covered``, and with ``values`` also ``e``, up to date at ``rows``."""
+        values = values or not coverage_only
+        stamp = valued if values else seen
         if len(cache) == 0 or len(rows) == 0:
             return
         near = rows
-        oldest = seen[rows].min()
+        oldest = stamp[rows].min()
         recent = np.flatnonzero(cache.changed > oldest)
         if oldest >= 0:
             # Only points within a·r_max of a record changed since the oldest of their last
@@ -381,23 +396,27 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
             chunk = near[a:a + _INTERPOLATE_ROWS]
             dist, idx = cache.candidates(point[chunk])
             changed = version[idx]
-            stale = np.flatnonzero((seen[chunk] < 0) | (changed > seen[chunk, None]).any(axis=1))
+            stale = np.flatnonzero((stamp[chunk] < 0) | (changed > stamp[chunk, None]).any(axis=1))
             if len(stale):
                 redo = chunk[stale]
-                e[redo], covered[redo] = cache.interpolate(point[redo], normal[redo],
-                                                           surface=None if surface is None else surface[redo],
-                                                           interpolate_irradiance=interpolate_irradiance,
-                                                           candidates=(dist[stale], idx[stale]))
-        seen[rows] = cache.version
+                value, covered[redo] = cache.interpolate(point[redo], normal[redo],
+                                                         surface=None if surface is None else surface[redo],
+                                                         interpolate_irradiance=interpolate_irradiance,
+                                                         candidates=(dist[stale], idx[stale]), values=values)
+                if values:
+                    e[redo] = value
+        stamp[rows] = cache.version
+        if values:
+            seen[rows] = cache.version
 
     todo = np.arange(m)
     while len(todo):
-        interpolate(todo)
+        interpolate(todo, values=False)
         todo = todo[~covered[todo]]
-        if not len(todo) and cache.neighbour_clamp:
-            # Later records shrank the radii of earlier ones, so a point interpolated in an
-            # early round may have used a record that no longer reaches it: interpolate every
-            # point once more with the final records, and fill what is now uncovered.
+        if not len(todo) and (cache.neighbour_clamp or coverage_only):
+            # Every point is covered: interpolate them from the final records. Later records
+            # may have shrunk the radii of earlier ones (the neighbour clamp), so a point
+            # covered in an early round may be uncovered now: fill those in more rounds.
             interpolate(np.arange(m))
             todo = np.flatnonzero(~covered)
         if not len(todo):
