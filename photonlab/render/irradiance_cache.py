@@ -33,9 +33,11 @@ The cache fills in rounds over a batch of points: interpolate where the cache is
 turn a spread-out subset of the uncovered points into new records (one gather each), repeat
 until every point is covered.
 
-*What it costs.* Interpolation runs at every eye sample (a million at 512 × 512), several
-times over as the rounds go, and it cost more than all the gather rays together. Three
-things keep it cheap without changing any result. A point is interpolated again only when
+*What it costs.* Interpolation runs at every shading point (half a million at 512 × 512),
+several times over as the rounds go, and it cost more than all the gather rays together. Four
+things keep it cheap without changing any result. The rounds need only to know which points
+are covered, so the reference stage is handed zero irradiance there (its coverage reads the
+weights and normals alone) and the irradiance is interpolated once, from the final records. A point is interpolated again only when
 one of its candidate records is new or changed since its last interpolation (each record
 carries the cache *version* at which it last changed; a point's result depends on its
 candidates alone). Candidates that cannot serve the point (another object; with the
