@@ -1,4 +1,4 @@
-"""Caustics and indirect light once per pixel and primitive (integrators/eye.py: shading_groups).
+"""Indirect light once per pixel and primitive (integrators/eye.py: shading_groups).
 
 The groups must hold only samples of one pixel on one primitive seen directly, every sample
 must get its own group's value, and the representative must be uniform over the group, so
@@ -94,32 +94,40 @@ def test_shared_values_reach_every_sample_and_scale_by_its_albedo():
         assert np.array_equal(shared[i], value[group[i]])
 
 
-def _caustic_points(monkeypatch, every_sample):
+def _indirect_points(monkeypatch, every_sample):
     from photonlab.render.integrators import photon
     from photonlab.render.renderer import render, settings_for
     from photonlab.scenes import load_scene
 
-    seen = []
-    original = photon.SurfacePhotonMaps.radiance
+    seen = {"indirect": 0, "caustics": 0}
+    indirect, caustics = photon.PhotonMapping._indirect, photon.SurfacePhotonMaps.radiance
 
-    def counting(self, estimate, point, *args):
-        seen.append(len(point))
-        return original(self, estimate, point, *args)
+    def count_indirect(self, sub, *args):
+        seen["indirect"] += len(sub)
+        return indirect(self, sub, *args)
 
-    monkeypatch.setattr(photon.SurfacePhotonMaps, "radiance", counting)
-    s = settings_for("draft", width=16, height=16, spp=4, terms=("caustics",), n_global=2000, n_caustic=5000,
-                     workers=1, shade_once_per_pixel=not every_sample)
+    def count_caustics(self, estimate, point, *args):
+        seen["caustics"] += len(point)
+        return caustics(self, estimate, point, *args)
+
+    monkeypatch.setattr(photon.PhotonMapping, "_indirect", count_indirect)
+    monkeypatch.setattr(photon.SurfacePhotonMaps, "radiance", count_caustics)
+    s = settings_for("draft", width=16, height=16, spp=4, terms=("caustics", "indirect"), n_global=2000,
+                     n_caustic=5000, gather_rays=16, workers=1, shade_once_per_pixel=not every_sample)
     result = render(load_scene("box"), s)
-    return sum(seen), result
+    monkeypatch.undo()
+    return seen, result
 
 
-def test_once_per_pixel_estimates_at_about_one_point_per_pixel(monkeypatch):
-    shared, img_shared = _caustic_points(monkeypatch, False)
-    every, img_every = _caustic_points(monkeypatch, True)
-    # 256 pixels at 4 samples (16 on edges): every sample is estimated without sharing; with
-    # it, a pixel's directly seen samples on one primitive are estimated once.
-    assert every > 1024 and shared < every / 2, (shared, every)
-    assert np.isfinite(img_shared.image).all() and (img_shared.image >= 0).all()
+def test_indirect_light_once_per_pixel_caustics_at_every_sample(monkeypatch):
+    shared, result = _indirect_points(monkeypatch, False)
+    every, _ = _indirect_points(monkeypatch, True)
+    # 256 pixels at 4 samples (16 on edges): without sharing every sample is shaded; with
+    # it, a pixel's directly seen samples on one primitive share one indirect value, while
+    # the caustics are still estimated at every sample.
+    assert every["indirect"] > 1024 and shared["indirect"] < every["indirect"] / 2, (shared, every)
+    assert shared["caustics"] == every["caustics"] == every["indirect"]
+    assert np.isfinite(result.image).all() and (result.image >= 0).all()
 
 
 def test_the_cli_turns_sharing_off(tmp_path, monkeypatch):

@@ -78,18 +78,19 @@ def supersample_light_edges(scene, s, rng, pixel, emission, samples=256):
 def shading_groups(hits, rng):
     """Group a pixel's directly seen samples by the primitive they land on.
 
-    The irradiance of the caustics and indirect terms changes over lengths of the photon
-    estimate's radius and the irradiance cache's record spacing, far more than a pixel's
-    footprint; the pixel's samples are there to resolve edges and shadows. So, as
-    multisample antialiasing shades once per pixel and triangle, these terms are computed
-    once per group, at a member chosen uniformly at random, and shared by the group:
+    The indirect irradiance, interpolated by the irradiance cache, changes over lengths of
+    the records' spacing, far more than a pixel's footprint; the pixel's samples are there
+    to resolve edges and shadows. So, as multisample antialiasing shades once per pixel and
+    triangle, the indirect term is computed once per group, at a member chosen uniformly at
+    random, and shared by the group:
 
         L_i = ρ_i / π · E(x_r),   r uniform in the group g of sample i,
 
     whose expectation over r is ρ / π times the group's mean E(x_j), the same as computing
     E at every sample (ρ is one primitive's, so the same for the group). Samples seen
     through mirrors or glass (``specular_depth > 0``), whose points a curved surface
-    spreads far apart, stay alone.
+    spreads far apart, stay alone. (A caustic estimate, which changes with the k photons
+    nearest to each sample, is not shared: its pixels would be noisier.)
 
     Parameters
     ----------

@@ -6,7 +6,7 @@ gathering. Blotchy where photons are few, it shows what final gathering smooths 
 import numpy as np
 
 from .base import Accumulator, Integrator
-from .eye import see_diffuse, shading_groups
+from .eye import see_diffuse
 from .photon import SurfacePhotonMaps
 
 
@@ -27,12 +27,8 @@ class GlobalMap(Integrator):
         acc = Accumulator(task, s.width)
         hits, (em_pix, em_rad, _, _) = see_diffuse(scene, s, acc, rng)
         if self.global_map:
-            # One estimate per pixel and primitive, as the photon integrator's caustics: its
-            # disc of k photons is far wider than a pixel.
-            rep, group = shading_groups(hits, rng) if s.shade_once_per_pixel else (slice(None), slice(None))
-            shaded = hits.take(rep)
-            L = acc.timed("global", self.global_map.radiance, self.pipeline.radiance_estimate, shaded.point,
-                          shaded.normal, shaded.diffuse, shaded.surface, s.global_k, s.global_radius * scene.scale)
-            acc.add("global", hits.pixel, L[group] * hits.throughput)
+            L = acc.timed("global", self.global_map.radiance, self.pipeline.radiance_estimate, hits.point,
+                          hits.normal, hits.diffuse, hits.surface, s.global_k, s.global_radius * scene.scale)
+            acc.add("global", hits.pixel, L * hits.throughput)
         acc.add("global", em_pix, em_rad)
         return acc.result

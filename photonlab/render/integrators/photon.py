@@ -9,7 +9,7 @@ each computed where Jensen computes it, each by a stage of the pipeline. Eye ray
 followed through mirrors and glass to diffuse surfaces; everything seen through at least one
 specular bounce is the *specular* term, everything seen directly is split into direct,
 caustics and indirect. The four terms add up to the full image. Each task (a band of rows)
-keeps its own irradiance cache. Direct light is computed at every eye sample, caustics and
+keeps its own irradiance cache. Direct light and caustics are computed at every eye sample,
 indirect light once per pixel and primitive (:func:`~.eye.shading_groups`).
 """
 
@@ -122,16 +122,18 @@ class PhotonMapping(Integrator):
             e = acc.timed("direct", irradiance_direct, scene, sub.point, sub.normal, rng, s.light_samples,
                           pipeline=stages)
             radiance["direct"] = sub.diffuse / np.pi * e
-        # Caustics and indirect light once per pixel and primitive (shading_groups), direct
-        # light at every sample: shadow edges need the samples, smooth irradiance does not.
-        rep, group = shading_groups(sub, rng) if s.shade_once_per_pixel else (slice(None), slice(None))
-        shaded = sub.take(rep)
         if want & {"caustics", "specular"} and self.caustic_map:
             radiance["caustics"] = acc.timed("caustics", self.caustic_map.radiance, stages.radiance_estimate,
-                                             shaded.point, shaded.normal, shaded.diffuse, shaded.surface, s.caustic_k,
-                                             s.caustic_radius * scene.scale, s.caustic_filter, 1.0)[group]
+                                             sub.point, sub.normal, sub.diffuse, sub.surface, s.caustic_k,
+                                             s.caustic_radius * scene.scale, s.caustic_filter, 1.0)
         if want & {"indirect", "specular"} and self.precomputed is not None:
-            e = acc.timed("indirect", self._indirect, shaded, rng, acc)
+            # Indirect light once per pixel and primitive (shading_groups): the irradiance
+            # cache's interpolation is smooth over a pixel. Direct light and caustics stay at
+            # every sample: shadow edges need the samples, and a caustic estimate from its k
+            # photons changes from sample to sample (shared, its pixels were 10 % of the
+            # image's mean noisier, rms, on the Box at 128 x 128).
+            rep, group = shading_groups(sub, rng) if s.shade_once_per_pixel else (slice(None), slice(None))
+            e = acc.timed("indirect", self._indirect, sub.take(rep), rng, acc)
             radiance["indirect"] = sub.diffuse / np.pi * e[group]
 
         sd = seen_direct[sel]
