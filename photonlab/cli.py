@@ -359,6 +359,9 @@ def main(argv=None):
         print(f"photonlab: warning: {message}", file=sys.stderr)
 
     warnings.showwarning = _warn
+    from .allocator import reuse_freed_memory
+
+    reuse_freed_memory()
     try:
         return args.func(args)
     except PhotonlabError as exc:

@@ -20,7 +20,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "photonlab"
 #: Lowest first. A module belongs to the layer of the longest prefix that names it; the
 #: command-line modules (``*.cli``) sit at the top with the commands they run.
 LAYERS = (
-    ("utilities", ("photonlab.errors", "photonlab.files", "photonlab.cluster", "photonlab.forked")),
+    ("utilities", ("photonlab.errors", "photonlab.files", "photonlab.cluster", "photonlab.forked",
+                   "photonlab.allocator")),
     ("stages", ("photonlab.stages", "photonlab.pipeline", "photonlab.stats")),
     ("scenes", ("photonlab.scenes",)),
     ("geometry", ("photonlab.geometry",)),
