@@ -270,9 +270,10 @@ def _cmd_render(args):
     if args.cache_points:
         written.append(save_npy(checked["--cache-points"], result.cache_points))
     s = result.settings
-    what = f"{s.iterations} passes of {s.photons_per_iteration} photons" if s.method == "sppm" \
-        else f"terms {','.join(s.terms)}"
-    print(f"rendered {scene.name} {s.width}x{s.height}, {s.spp} spp, method {s.method}, "
+    # The terms are the photon method's; the other methods render one image of their own.
+    what = f", {s.iterations} passes of {s.photons_per_iteration} photons" if s.method == "sppm" \
+        else f", terms {','.join(s.terms)}" if s.method == "photon" else ""
+    print(f"rendered {scene.name} {s.width}x{s.height}, {s.spp} spp, method {s.method}"
           f"{what} in {time.perf_counter() - t0:.1f} s")
     for name, sec in result.timings.items():
         print(f"  {name:16s} {sec:7.2f} s")
