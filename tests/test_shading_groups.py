@@ -28,16 +28,19 @@ def check_groups(hits, rep, group):
     r = rep[group]
     assert np.array_equal(hits.pixel[r], hits.pixel), "a group spans pixels"
     assert np.array_equal(hits.primitive[r], hits.primitive), "a group spans primitives"
-    alone = (hits.specular_depth > 0) | (hits.primitive < 0)
-    assert np.array_equal(r[alone], np.flatnonzero(alone)), "a sample seen through a mirror or glass was shared"
+    assert np.array_equal(hits.specular_depth[r], hits.specular_depth), "a group spans specular depths"
+    alone = hits.primitive < 0
+    assert np.array_equal(r[alone], np.flatnonzero(alone)), "a sample on an unknown primitive was shared"
     shared = ~alone
-    key = hits.pixel[shared] * 10**8 + hits.primitive[shared]
-    assert len(rep) == len(np.unique(key)) + alone.sum(), "samples of one pixel and primitive were split"
+    triples = np.column_stack([hits.pixel, hits.specular_depth, hits.primitive])[shared]
+    assert len(rep) == len(np.unique(triples, axis=0)) + alone.sum(), \
+        "samples of one pixel, depth and primitive were split"
 
 
 @pytest.mark.parametrize("m, pixels, primitives, p_specular, big", [
     (0, 1, 1, 0.0, False), (1, 1, 1, 0.0, False), (7, 1, 1, 0.0, False), (1000, 30, 3, 0.0, False),
     (1000, 30, 3, 0.3, False), (1000, 1000, 1, 1.0, False), (5000, 200, 50, 0.1, True),
+    (3000, 20, 4, 0.5, "overflow"),
 ])
 def test_groups_hold_one_pixel_and_primitive_seen_directly(m, pixels, primitives, p_specular, big):
     rng = np.random.default_rng(m + pixels)
@@ -45,6 +48,10 @@ def test_groups_hold_one_pixel_and_primitive_seen_directly(m, pixels, primitives
     primitive = rng.integers(-1 if big else 0, primitives, m) + (10**7 if big else 0)
     primitive[primitive == 10**7 - 1] = -1
     depth = np.where(rng.random(m) < p_specular, rng.integers(1, 9, m), 0)
+    if big == "overflow":  # pixel x depth x primitive beyond 64 bits: the triples are ranked
+        pixel = pixel + 2**40
+        primitive = np.where(primitive >= 0, primitive + 2**30, -1)
+        depth[depth > 0] += 10**4
     hits = hits_of(pixel, primitive, depth)
     rep, group = shading_groups(hits, rng)
     check_groups(hits, rep, group)
@@ -123,8 +130,8 @@ def test_indirect_light_once_per_pixel_caustics_at_every_sample(monkeypatch):
     shared, result = _indirect_points(monkeypatch, False)
     every, _ = _indirect_points(monkeypatch, True)
     # 256 pixels at 4 samples (16 on edges): without sharing every sample is shaded; with
-    # it, a pixel's directly seen samples on one primitive share one indirect value, while
-    # the caustics are still estimated at every sample.
+    # it, a pixel's samples on one primitive (after as many specular bounces) share one
+    # indirect value, while the caustics are still estimated at every sample.
     assert every["indirect"] > 1024 and shared["indirect"] < every["indirect"] / 2, (shared, every)
     assert shared["caustics"] == every["caustics"] == every["indirect"]
     assert np.isfinite(result.image).all() and (result.image >= 0).all()

@@ -76,7 +76,7 @@ def supersample_light_edges(scene, s, rng, pixel, emission, samples=256):
 
 
 def shading_groups(hits, rng):
-    """Group a pixel's directly seen samples by the primitive they land on.
+    """Group a pixel's samples by the primitive they land on and the specular bounces before it.
 
     The indirect irradiance, interpolated by the irradiance cache, changes over lengths of
     the records' spacing, far more than a pixel's footprint; the pixel's samples are there
@@ -87,15 +87,17 @@ def shading_groups(hits, rng):
         L_i = ρ_i / π · E(x_r),   r uniform in the group g of sample i,
 
     whose expectation over r is ρ / π times the group's mean E(x_j), the same as computing
-    E at every sample (ρ is one primitive's, so the same for the group). Samples seen
-    through mirrors or glass (``specular_depth > 0``), whose points a curved surface
-    spreads far apart, stay alone. (A caustic estimate, which changes with the k photons
-    nearest to each sample, is not shared: its pixels would be noisier.)
+    E at every sample (ρ is one primitive's, so the same for the group). Samples seen through
+    mirrors or glass are grouped by their number of specular bounces as well: a pixel seen
+    through the glass ball reaches the floor along its reflected and its refracted branches,
+    and those do not share. (A caustic estimate, which changes with the k photons nearest to
+    each sample, is not shared: its pixels would be noisier.)
 
     Parameters
     ----------
     hits : photonlab.render.specular.DiffuseHits
-        ``m`` samples, with their ``pixel``, ``primitive`` and ``specular_depth``.
+        ``m`` samples, with their ``pixel``, ``primitive`` and ``specular_depth``; a sample
+        whose primitive is unknown (``-1``) stays alone.
     rng : numpy.random.Generator
         Picks each group's representative.
 
@@ -107,8 +109,14 @@ def shading_groups(hits, rng):
         Each sample's group: ``values[group]`` shares the representatives' values out.
     """
     m = len(hits)
-    alone = (hits.specular_depth > 0) | (hits.primitive < 0)
-    key = hits.pixel.astype(np.int64) * (int(hits.primitive.max(initial=0)) + 1) + hits.primitive
+    alone = hits.primitive < 0
+    levels = np.array([int(hits.pixel.max(initial=0)) + 1, int(hits.specular_depth.max(initial=0)) + 1,
+                       int(hits.primitive.max(initial=0)) + 1], dtype=object)
+    if np.prod(levels) < 2**62:
+        key = (hits.pixel.astype(np.int64) * int(levels[1]) + hits.specular_depth) * int(levels[2]) + hits.primitive
+    else:  # too many combinations for one 64-bit number: rank the triples instead
+        key = np.unique(np.column_stack([hits.pixel, hits.specular_depth, hits.primitive]), axis=0,
+                        return_inverse=True)[1].ravel()
     key[alone] = -1 - np.arange(int(alone.sum()))
     # The first of each key in a random order is a uniformly chosen member.
     shuffled = rng.permutation(m)
