@@ -155,3 +155,14 @@ def test_the_cli_turns_sharing_off(tmp_path, monkeypatch):
               "--caustic", "500", "--out", str(out), "-q", "--workers", "1", *flag])
         assert out.exists()
         assert seen[-1] is expected
+
+
+@pytest.mark.parametrize("name", ["shade_once_per_pixel", "irradiance_cache", "cache_gradients"])
+@pytest.mark.parametrize("value", ["no", 0, 1, None, np.float64(1.0)])
+def test_a_switch_that_is_not_true_or_false_is_refused_by_name(name, value):
+    from photonlab.errors import OptionError
+    from photonlab.render.renderer import RenderSettings
+
+    with pytest.raises(OptionError, match=f"{name} must be True or False"):
+        RenderSettings(**{name: value}).validated()
+    assert getattr(RenderSettings(**{name: np.bool_(False)}).validated(), name) == False  # noqa: E712

@@ -100,6 +100,10 @@ class RenderSettings:
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:
                 raise OptionError(f"{name} must be a positive whole number, got {v!r}")
+        for name in ("shade_once_per_pixel", "irradiance_cache", "cache_gradients"):
+            v = getattr(self, name)
+            if not isinstance(v, (bool, np.bool_)):
+                raise OptionError(f"{name} must be True or False, got {v!r}")
         for name in ("coverage_probes", "crease_rays"):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
