@@ -54,9 +54,11 @@ import numpy as np
 from ..stages.color import LUMINANCE
 
 #: Points interpolated at a time by a replaced stage, and (point, candidate) pairs at a time
-#: by the reference: the temporaries of a batch stay in the cache.
+#: by the reference: the temporaries of a batch stay in the cache. 8 192 pairs (their
+#: (pairs, 7, 3) extrapolation matrices 1.4 MB) weighed the Box's points at 512 x 512 in
+#: 1.8 CPU s where 32 768 took 4.4 s, the same numbers bit for bit; 4 096 and 2 048 alike.
 _CHUNK = 4096
-_PAIRS = 32768
+_PAIRS = 8192
 #: Points whose candidates are found and weighed at once by cached_irradiance.
 _INTERPOLATE_ROWS = 1 << 14
 
