@@ -110,17 +110,17 @@ def shading_groups(hits, rng):
     """
     m = len(hits)
     alone = hits.primitive < 0
-    levels = np.array([int(hits.pixel.max(initial=0)) + 1, int(hits.specular_depth.max(initial=0)) + 1,
-                       int(hits.primitive.max(initial=0)) + 1], dtype=object)
-    if np.prod(levels) < 2**62:
-        key = (hits.pixel.astype(np.int64) * int(levels[1]) + hits.specular_depth) * int(levels[2]) + hits.primitive
+    depths = int(hits.specular_depth.max(initial=0)) + 1
+    primitives = int(hits.primitive.max(initial=0)) + 1
+    if (int(hits.pixel.max(initial=0)) + 1) * depths * primitives < 2**62:
+        key = (hits.pixel.astype(np.int64) * depths + hits.specular_depth) * primitives + hits.primitive
     else:  # too many combinations for one 64-bit number: rank the triples instead
         key = np.unique(np.column_stack([hits.pixel, hits.specular_depth, hits.primitive]), axis=0,
                         return_inverse=True)[1].ravel()
     key[alone] = -1 - np.arange(int(alone.sum()))
     # The first of each key in a random order is a uniformly chosen member.
     shuffled = rng.permutation(m)
-    keys, first, group = np.unique(key[shuffled], return_index=True, return_inverse=True)
+    _, first, group = np.unique(key[shuffled], return_index=True, return_inverse=True)
     out = np.empty(m, dtype=np.intp)
     out[shuffled] = group
     return shuffled[first], out
