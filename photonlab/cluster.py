@@ -74,17 +74,32 @@ def connect(scheduler, workers=None):
         yield client
 
 
-def map_on_cluster(client, fn, shared, items, done=None):
+def map_on_cluster(client, fn, shared, items, done=None, after=None):
     """``[fn(shared, item) for item in items]``, each call a task of the cluster.
 
     ``shared`` (the scene, the integrator with its photon maps) is sent once to every
     worker (``scatter(broadcast=True)``), not once per task; results come back in the order
-    of ``items``, and ``done(result)`` is called as each arrives.
+    of ``items``, and ``done(result)`` is called as each arrives. With ``after`` (for each
+    item, a tuple of other items' places in the list), item i's call is ``fn(shared, item,
+    *results of after[i])``, run by the cluster once those are done.
     """
     distributed = _distributed()
+    after = [()] * len(items) if after is None else [tuple(a) for a in after]
+    if len(after) != len(items) or any(not 0 <= j < len(items) or j == i for i, a in enumerate(after) for j in a):
+        raise ValueError("after must give, for every item, the places of other items in the list")
+    # Each item submitted after those it comes after: a graph of futures the cluster schedules.
+    order, placed = [], set()
+    while len(order) < len(items):
+        ready = [i for i in range(len(items)) if i not in placed and placed.issuperset(after[i])]
+        if not ready:
+            raise ValueError("the items wait for each other in a circle; none can start")
+        order += ready
+        placed.update(ready)
     # In a list, so that a tuple or dict is sent as one object, not scattered item by item.
     [ref] = client.scatter([shared], broadcast=True, hash=False)
-    futures = [client.submit(fn, ref, item, pure=False) for item in items]
+    futures = [None] * len(items)
+    for i in order:
+        futures[i] = client.submit(fn, ref, items[i], *(futures[j] for j in after[i]), pure=False)
     index = {f.key: i for i, f in enumerate(futures)}
     out = [None] * len(futures)
     try:

@@ -90,6 +90,8 @@ class IrradianceCache:
     #: as records arrive (see :meth:`_neighbours`).
     _nn_dist: np.ndarray = None
     _nn_idx: np.ndarray = None
+    #: Records ``[0, inherited)`` came from other caches (:meth:`inherit`) and never change.
+    inherited: int = 0
 
     def __len__(self):
         return len(self.position)
@@ -98,8 +100,6 @@ class IrradianceCache:
         """Append records (their R clamped to [r_min, r_max]); ``surface`` (k,) is the object
         each lies on (``-1``, unknown, matches every object); ``grad_r``, ``grad_t``
         (k, 3, 3) their gradients ``[record, axis, channel]`` (zero if not given)."""
-        from scipy.spatial import cKDTree
-
         r = np.nan_to_num(harmonic_distance, posinf=self.r_max)
         if self.gradients and grad_t is not None:
             # Gradient limiting (Křivánek et al. 2006): where E changes by its own size
@@ -125,13 +125,66 @@ class IrradianceCache:
             grad_r = grad_r * np.nan_to_num(k_r)[:, None, None]
         grad_r = np.zeros((len(position), 3, 3)) if grad_r is None else np.asarray(grad_r, float)
         grad_t = np.zeros((len(position), 3, 3)) if grad_t is None else np.asarray(grad_t, float)
+        surface = np.full(len(position), -1, np.int64) if surface is None else np.asarray(surface, np.int64)
+        self._append(position, normal, irradiance, r, surface, grad_r, grad_t)
+
+    #: The arrays that make a record, as :meth:`records` hands them over.
+    RECORD_FIELDS = ("position", "normal", "irradiance", "radius", "surface", "grad_r", "grad_t")
+
+    def records(self, start=0):
+        """Records ``start`` onwards, as they stand, for another cache to :meth:`inherit`.
+
+        Returns
+        -------
+        dict of ndarray
+            :data:`RECORD_FIELDS` to arrays of the records' rows.
+        """
+        return {name: getattr(self, name)[start:].copy() for name in self.RECORD_FIELDS}
+
+    def inherit(self, *records):
+        """Start from other caches' finished records, as they are: their R already clamped
+        and limited, their gradients scaled.
+
+        A band of the image starts from the records of the bands rendered before it
+        (:meth:`photonlab.render.integrators.base.Integrator.tasks`): its points are then
+        covered by their records where they reach, as in one cache for the whole image,
+        instead of by new records of its own. Inherited records stay as they are: the
+        neighbour clamp shrinks a new record's R by an inherited one, never the other way,
+        so a record has the same R in every band that reads it.
+
+        Parameters
+        ----------
+        *records : dict of ndarray
+            As :meth:`records` returns them; ``None`` (a cache that made none) is skipped.
+
+        Raises
+        ------
+        ValueError
+            If a record array is missing or the cache already holds records of its own.
+        """
+        if len(self) > self.inherited:
+            raise ValueError("inherit records before adding any of the cache's own")
+        records = [r for r in records if r is not None]
+        for r in records:
+            missing = [name for name in self.RECORD_FIELDS if name not in r]
+            if missing:
+                raise ValueError(f"records lack {', '.join(missing)}; pass what IrradianceCache.records() returns")
+        if not records or not sum(len(r["position"]) for r in records):
+            return
+        self._append(*(np.concatenate([np.asarray(r[name]) for r in records]) for name in self.RECORD_FIELDS),
+                     clamp=False)
+        self.inherited = len(self)
+
+    def _append(self, position, normal, irradiance, r, surface, grad_r, grad_t, clamp=True):
+        """Append finished records and bring the derived arrays (tree, matrices, versions) up to date."""
+        from scipy.spatial import cKDTree
+
         self.version += 1
         old_radius = self.radius
         self.position = np.concatenate([self.position, position])
         self.normal = np.concatenate([self.normal, normal])
         self.irradiance = np.concatenate([self.irradiance, irradiance])
         self.radius = np.concatenate([self.radius, r])
-        surface = np.full(len(position), -1, np.int64) if surface is None else np.asarray(surface, np.int64)
         self.surface = np.concatenate([self.surface, surface])
         self.grad_r = np.concatenate([self.grad_r, grad_r])
         self.grad_t = np.concatenate([self.grad_t, grad_t])
@@ -140,7 +193,7 @@ class IrradianceCache:
         self._extrapolation = np.concatenate([self._extrapolation,
                                               extrapolation_matrix(irradiance, normal, use * grad_r, use * grad_t)])
         self._tree = cKDTree(self.position)
-        if self.neighbour_clamp:
+        if self.neighbour_clamp and clamp:
             self._clamp_to_neighbours()
         shrunk = np.flatnonzero(self.radius[:len(old_radius)] != old_radius)
         self.changed = np.concatenate([self.changed, np.full(len(position), self.version)])
@@ -152,15 +205,18 @@ class IrradianceCache:
         # E; a record close to that wall has a small R, and the triangle inequality carries
         # the scale of change to the records around it. Without it, records in the open reach
         # over the darker strip along an edge and lift it (the cache's bias in the Box).
+        # Only the cache's own records are clamped (inherited ones are final, see inherit).
         k = min(neighbours, len(self))
-        if k < 2:
+        if k < 2 or len(self) == self.inherited:
             return
         dist, idx = self._neighbours(k)
+        f = self.inherited
         for _ in range(passes):
-            self.radius = np.minimum(self.radius, (self.radius[idx] + dist).min(axis=1))
+            self.radius[f:] = np.minimum(self.radius[f:], (self.radius[idx] + dist).min(axis=1))
 
     def _neighbours(self, k):
-        """The k nearest records of every record, ``(dist, idx)`` of shape (n, k).
+        """The k nearest records (own or inherited) of every own record, ``(dist, idx)`` of
+        shape (n − inherited, k).
 
         Asking the tree for every record's neighbours after every round of new records cost
         its records × its rounds: on a rough mesh with many records (the fractal Box at 24²) about
@@ -171,29 +227,31 @@ class IrradianceCache:
         """
         from scipy.spatial import cKDTree
 
-        n = len(self)
+        n, f = len(self), self.inherited
+        # Rows of the lists are own records: list row r is record f + r.
         old = 0 if self._nn_idx is None or self._nn_idx.shape[1] != k else len(self._nn_idx)
         if old < 4 * k:
-            self._nn_dist, self._nn_idx = self._tree.query(self.position, k=k)
+            self._nn_dist, self._nn_idx = self._tree.query(self.position[f:], k=k)
             return self._nn_dist, self._nn_idx
-        fresh_dist, fresh_idx = self._tree.query(self.position[old:], k=k)
+        start = f + old
+        fresh_dist, fresh_idx = self._tree.query(self.position[start:], k=k)
         reach = self._nn_dist[:, -1]
         dist = np.concatenate([self._nn_dist, fresh_dist])
         idx = np.concatenate([self._nn_idx, fresh_idx])
-        # The old records within the farthest reach of some new record, then those of them
-        # that a new record comes nearer than their k-th.
-        around = self._tree.query_ball_point(self.position[old:], r=reach.max(), return_sorted=False)
+        # The old own records within the farthest reach of some new record, then those of
+        # them that a new record comes nearer than their k-th.
+        around = self._tree.query_ball_point(self.position[start:], r=reach.max(), return_sorted=False)
         rows = np.unique(np.concatenate([np.asarray(a, dtype=np.intp) for a in around]))
-        rows = rows[rows < old]
+        rows = rows[(rows >= f) & (rows < start)] - f
         if len(rows):
-            new_dist, new_idx = cKDTree(self.position[old:]).query(self.position[rows], k=k,
-                                                                   distance_upper_bound=reach.max())
+            new_dist, new_idx = cKDTree(self.position[start:]).query(self.position[f + rows], k=k,
+                                                                     distance_upper_bound=reach.max())
             near = new_dist < reach[rows, None]
             keep = near.any(axis=1)
             rows, new_dist, new_idx, near = rows[keep], new_dist[keep], new_idx[keep], near[keep]
         if len(rows):
             both_d = np.concatenate([self._nn_dist[rows], np.where(near, new_dist, np.inf)], axis=1)
-            both_i = np.concatenate([self._nn_idx[rows], np.where(near, new_idx + old, n)], axis=1)
+            both_i = np.concatenate([self._nn_idx[rows], np.where(near, new_idx + start, n)], axis=1)
             order = np.argsort(both_d, axis=1, kind="stable")[:, :k]
             dist[rows] = np.take_along_axis(both_d, order, axis=1)
             idx[rows] = np.take_along_axis(both_i, order, axis=1)

@@ -5,6 +5,11 @@ argument: a forked child inherits the parent's memory, so the photon maps and th
 are never pickled and no module holds them. Only the small tasks and the finished rows travel
 through queues. Where ``fork`` is missing (or with one worker) the tasks run in-process.
 
+A task may come after others (:attr:`~.integrators.base.Task.after`): it is queued once they
+are done and receives what they hand on (a band, its neighbours' irradiance cache records).
+The handoffs travel with the task; which task takes over from which is fixed by the task
+list, so the result does not depend on the workers or on the order in which tasks finish.
+
 On a Dask cluster (``client``) the integrator is pickled once and sent to every worker
 (:func:`photonlab.cluster.map_on_cluster`); each task then sends only its rows' seed and
 brings back its rows.
@@ -21,17 +26,51 @@ from ..forked import raise_child_error
 
 def _serve(integrator, tasks, results):
     while True:
-        i = tasks.get()
-        if i is None:
+        item = tasks.get()
+        if item is None:
             return
+        i, inherited = item
         try:
-            results.put((i, integrator.render_task(integrator.task_list[i]), None))
+            results.put((i, integrator.render_task(_with(integrator.task_list[i], inherited)), None))
         except BaseException as exc:  # noqa: BLE001 - sent to the parent, which raises it
             results.put((i, None, (exc, traceback.format_exc())))
 
 
-def _render_one(integrator, task):
-    return integrator.render_task(task)
+def _render_one(integrator, task, *earlier):
+    # On a cluster the results of the tasks in task.after arrive as arguments.
+    return integrator.render_task(_with(task, tuple(r.handoff for r in earlier)))
+
+
+def _with(task, inherited):
+    """``task`` carrying the handoffs it inherits (a plain item of map_forked as it is)."""
+    return task.with_inherited(inherited) if hasattr(task, "with_inherited") else task
+
+
+class _Ready:
+    """Which tasks may start: those whose ``after`` tasks are all done, in the order of the list.
+
+    Parameters
+    ----------
+    tasks : list of Task
+    """
+
+    def __init__(self, tasks):
+        for i, task in enumerate(tasks):
+            bad = [j for j in getattr(task, "after", ()) if not 0 <= j < len(tasks) or j == i]
+            if bad:
+                raise ValueError(f"task {i} comes after tasks {bad}, which are not other tasks of the list "
+                                 f"(0 to {len(tasks) - 1})")
+        self.tasks, self.results = tasks, {}
+        self.waiting = list(range(len(tasks)))
+
+    def finished(self, i, result):
+        self.results[i] = result
+
+    def take(self):
+        """Pop the tasks that may start now, each as ``(index, inherited handoffs)``."""
+        ready = [i for i in self.waiting if all(j in self.results for j in getattr(self.tasks[i], "after", ()))]
+        self.waiting = [i for i in self.waiting if i not in ready]
+        return [(i, tuple(self.results[j].handoff for j in getattr(self.tasks[i], "after", ()))) for i in ready]
 
 
 class _Calls:
@@ -83,13 +122,20 @@ def run_tasks(integrator, tasks, workers, done=None, client=None):
     if client is not None:
         from ..cluster import map_on_cluster
 
-        return map_on_cluster(client, _render_one, integrator, tasks, done)
+        return map_on_cluster(client, _render_one, integrator, tasks, done,
+                              after=[getattr(t, "after", ()) for t in tasks])
+    schedule = _Ready(tasks)
     if workers <= 1 or len(tasks) <= 1 or not hasattr(os, "fork"):
         out = []
-        for task in tasks:
-            out.append(integrator.render_task(task))
-            if done:
-                done(out[-1])
+        while schedule.waiting:
+            ready = schedule.take()
+            if not ready:
+                raise ValueError("the tasks wait for each other in a circle; no task can start")
+            for i, inherited in ready:
+                out.append(integrator.render_task(_with(tasks[i], inherited)))
+                schedule.finished(i, out[-1])
+                if done:
+                    done(out[-1])
         return out
     import multiprocessing as mp
 
@@ -102,13 +148,23 @@ def run_tasks(integrator, tasks, workers, done=None, client=None):
         p.start()
     out = []
     try:
-        for i in range(len(tasks)):
-            todo.put(i)
-        for _ in procs:
-            todo.put(None)
+        queued = 0
+
+        def queue_ready():
+            nonlocal queued
+            for item in schedule.take():
+                todo.put(item)
+                queued += 1
+            if queued == len(tasks):
+                for _ in procs:
+                    todo.put(None)
+            elif queued == len(out):
+                raise ValueError("the tasks wait for each other in a circle; no task can start")
+
+        queue_ready()
         while len(out) < len(tasks):
             try:
-                _, result, error = finished.get(timeout=0.5)
+                i, result, error = finished.get(timeout=0.5)
             except queue.Empty:
                 if not any(p.is_alive() for p in procs):
                     raise RuntimeError("every render worker died before the image was done (out of memory?)") \
@@ -119,6 +175,9 @@ def run_tasks(integrator, tasks, workers, done=None, client=None):
             out.append(result)
             if done:
                 done(result)
+            if queued < len(tasks):
+                schedule.finished(i, result)
+                queue_ready()
     finally:
         for p in procs:
             if p.is_alive():

@@ -235,7 +235,10 @@ def render(scene, settings=None, *, maps=None, pipeline=None, progress=False, sc
                       stacklevel=2)
     workers = settings.workers or default_workers()
     if not settings.bands:
-        settings = replace(settings, bands=CLUSTER_BANDS if scheduler else 1 if workers == 1 else 2 * workers)
+        # Bands that pass on what they learned come in two waves (Integrator.tasks): twice as
+        # many keep every worker busy while the first wave ends.
+        per_worker = 4 if method.passes_on_for(settings) else 2
+        settings = replace(settings, bands=CLUSTER_BANDS if scheduler else 1 if workers == 1 else per_worker * workers)
     timings = {}
     caught = []
     seeds = np.random.SeedSequence(settings.seed).spawn(2)

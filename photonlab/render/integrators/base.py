@@ -23,13 +23,28 @@ class TaskResult:
     timings: dict = field(default_factory=dict)
     cache_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     size: int = 1
+    #: What the tasks that come after this one take over from it (:attr:`Task.after`).
+    handoff: object = None
 
 
 class Task:
-    """One task: image rows ``[start, stop)``, a random stream, and (path tracing) samples."""
+    """One task: image rows ``[start, stop)``, a random stream, and (path tracing) samples.
 
-    def __init__(self, start, stop, seed, samples=0):
+    ``after`` lists the tasks (by their place in the task list) whose results this one takes
+    over: it is started once they are done, with their :attr:`TaskResult.handoff` in
+    ``inherited`` (:func:`photonlab.render.parallel.run_tasks`), in the order of ``after``.
+    """
+
+    def __init__(self, start, stop, seed, samples=0, after=()):
         self.start, self.stop, self.seed, self.samples = int(start), int(stop), seed, samples
+        self.after = tuple(int(i) for i in after)
+        self.inherited = ()
+
+    def with_inherited(self, inherited):
+        """A copy of the task carrying the handoffs of the tasks in ``after``."""
+        task = Task(self.start, self.stop, self.seed, self.samples, self.after)
+        task.inherited = tuple(inherited)
+        return task
 
 
 class Accumulator:
@@ -90,8 +105,29 @@ class Integrator:
         self.scene, self.settings, self.pipeline, self.maps = scene, settings, pipeline, maps
         self.timings = {}
 
+    @classmethod
+    def passes_on_for(cls, settings):
+        """Whether, with these settings, bands take over what earlier bands learned (:meth:`tasks`)."""
+        return False
+
+    @property
+    def passes_on(self):
+        return self.passes_on_for(self.settings)
+
     def tasks(self, seed):
         """The tasks of the image: ``settings.bands`` bands of rows, each its own stream.
+
+        With :attr:`passes_on`, the bands come in two waves. The first, third, fifth, ...
+        band (the even places 0, 2, 4, ...) start from nothing; each band in between comes
+        after the first-wave bands above it and the one just below it, and starts from their
+        irradiance cache records. Its rows along both edges are then covered by its
+        neighbours' records, as one cache for the whole image would cover them, and so are
+        the points it sees in mirrors and glass, which lie anywhere in the scene: bands of
+        their own caches each covered them anew (a quarter of the Box's records at 512 × 512
+        in four bands). A second-wave band waits only for the first-wave bands down to the
+        one below it, so the workers never all wait for the first wave to end. Which band
+        takes over from which depends only on the bands, so the image does not depend on how
+        many workers render them, or in what order they finish.
 
         Parameters
         ----------
@@ -101,7 +137,12 @@ class Integrator:
         n_bands = min(s.bands, s.height)
         edges = np.linspace(0, s.height, n_bands + 1).astype(int)
         seeds = seed.spawn(n_bands)
-        return [Task(a, b, seeds[i]) for i, (a, b) in enumerate(zip(edges[:-1], edges[1:]))]
+        passes_on = self.passes_on
+
+        def after(i):
+            return tuple(range(0, min(i + 2, n_bands), 2)) if passes_on and i % 2 else ()
+
+        return [Task(a, b, seeds[i], after=after(i)) for i, (a, b) in enumerate(zip(edges[:-1], edges[1:]))]
 
     def progress_total(self, tasks):
         """Units of progress of ``tasks`` (bands; path tracing counts samples)."""

@@ -103,6 +103,11 @@ class PhotonMapping(Integrator):
                                                      crease_rays=settings.crease_rays,
                                                      secondary_gather=settings.secondary_gather)
 
+    @classmethod
+    def passes_on_for(cls, settings):
+        """Bands take over earlier bands' irradiance cache records (:meth:`Integrator.tasks`)."""
+        return bool(settings.irradiance_cache and set(settings.terms) & {"indirect", "specular"})
+
     def render_task(self, task):
         scene, s, stages = self.scene, self.settings, self.pipeline
         rng = np.random.default_rng(task.seed)
@@ -133,7 +138,7 @@ class PhotonMapping(Integrator):
             # photons changes from sample to sample (shared, its pixels were 10 % of the
             # image's mean noisier, rms, on the Box at 128 x 128).
             rep, group = shading_groups(sub, rng) if s.shade_once_per_pixel else (slice(None), slice(None))
-            e = acc.timed("indirect", self._indirect, sub.take(rep), rng, acc)
+            e = acc.timed("indirect", self._indirect, sub.take(rep), rng, acc, task.inherited)
             radiance["indirect"] = sub.diffuse / np.pi * e[group]
 
         sd = seen_direct[sel]
@@ -150,8 +155,12 @@ class PhotonMapping(Integrator):
             acc.add("specular", em_pix[d1], em_rad[d1])
         return acc.result
 
-    def _indirect(self, sub, rng, acc):
-        """Indirect irradiance by final gathering, through the irradiance cache if it is on."""
+    def _indirect(self, sub, rng, acc, inherited=()):
+        """Indirect irradiance by final gathering, through the irradiance cache if it is on.
+
+        The cache starts from the ``inherited`` records (the bands beside this one, each a
+        dict of :meth:`~..irradiance_cache.IrradianceCache.records`); the band's own records
+        are handed on (``acc.result.handoff``) and drawn in the cache figure."""
         scene, s, stages = self.scene, self.settings, self.pipeline
         gradients = s.irradiance_cache and s.cache_gradients
 
@@ -163,7 +172,10 @@ class PhotonMapping(Integrator):
             return gather(sub.point, sub.normal)[0]
         cache = IrradianceCache(s.cache_a, s.cache_r_min * scene.scale, s.cache_r_max * scene.scale,
                                 gradients=s.cache_gradients)
+        cache.inherit(*inherited)
+        own = len(cache)
         e = cached_irradiance(cache, sub.point, sub.normal, gather, rng, 0.05, 64, sub.surface,
                               interpolate_irradiance=stages.interpolate_irradiance)
-        acc.result.cache_points = cache.position
+        acc.result.cache_points = cache.position[own:]
+        acc.result.handoff = cache.records(own)
         return e
