@@ -271,3 +271,18 @@ def test_packed_estimate_equals_the_float64_one_within_the_rgbe_bound(filt):
         bound = rho / np.pi * irradiance_estimate(top, points, up, k, radius, filt, 1.1)[0] * RGBE_DITHER_ERROR
         assert np.all(np.abs(got - want) <= bound * (1 + 1e-9) + 1e-300)
         assert np.abs(got - want).max() > 0 and (want > 0).mean() > 0.99
+
+
+def test_take_reads_the_same_photons_as_the_columns():
+    rng = np.random.default_rng(12)
+    position, direction, power, normal = _plane_photons(rng, 500)
+    with_normal = PhotonMap(position, direction, power, normal=normal, surface=rng.integers(0, 3, 500))
+    bare = PhotonMap(position, direction, power)
+    for index in (rng.integers(0, 500, 64), rng.integers(0, 500, (7, 5)), np.zeros(0, np.intp)):
+        rows = with_normal.take(index)
+        for name in ("position", "direction", "power", "normal", "surface"):
+            assert np.array_equal(getattr(rows, name), getattr(with_normal, name)[index]), name
+        assert bare.take(index).normal is None and bare.take(index).surface is None
+        assert np.array_equal(bare.take(index).power, bare.power[index])
+    with pytest.raises(AttributeError):
+        with_normal.take(index).colour

@@ -29,7 +29,7 @@ from .kdtree import BalancedKDTree
 from .packing import DECODERS, pack_photons
 from .validate import _as_points, _check_k, _check_radius, _squared_distance
 
-__all__ = ["PhotonMap", "PackedColumn", "BACKENDS", "benchmark_knn"]
+__all__ = ["PhotonMap", "PhotonRows", "PackedColumn", "BACKENDS", "benchmark_knn"]
 
 #: Names accepted by the ``backend`` argument of :class:`PhotonMap`.
 BACKENDS = ("ckdtree", "kdtree")
@@ -106,6 +106,23 @@ class PackedColumn(np.lib.mixins.NDArrayOperatorsMixin):
 
     def __repr__(self):
         return f"PackedColumn({self.field!r}, shape={self.shape})"
+
+
+class PhotonRows:
+    """Some photons of a map, gathered once (:meth:`PhotonMap.take`); each field decoded when read."""
+
+    def __init__(self, records, has_normal, has_surface):
+        self.records, self._has = records, {"normal": has_normal, "surface": has_surface}
+
+    def __len__(self):
+        return len(self.records)
+
+    def __getattr__(self, name):
+        if name not in DECODERS or name == "bounces":
+            raise AttributeError(name)
+        if not self._has.get(name, True):
+            return None
+        return DECODERS[name](self.records[name])
 
 
 class PhotonMap:
@@ -210,6 +227,26 @@ class PhotonMap:
 
     def __repr__(self):
         return f"PhotonMap(n={len(self)}, backend={self.backend!r})"
+
+    def take(self, index):
+        """The photons ``index``, gathered once, read like the map: ``pm.take(i).power``.
+
+        A radiance estimate reads four fields of the same photons. ``pm.power[i]`` and
+        ``pm.direction[i]`` each gather the photons' 24-byte records anew; ``take`` gathers
+        them once and each field read decodes from that copy.
+
+        Parameters
+        ----------
+        index : ndarray of int, any shape
+            Photon numbers (no ``-1`` padding: mask it out first).
+
+        Returns
+        -------
+        PhotonRows
+            ``position``, ``direction``, ``power`` (float64, ``index.shape + (3,)``),
+            ``normal`` and ``surface`` (None where the map keeps none), decoded when read.
+        """
+        return PhotonRows(self.records.take(index, axis=0), self.normal is not None, self.surface is not None)
 
     def nearest(self, points, k, max_radius=np.inf, exact=True):
         """Find the ``k`` photons nearest to each query point.

@@ -30,6 +30,8 @@ Filters weight nearer photons more, sharpening caustic edges:
   its exact mean, ``1 − (1 − (2/β)(1 − e^{−β/2})) / (1 − e^{−β})``, instead.
 """
 
+from types import SimpleNamespace
+
 import numpy as np
 
 GAUSS_BETA = 1.953
@@ -142,30 +144,46 @@ def irradiance_estimate(photon_map, position, normal, k=50, max_radius=np.inf, f
 def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k, surface=None, unbiased=False):
     dist2, index = photon_map.nearest(position, k, max_radius, exact=False)
     found = index >= 0
-    safe = np.where(found, index, 0)
     full = found[:, -1]
     far = np.where(found, dist2, -np.inf).max(axis=1)
     r2 = np.where(full | ~np.isfinite(max_radius), far, max_radius**2)
     r2 = np.where(r2 > 0, r2, np.inf)
+    # Only the photons found enter the sum: the (point, photon) pairs, one row each (the
+    # caustics map's discs hold about half of their k photons in the Box). Row by row, in
+    # order, so that each point's photons are summed in the order they were found.
+    point, slot = np.nonzero(found)
+    photons = _read(photon_map, index[point, slot])
+    n = normal[point]
     # Photons from behind the surface lit its other side.
-    facing = np.einsum("mkj,mj->mk", photon_map.direction[safe], normal) < 0
-    use = found & facing
-    if getattr(photon_map, "normal", None) is not None:
+    use = np.einsum("ij,ij->i", photons.direction, n) < 0
+    if photons.normal is not None:
         # A scene's photons know the surface they landed on: only those on the point's own
         # surface count, with its normal and on its tangent plane.
-        use &= np.einsum("mkj,mj->mk", photon_map.normal[safe], normal) > 0.9
-        use &= on_surface(photon_map.position[safe] - position[:, None, :], normal)
-    if surface is not None and getattr(photon_map, "surface", None) is not None:
-        use &= photon_map.surface[safe] == surface[:, None]
+        use &= np.einsum("ij,ij->i", photons.normal, n) > 0.9
+        use &= on_surface((photons.position - position[point])[:, None, :], n)[:, 0]
+    if surface is not None and photons.surface is not None:
+        use &= photons.surface == surface[point]
     if unbiased and k > 1:
         # The photon the disc was drawn to reach: the last of a full search (nearest first).
-        use[full, -1] = False
-    w = filter_weights(np.where(found, dist2, 0.0), r2, filter, cone_k) * use
-    flux = np.einsum("mk,mkj->mj", w, photon_map.power[safe])
+        use &= ~(full[point] & (slot == k - 1))
+    w = filter_weights(dist2[point, slot][:, None], r2[point], filter, cone_k)[:, 0] * use
+    weighted = w[:, None] * photons.power
+    flux = np.column_stack([np.bincount(point, weights=weighted[:, c], minlength=len(position)) for c in range(3)])
     with np.errstate(invalid="ignore", divide="ignore"):
         e = flux / (np.pi * r2[:, None])
     e = np.where(np.isfinite(e), e, 0.0)
     return e, np.sqrt(np.where(np.isfinite(r2), r2, 0.0))
+
+
+def _read(photon_map, photon):
+    """The photons ``photon`` (int array (p,)) of a map: one gather of a :class:`PhotonMap`'s
+    packed records (:meth:`~photonlab.photonmap.PhotonMap.take`), or each array of any other
+    map indexed."""
+    if hasattr(photon_map, "take"):
+        return photon_map.take(photon)
+    fields = ("position", "direction", "power", "normal", "surface")
+    return SimpleNamespace(**{f: None if getattr(photon_map, f, None) is None else getattr(photon_map, f)[photon]
+                              for f in fields})
 
 
 def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np.inf, filter="none", cone_k=1.0):
