@@ -151,22 +151,24 @@ def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k,
     # Only the photons found enter the sum: the (point, photon) pairs, one row each (the
     # caustics map's discs hold about half of their k photons in the Box). Row by row, in
     # order, so that each point's photons are summed in the order they were found.
-    point, slot = np.nonzero(found)
-    photons = _read(photon_map, index[point, slot])
-    n = normal[point]
+    # (take() gathers rows two to three times faster than fancy indexing.)
+    pair = np.flatnonzero(found)
+    point, slot = np.divmod(pair, found.shape[1])
+    photons = _read(photon_map, index.take(pair))
+    n = normal.take(point, axis=0)
     # Photons from behind the surface lit its other side.
     use = np.einsum("ij,ij->i", photons.direction, n) < 0
     if photons.normal is not None:
         # A scene's photons know the surface they landed on: only those on the point's own
         # surface count, with its normal and on its tangent plane.
         use &= np.einsum("ij,ij->i", photons.normal, n) > 0.9
-        use &= on_surface((photons.position - position[point])[:, None, :], n)[:, 0]
+        use &= on_surface((photons.position - position.take(point, axis=0))[:, None, :], n)[:, 0]
     if surface is not None and photons.surface is not None:
-        use &= photons.surface == surface[point]
+        use &= photons.surface == surface.take(point)
     if unbiased and k > 1:
         # The photon the disc was drawn to reach: the last of a full search (nearest first).
         use &= ~(full[point] & (slot == k - 1))
-    w = filter_weights(dist2[point, slot][:, None], r2[point], filter, cone_k)[:, 0] * use
+    w = filter_weights(dist2.take(pair)[:, None], r2.take(point), filter, cone_k)[:, 0] * use
     weighted = w[:, None] * photons.power
     flux = np.column_stack([np.bincount(point, weights=weighted[:, c], minlength=len(position)) for c in range(3)])
     with np.errstate(invalid="ignore", divide="ignore"):

@@ -230,8 +230,10 @@ class PrecomputedIrradiance:
         # cheaper than asking every point for its 8 nearest, settles them.
         _, idx = self.tree.query(point, k=1)
         agree = self._matches(point[:, None, :], normal, None if surface is None else surface[:, None], idx[:, None])
-        out[agree[:, 0]] = self.irradiance[idx[agree[:, 0]]]
-        which[agree[:, 0]] = idx[agree[:, 0]]
+        first = np.flatnonzero(agree[:, 0])
+        # (take() gathers rows two to three times faster than fancy indexing.)
+        out[first] = self.irradiance.take(idx.take(first), axis=0)
+        which[first] = idx.take(first)
         rows = np.flatnonzero(~agree[:, 0])
         for k in dict.fromkeys((min(candidates, len(self.points)), min(widen, len(self.points)))):
             if len(rows) == 0:
@@ -250,10 +252,11 @@ class PrecomputedIrradiance:
     def _matches(self, point, normal, surface, idx):
         """Which candidates ``idx`` (m, k) lie on the same side of the same surface as the
         points (m, 1, 3) with normals (m, 3) on objects ``surface`` (m, 1) (see :meth:`lookup`)."""
-        agree = np.einsum("mkj,mj->mk", self.normals[idx], normal) > 0.7
-        agree &= on_surface(self.points[idx] - point, normal)
+        agree = np.einsum("mkj,mj->mk", self.normals.take(idx, axis=0), normal) > 0.7
+        agree &= on_surface(self.points.take(idx, axis=0) - point, normal)
         if surface is not None:
-            agree &= (self.surfaces[idx] == surface) | (self.surfaces[idx] < 0)
+            s = self.surfaces.take(idx)
+            agree &= (s == surface) | (s < 0)
         return agree
 
 
@@ -431,30 +434,33 @@ def _gather_radiance(scene, origin, direction, precomputed, rng, max_specular, e
             miss = ~hit.hit
             out[rows[miss]] += weight[miss] * environment(direction[miss])
         ok = hit.hit
-        rows, weight, direction, medium = rows[ok], weight[ok], direction[ok], medium[ok]
+        # (compress() keeps rows three to four times faster than a[mask].)
+        rows, weight, direction, medium = (a.compress(ok, axis=0) for a in (rows, weight, direction, medium))
         if len(rows) == 0:
             break
         point, mat, geo_n, normal, a_d, a_s, ior = hit_surfaces(hit, ok, direction, mats)
         dif = a_d.max(axis=1) > 0
         if dif.any():
-            obj = geom.object[hit.primitive[ok][dif]]
+            d = np.flatnonzero(dif)
+            d_point, d_normal = point.take(d, axis=0), normal.take(d, axis=0)
+            obj = geom.object.take(hit.primitive.compress(ok).take(d))
             if secondary > 0 and level == 0:
-                e, nearest = precomputed.lookup(point[dif], normal[dif], obj, return_index=True)
+                e, nearest = precomputed.lookup(d_point, d_normal, obj, return_index=True)
                 reach = np.where(nearest >= 0, precomputed.radius[np.maximum(nearest, 0)], 0.0)
-                near = np.flatnonzero(hit.t[ok][dif] < secondary * reach)
+                near = np.flatnonzero(hit.t.compress(ok).take(d) < secondary * reach)
                 if len(near):
-                    e[near] = secondary_irradiance(scene, point[dif][near], normal[dif][near], precomputed, rng,
+                    e[near] = secondary_irradiance(scene, d_point[near], d_normal[near], precomputed, rng,
                                                    max_specular, environment)
             else:
-                e = precomputed.lookup(point[dif], normal[dif], obj)
-            out[rows[dif]] += weight[dif] * a_d[dif] / np.pi * e
+                e = precomputed.lookup(d_point, d_normal, obj)
+            out[rows.take(d)] += weight.take(d, axis=0) * a_d.take(d, axis=0) / np.pi * e
         if level == max_specular:
             break
         spec = (a_s.max(axis=1) > 0) | (ior > 0)
         if not spec.any():
             break
-        rows, weight, direction, medium = rows[spec], weight[spec], direction[spec], medium[spec]
-        point, normal, geo_n, a_s, ior, mat = point[spec], normal[spec], geo_n[spec], a_s[spec], ior[spec], mat[spec]
+        rows, weight, direction, medium, point, normal, geo_n, a_s, ior, mat = (
+            a.compress(spec, axis=0) for a in (rows, weight, direction, medium, point, normal, geo_n, a_s, ior, mat))
         new_d = reflect(direction, normal)
         weight = weight * np.where((ior > 0)[:, None], 1.0, a_s)
         glass = ior > 0

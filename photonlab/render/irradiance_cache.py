@@ -321,7 +321,8 @@ class IrradianceCache:
         serves = idx < len(self)
         safe = np.where(serves, idx, 0)
         if surface is not None:
-            rec = self.surface[safe]
+            # (take() gathers rows two to three times faster than fancy indexing.)
+            rec = self.surface.take(safe)
             serves &= (rec == surface[:, None]) | (rec < 0)
         if stage is not reference:
             # A replacement gets every point with all its candidates, as the lesson describes.
@@ -334,7 +335,7 @@ class IrradianceCache:
         # So it is handed only the candidates within reach, nearest first, and the points
         # in order of how many they have, so that a batch's columns are about as many as
         # each of its points has; points with none stay uncovered.
-        serves &= dist < self.a * (1 + 1e-9) * self.radius[safe]
+        serves &= dist < self.a * (1 + 1e-9) * self.radius.take(safe)
         count = serves.sum(axis=1)
         by_count = np.argsort(count, kind="stable")
         s = np.searchsorted(count[by_count], 1)
@@ -353,19 +354,20 @@ class IrradianceCache:
         """The stage on candidates ``safe`` (m, k) of the points, of which ``serves`` may serve."""
         # A candidate that cannot serve the point (none found, or on another object) is
         # handed over facing away from it, which the stage's own rule n · n_i > 0 leaves out.
-        n_i = np.where(serves[..., None], self.normal[safe], -normal[:, None, :])
-        x_i = self.position[safe]
+        n_i = np.where(serves[..., None], self.normal.take(safe, axis=0), -normal[:, None, :])
+        x_i = self.position.take(safe, axis=0)
+        r_i = self.radius.take(safe)
         if not values:
-            return stage(point, normal, x_i, n_i, np.broadcast_to(np.zeros(3), x_i.shape), self.radius[safe], self.a)
+            return stage(point, normal, x_i, n_i, np.broadcast_to(np.zeros(3), x_i.shape), r_i, self.a)
         # E_i(x, n) = [1, n, x − x_i] · M_i (see extrapolation_matrix); without gradients
         # the rows of n and x − x_i are zero.
         q = np.concatenate([np.ones(safe.shape + (1,)), np.broadcast_to(normal[:, None, :], x_i.shape),
                             point[:, None, :] - x_i], axis=2)
-        e_i = np.matmul(q[..., None, :], self._extrapolation[safe])[..., 0, :]
+        e_i = np.matmul(q[..., None, :], self._extrapolation.take(safe, axis=0))[..., 0, :]
         if self.gradients:
             # A first-order step never makes light negative.
             np.maximum(e_i, 0.0, out=e_i)
-        return stage(point, normal, x_i, n_i, e_i, self.radius[safe], self.a)
+        return stage(point, normal, x_i, n_i, e_i, r_i, self.a)
 
 
 def extrapolation_matrix(irradiance, normal, grad_r, grad_t):

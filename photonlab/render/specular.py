@@ -63,7 +63,13 @@ class DiffuseHits:
         return len(self.point)
 
     def take(self, sel):
-        return DiffuseHits(*(getattr(self, f)[sel] for f in self.__dataclass_fields__))
+        """The hits ``sel`` (a mask, indices or a slice)."""
+        fields = (getattr(self, f) for f in self.__dataclass_fields__)
+        if isinstance(sel, np.ndarray) and sel.dtype == bool:
+            return DiffuseHits(*(a.compress(sel, axis=0) for a in fields))
+        if isinstance(sel, np.ndarray):
+            return DiffuseHits(*(a.take(sel, axis=0) for a in fields))
+        return DiffuseHits(*(a[sel] for a in fields))
 
     @classmethod
     def concatenate(cls, parts):
@@ -126,19 +132,19 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
             em_depth.append(depth[miss])
             em_sky.append(np.ones(len(miss), dtype=bool))
         ok = hit.hit
-        origin, direction, throughput, pixel, depth = origin[ok], direction[ok], throughput[ok], pixel[ok], depth[ok]
-        medium = medium[ok]
-        point, mat = hit.point[ok], hit.material[ok]
-        primitive = hit.primitive[ok]
-        surface = geom.object[primitive]
-        normal = facing_normal(hit.normal[ok], direction)
-        geo_n = hit.normal[ok]
-        a_d, a_s, ior = mats.diffuse[mat], mats.specular[mat], mats.ior[mat]
+        # compress() and take() keep rows three to four times faster than a[mask], a[index].
+        origin, direction, throughput, pixel, depth, medium = (
+            a.compress(ok, axis=0) for a in (origin, direction, throughput, pixel, depth, medium))
+        point, mat, primitive, geo_n = (a.compress(ok, axis=0) for a in (hit.point, hit.material, hit.primitive,
+                                                                         hit.normal))
+        surface = geom.object.take(primitive)
+        normal = facing_normal(geo_n, direction)
+        a_d, a_s, ior = mats.diffuse.take(mat, axis=0), mats.specular.take(mat, axis=0), mats.ior.take(mat)
 
         dif = a_d.max(axis=1) > 0
         if dif.any():
-            parts.append(DiffuseHits(point[dif], normal[dif], direction[dif], a_d[dif], throughput[dif],
-                                     pixel[dif], depth[dif], surface[dif], primitive[dif]))
+            parts.append(DiffuseHits(*(a.compress(dif, axis=0) for a in (point, normal, direction, a_d, throughput,
+                                                                         pixel, depth, surface, primitive))))
         if level == max_depth:
             break
 
