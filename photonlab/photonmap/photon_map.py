@@ -305,15 +305,18 @@ class PhotonMap:
     def _nearest_ckdtree_fast(self, points, k, r):
         m, n = len(points), len(self)
         k_eff = min(k, n)
-        dist2 = np.full((m, k), np.inf)
-        index = np.full((m, k), -1, dtype=np.intp)
         if m == 0 or k_eff == 0:
-            return dist2, index
+            return np.full((m, k), np.inf), np.full((m, k), -1, dtype=np.intp)
         d, idx = self.tree.query(points, k=k_eff, distance_upper_bound=r)
         d, idx = d.reshape(m, k_eff), idx.reshape(m, k_eff)
-        valid = idx < n
-        dist2[:, :k_eff] = np.where(valid, d * d, np.inf)
-        index[:, :k_eff] = np.where(valid, idx, -1)
+        # cKDTree pads with distance inf and index n; inf squared stays inf.
+        d *= d
+        np.putmask(idx, idx >= n, -1)
+        if k_eff == k:
+            return d, idx
+        dist2 = np.full((m, k), np.inf)
+        index = np.full((m, k), -1, dtype=np.intp)
+        dist2[:, :k_eff], index[:, :k_eff] = d, idx
         return dist2, index
 
     def _nearest_ckdtree(self, points, k, r):
