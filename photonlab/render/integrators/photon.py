@@ -9,7 +9,8 @@ each computed where Jensen computes it, each by a stage of the pipeline. Eye ray
 followed through mirrors and glass to diffuse surfaces; everything seen through at least one
 specular bounce is the *specular* term, everything seen directly is split into direct,
 caustics and indirect. The four terms add up to the full image. Each task (a band of rows)
-keeps its own irradiance cache. Direct light and caustics are computed at every eye sample,
+keeps its own irradiance cache; every second band starts from the records of bands rendered
+before it (:meth:`~.base.Integrator.tasks`). Direct light and caustics are computed at every eye sample,
 indirect light once per pixel and primitive (:func:`~.eye.shading_groups`).
 """
 
