@@ -230,6 +230,12 @@ class Float64Map:
     def __len__(self):
         return len(self.position)
 
+    def take(self, index):
+        from types import SimpleNamespace
+
+        return SimpleNamespace(**{f: None if getattr(self, f) is None else getattr(self, f)[index]
+                                  for f in ("position", "direction", "power", "normal", "surface")})
+
 
 def _plane_photons(rng, n=20_000):
     """Photons on z = 0 and on a wall x = 0 beside it, with powers over six decades and

@@ -30,8 +30,6 @@ Filters weight nearer photons more, sharpening caustic edges:
   its exact mean, ``1 − (1 − (2/β)(1 − e^{−β/2})) / (1 − e^{−β})``, instead.
 """
 
-from types import SimpleNamespace
-
 import numpy as np
 
 GAUSS_BETA = 1.953
@@ -154,7 +152,8 @@ def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k,
     # (take() gathers rows two to three times faster than fancy indexing.)
     pair = np.flatnonzero(found)
     point, slot = np.divmod(pair, found.shape[1])
-    photons = _read(photon_map, index.take(pair))
+    # The photons' 24-byte records, gathered once for the four fields read below.
+    photons = photon_map.take(index.take(pair))
     n = normal.take(point, axis=0)
     # Photons from behind the surface lit its other side.
     use = np.einsum("ij,ij->i", photons.direction, n) < 0
@@ -177,24 +176,14 @@ def _estimate_chunk(photon_map, position, normal, k, max_radius, filter, cone_k,
     return e, np.sqrt(np.where(np.isfinite(r2), r2, 0.0))
 
 
-def _read(photon_map, photon):
-    """The photons ``photon`` (int array (p,)) of a map: one gather of a :class:`PhotonMap`'s
-    packed records (:meth:`~photonlab.photonmap.PhotonMap.take`), or each array of any other
-    map indexed."""
-    if hasattr(photon_map, "take"):
-        return photon_map.take(photon)
-    fields = ("position", "direction", "power", "normal", "surface")
-    return SimpleNamespace(**{f: None if getattr(photon_map, f, None) is None else getattr(photon_map, f)[photon]
-                              for f in fields})
-
-
 def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np.inf, filter="none", cone_k=1.0):
     """Reflected radiance ``L_r = Σ_p f_r Φ_p / (π r²)`` at diffuse surfaces, ``f_r = ρ / π``.
 
     ``photon_map.nearest(position, k, max_radius)`` gives the k nearest photons of each
     point as ``(dist2, index)`` arrays of shape (m, k), padded with ``inf`` / ``-1``;
     ``photon_map.direction`` and ``photon_map.power`` are the photons' directions of travel
-    and RGB powers. ``r`` is the distance of the k-th photon, or ``max_radius`` when fewer
+    and RGB powers (``photon_map.take(index)`` reads them for the photons found, their records
+    gathered once). ``r`` is the distance of the k-th photon, or ``max_radius`` when fewer
     than k lie inside it. Photons that arrived from behind the surface (``direction · n >
     0``) are left out of the sum. Filters weight each photon by its distance ``d_p``:
 
