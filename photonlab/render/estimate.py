@@ -182,8 +182,7 @@ def radiance_estimate(photon_map, position, normal, diffuse, k=50, max_radius=np
     ``photon_map.nearest(position, k, max_radius)`` gives the k nearest photons of each
     point as ``(dist2, index)`` arrays of shape (m, k), padded with ``inf`` / ``-1``;
     ``photon_map.direction`` and ``photon_map.power`` are the photons' directions of travel
-    and RGB powers (``photon_map.take(index)`` reads them for the photons found, their records
-    gathered once). ``r`` is the distance of the k-th photon, or ``max_radius`` when fewer
+    and RGB powers. ``r`` is the distance of the k-th photon, or ``max_radius`` when fewer
     than k lie inside it. Photons that arrived from behind the surface (``direction · n >
     0``) are left out of the sum. Filters weight each photon by its distance ``d_p``:
 
