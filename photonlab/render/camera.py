@@ -110,8 +110,10 @@ def adaptive_camera_rays(scene, width, height, spp, edge_spp, rng, rows=None):
     if edge_spp <= spp:
         return origin, direction, pixel, weight
     geom = scene_geometry(scene)
-    hit = geom.intersect(origin, direction)
-    obj = np.where(hit.hit, geom.object[np.where(hit.hit, hit.primitive, 0)], -1).reshape(-1, spp)
+    # What each ray sees first, no more: no hit point, normal or material is needed here.
+    _, primitive = geom.closest_hit(origin, direction)
+    hit = primitive >= 0
+    obj = np.where(hit, geom.object.take(np.where(hit, primitive, 0)), -1).reshape(-1, spp)
     edge = (obj != obj[:, :1]).any(axis=1)
     if not edge.any():
         return origin, direction, pixel, weight
