@@ -344,10 +344,11 @@ class IrradianceCache:
             rows = by_count[s:s + n_rows]
             s += n_rows
             width = int(count[rows[-1]])
-            cols = np.argsort(~serves[rows], axis=1, kind="stable")[:, :width]
-            e[rows], covered[rows] = self._weigh(stage, point[rows], normal[rows],
-                                                 np.take_along_axis(safe[rows], cols, axis=1),
-                                                 np.take_along_axis(serves[rows], cols, axis=1), values)
+            row_serves = serves.take(rows, axis=0)
+            cols = np.argsort(~row_serves, axis=1, kind="stable")[:, :width]
+            e[rows], covered[rows] = self._weigh(stage, point.take(rows, axis=0), normal.take(rows, axis=0),
+                                                 np.take_along_axis(safe.take(rows, axis=0), cols, axis=1),
+                                                 np.take_along_axis(row_serves, cols, axis=1), values)
         return e, covered
 
     def _weigh(self, stage, point, normal, safe, serves, values=True):
@@ -449,7 +450,7 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
             # those records spares the others the search for all their candidates.
             from scipy.spatial import cKDTree
 
-            d1, _ = cKDTree(cache.position[recent]).query(point[rows], k=1,
+            d1, _ = cKDTree(cache.position[recent]).query(point.take(rows, axis=0), k=1,
                                                            distance_upper_bound=cache.a * cache.r_max)
             near = rows[np.isfinite(d1)]
         version = np.append(cache.changed, -1)  # padding (idx = len) never changes
@@ -458,13 +459,13 @@ def cached_irradiance(cache, point, normal, gather, rng, per_round=0.05, min_rou
         # hundred. A point's result depends only on its own candidates.
         for a in range(0, len(near), _INTERPOLATE_ROWS):
             chunk = near[a:a + _INTERPOLATE_ROWS]
-            dist, idx = cache.candidates(point[chunk])
-            changed = version[idx]
+            dist, idx = cache.candidates(point.take(chunk, axis=0))
+            changed = version.take(idx)
             stale = np.flatnonzero((stamp[chunk] < 0) | (changed > stamp[chunk, None]).any(axis=1))
             if len(stale):
                 redo = chunk[stale]
-                value, covered[redo] = cache.interpolate(point[redo], normal[redo],
-                                                         surface=None if surface is None else surface[redo],
+                value, covered[redo] = cache.interpolate(point.take(redo, axis=0), normal.take(redo, axis=0),
+                                                         surface=None if surface is None else surface.take(redo),
                                                          interpolate_irradiance=interpolate_irradiance,
                                                          candidates=(dist[stale], idx[stale]), values=values)
                 if values:
