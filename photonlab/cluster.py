@@ -80,26 +80,18 @@ def map_on_cluster(client, fn, shared, items, done=None, after=None):
     ``shared`` (the scene, the integrator with its photon maps) is sent once to every
     worker (``scatter(broadcast=True)``), not once per task; results come back in the order
     of ``items``, and ``done(result)`` is called as each arrives. With ``after`` (for each
-    item, a tuple of other items' places in the list), item i's call is ``fn(shared, item,
-    *results of after[i])``, run by the cluster once those are done.
+    item, a tuple of the places of earlier items), item i's call is ``fn(shared, item,
+    *results of after[i])``, run by the cluster once those are done: a graph of futures.
     """
     distributed = _distributed()
     after = [()] * len(items) if after is None else [tuple(a) for a in after]
-    if len(after) != len(items) or any(not 0 <= j < len(items) or j == i for i, a in enumerate(after) for j in a):
-        raise ValueError("after must give, for every item, the places of other items in the list")
-    # Each item submitted after those it comes after: a graph of futures the cluster schedules.
-    order, placed = [], set()
-    while len(order) < len(items):
-        ready = [i for i in range(len(items)) if i not in placed and placed.issuperset(after[i])]
-        if not ready:
-            raise ValueError("the items wait for each other in a circle; none can start")
-        order += ready
-        placed.update(ready)
+    if len(after) != len(items) or any(not 0 <= j < i for i, a in enumerate(after) for j in a):
+        raise ValueError("after must give, for every item, the places of items before it in the list")
     # In a list, so that a tuple or dict is sent as one object, not scattered item by item.
     [ref] = client.scatter([shared], broadcast=True, hash=False)
-    futures = [None] * len(items)
-    for i in order:
-        futures[i] = client.submit(fn, ref, items[i], *(futures[j] for j in after[i]), pure=False)
+    futures = []
+    for item, earlier in zip(items, after):
+        futures.append(client.submit(fn, ref, item, *(futures[j] for j in earlier), pure=False))
     index = {f.key: i for i, f in enumerate(futures)}
     out = [None] * len(futures)
     try:

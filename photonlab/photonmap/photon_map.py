@@ -109,7 +109,8 @@ class PackedColumn(np.lib.mixins.NDArrayOperatorsMixin):
 
 
 class PhotonRows:
-    """Some photons of a map, gathered once (:meth:`PhotonMap.take`); each field decoded when read."""
+    """Some photons of a map, gathered once (:meth:`PhotonMap.take`); each field decoded when
+    first read, and kept."""
 
     def __init__(self, records, has_normal, has_surface):
         self.records, self._has = records, {"normal": has_normal, "surface": has_surface}
@@ -120,9 +121,10 @@ class PhotonRows:
     def __getattr__(self, name):
         if name not in DECODERS or name == "bounces":
             raise AttributeError(name)
-        if not self._has.get(name, True):
-            return None
-        return DECODERS[name](self.records[name])
+        value = DECODERS[name](self.records[name]) if self._has.get(name, True) else None
+        # Kept as an attribute: the next read finds it without calling __getattr__ again.
+        setattr(self, name, value)
+        return value
 
 
 class PhotonMap:

@@ -52,25 +52,50 @@ class _Ready:
     Parameters
     ----------
     tasks : list of Task
+        Plain items (map_forked's) come after nothing.
+
+    Attributes
+    ----------
+    order : list of int
+        Every task, each after those it comes after: the tasks that need nothing in the order
+        of the list, then those that need only them, and so on.
+
+    Raises
+    ------
+    ValueError
+        If a task comes after itself or a task not in the list, or the tasks wait for each
+        other in a circle.
     """
 
     def __init__(self, tasks):
-        for i, task in enumerate(tasks):
-            bad = [j for j in getattr(task, "after", ()) if not 0 <= j < len(tasks) or j == i]
+        self.after = [tuple(getattr(task, "after", ())) for task in tasks]
+        for i, after in enumerate(self.after):
+            bad = [j for j in after if not 0 <= j < len(tasks) or j == i]
             if bad:
                 raise ValueError(f"task {i} comes after tasks {bad}, which are not other tasks of the list "
                                  f"(0 to {len(tasks) - 1})")
-        self.tasks, self.results = tasks, {}
-        self.waiting = list(range(len(tasks)))
+        self.order, placed = [], set()
+        while len(self.order) < len(tasks):
+            ready = [i for i in range(len(tasks)) if i not in placed and placed.issuperset(self.after[i])]
+            if not ready:
+                raise ValueError("the tasks wait for each other in a circle; no task can start")
+            self.order += ready
+            placed.update(ready)
+        self.results = {}
+        self.waiting = list(self.order)
 
     def finished(self, i, result):
         self.results[i] = result
 
+    def inherited(self, i):
+        """The handoffs of the tasks task ``i`` comes after, in the order of its ``after``."""
+        return tuple(self.results[j].handoff for j in self.after[i])
+
     def take(self):
         """Pop the tasks that may start now, each as ``(index, inherited handoffs)``."""
-        ready = [i for i in self.waiting if all(j in self.results for j in getattr(self.tasks[i], "after", ()))]
+        ready = [i for i in self.waiting if all(j in self.results for j in self.after[i])]
         self.waiting = [i for i in self.waiting if i not in ready]
-        return [(i, tuple(self.results[j].handoff for j in getattr(self.tasks[i], "after", ()))) for i in ready]
+        return [(i, self.inherited(i)) for i in ready]
 
 
 class _Calls:
@@ -119,23 +144,21 @@ def run_tasks(integrator, tasks, workers, done=None, client=None):
     client : distributed.Client, optional
         Render the tasks on this Dask cluster instead.
     """
+    schedule = _Ready(tasks)
     if client is not None:
         from ..cluster import map_on_cluster
 
-        return map_on_cluster(client, _render_one, integrator, tasks, done,
-                              after=[getattr(t, "after", ()) for t in tasks])
-    schedule = _Ready(tasks)
+        # Submitted in the schedule's order, each task after the earlier ones it needs.
+        place = {i: k for k, i in enumerate(schedule.order)}
+        return map_on_cluster(client, _render_one, integrator, [tasks[i] for i in schedule.order], done,
+                              after=[tuple(place[j] for j in schedule.after[i]) for i in schedule.order])
     if workers <= 1 or len(tasks) <= 1 or not hasattr(os, "fork"):
         out = []
-        while schedule.waiting:
-            ready = schedule.take()
-            if not ready:
-                raise ValueError("the tasks wait for each other in a circle; no task can start")
-            for i, inherited in ready:
-                out.append(integrator.render_task(_with(tasks[i], inherited)))
-                schedule.finished(i, out[-1])
-                if done:
-                    done(out[-1])
+        for i in schedule.order:
+            out.append(integrator.render_task(_with(tasks[i], schedule.inherited(i))))
+            schedule.finished(i, out[-1])
+            if done:
+                done(out[-1])
         return out
     import multiprocessing as mp
 
@@ -158,8 +181,6 @@ def run_tasks(integrator, tasks, workers, done=None, client=None):
             if queued == len(tasks):
                 for _ in procs:
                     todo.put(None)
-            elif queued == len(out):
-                raise ValueError("the tasks wait for each other in a circle; no task can start")
 
         queue_ready()
         while len(out) < len(tasks):

@@ -16,7 +16,7 @@ import numpy as np
 from ..geometry import scene_geometry
 from ..stages.sampling import phong_lobe, to_world
 from ..stages.scattering import fresnel, reflect, refract
-from .surfaces import AIR, emitted_radiance, environment_radiance, facing_normal, glass_crossing, has_environment
+from .surfaces import AIR, emitted_radiance, environment_radiance, glass_crossing, has_environment, hit_surfaces
 
 
 @dataclass
@@ -135,11 +135,9 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
         # compress() and take() keep rows three to four times faster than a[mask], a[index].
         origin, direction, throughput, pixel, depth, medium = (
             a.compress(ok, axis=0) for a in (origin, direction, throughput, pixel, depth, medium))
-        point, mat, primitive, geo_n = (a.compress(ok, axis=0) for a in (hit.point, hit.material, hit.primitive,
-                                                                         hit.normal))
+        point, mat, geo_n, normal, a_d, a_s, ior = hit_surfaces(hit, ok, direction, mats)
+        primitive = hit.primitive.compress(ok)
         surface = geom.object.take(primitive)
-        normal = facing_normal(geo_n, direction)
-        a_d, a_s, ior = mats.diffuse.take(mat, axis=0), mats.specular.take(mat, axis=0), mats.ior.take(mat)
 
         dif = a_d.max(axis=1) > 0
         if dif.any():
