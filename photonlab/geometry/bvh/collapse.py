@@ -127,8 +127,12 @@ def float32_boxes(wide_box, root_lo, root_hi, scale):
     -------
     centre : ndarray, shape (3,)
         Centre of the root box, the origin of the float32 coordinates.
-    box32 : ndarray, shape (2, 3, W, M), float32
-        ``wide_box`` relative to ``centre``, padded by ``_BOX_PAD_REL * scale``.
+    box32 : ndarray, shape (M, 2, 3, W), float32
+        ``wide_box`` relative to ``centre``, padded by ``_BOX_PAD_REL * scale``, node by
+        node: a node's 2 · 3 · W numbers lie side by side, so the walk gathers a node as
+        one run of memory (``np.take(box32, nodes, axis=0)``). Gathering them from the
+        (2, 3, W, M) layout reads 2 · 3 · W scattered values per node instead, and made
+        the walk's slab steps three times slower.
     root_lo32, root_hi32 : ndarray, shape (3,), float64
         The root box relative to ``centre``, padded the same way.
     """
@@ -137,5 +141,5 @@ def float32_boxes(wide_box, root_lo, root_hi, scale):
     box = wide_box - centre[None, :, None, None]
     box[0] -= pad
     box[1] += pad
-    return (centre, np.ascontiguousarray(box, dtype=np.float32),
+    return (centre, np.ascontiguousarray(box.transpose(3, 0, 1, 2), dtype=np.float32),
             root_lo - centre - pad, root_hi - centre + pad)

@@ -127,7 +127,7 @@ def walk(bvh, o, d, tm, any_hit=False):
     rid = np.flatnonzero(enters)
     work = [(rid, np.full(len(rid), bvh._root, dtype=np.int64), np.zeros(len(rid), np.float32))]
     child, box = bvh._wide_child, bvh._box32
-    W = box.shape[2]
+    W = box.shape[3]
     L = bvh.leaf_size
     cap = _WORK_PAIRS
     while work:
@@ -167,7 +167,9 @@ def walk(bvh, o, d, tm, any_hit=False):
         # 2. interior nodes: slab-test the W slots, hits become the next work item.
         #    (Pairs whose box starts beyond a newer best hit are not weeded out first:
         #    their slab test, which compares with the best hit, drops their children.)
-        bx = np.take(box, pn, axis=3)  # (2, 3, W, P)
+        # Nodes are gathered whole (box is node by node, see collapse.float32_boxes);
+        # the transposed view then hands _slab rows of P pairs without a copy.
+        bx = np.take(box, pn, axis=0).transpose(1, 2, 3, 0)  # (2, 3, W, P)
         # (W, P): entry of every slot, and whether it is hit before the best hit
         tn, h = _slab(np.take(o_rows, pr, axis=1), np.take(inv_rows, pr, axis=1), bx[0], bx[1], s_best[pr])
         f = np.flatnonzero(h)  # much faster than np.nonzero of the 2-d mask
