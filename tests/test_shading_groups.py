@@ -1,24 +1,31 @@
-"""Indirect light once per pixel and primitive (integrators/eye.py: shading_groups).
+"""Indirect light once per pixel and surface (integrators/eye.py: shading_groups).
 
-The groups must hold only samples of one pixel on one primitive seen directly, every sample
-must get its own group's value, and the representative must be uniform over the group, so
-that the shared value has the per-sample estimator's expectation. The images themselves are
+The groups must hold only samples of one pixel on one surface, facing one way (their normals
+through one face of a cube), after as many specular bounces; every sample must get its own
+group's value, and the representative must be uniform over the group, so that the shared
+value has the per-sample estimator's expectation. The images themselves are
 checked against path tracing at 64 spp, where every pixel shares (test_against_path_tracing).
 """
 
 import numpy as np
 import pytest
 
-from photonlab.render.integrators.eye import shading_groups
+from photonlab.render.integrators.eye import normal_face, shading_groups
 from photonlab.render.specular import DiffuseHits
 from photonlab.stats import chi_square, sidak
 
 
-def hits_of(pixel, primitive, depth):
+def hits_of(pixel, surface, depth, normal=None):
     m = len(pixel)
     z = np.zeros((m, 3))
-    return DiffuseHits(z, z, z, z, z, np.asarray(pixel, np.int64), np.asarray(depth, np.int64),
-                       np.zeros(m, np.int64), np.asarray(primitive, np.int64))
+    normal = np.tile([0.0, 0.0, 1.0], (m, 1)) if normal is None else normal
+    return DiffuseHits(z, normal, z, z, z, np.asarray(pixel, np.int64), np.asarray(depth, np.int64),
+                       np.asarray(surface, np.int64))
+
+
+def random_normals(rng, m):
+    n = rng.normal(size=(m, 3))
+    return n / np.linalg.norm(n, axis=1, keepdims=True)
 
 
 def check_groups(hits, rep, group):
@@ -27,38 +34,62 @@ def check_groups(hits, rep, group):
     assert np.array_equal(group[rep], np.arange(len(rep))), "a representative is not in its own group"
     r = rep[group]
     assert np.array_equal(hits.pixel[r], hits.pixel), "a group spans pixels"
-    assert np.array_equal(hits.primitive[r], hits.primitive), "a group spans primitives"
+    assert np.array_equal(hits.surface[r], hits.surface), "a group spans surfaces"
+    face = normal_face(hits.normal)
+    assert np.array_equal(face[r], face), "a group spans normals through different faces of the cube"
     assert np.array_equal(hits.specular_depth[r], hits.specular_depth), "a group spans specular depths"
-    alone = hits.primitive < 0
-    assert np.array_equal(r[alone], np.flatnonzero(alone)), "a sample on an unknown primitive was shared"
+    alone = hits.surface < 0
+    assert np.array_equal(r[alone], np.flatnonzero(alone)), "a sample on an unknown surface was shared"
     shared = ~alone
-    triples = np.column_stack([hits.pixel, hits.specular_depth, hits.primitive])[shared]
-    assert len(rep) == len(np.unique(triples, axis=0)) + alone.sum(), \
-        "samples of one pixel, depth and primitive were split"
+    keys = np.column_stack([hits.pixel, hits.specular_depth, hits.surface, face])[shared]
+    assert len(rep) == len(np.unique(keys, axis=0)) + alone.sum(), \
+        "samples of one pixel, depth, surface and facing were split"
 
 
-@pytest.mark.parametrize("m, pixels, primitives, p_specular, big", [
+@pytest.mark.parametrize("m, pixels, surfaces, p_specular, big", [
     (0, 1, 1, 0.0, False), (1, 1, 1, 0.0, False), (7, 1, 1, 0.0, False), (1000, 30, 3, 0.0, False),
     (1000, 30, 3, 0.3, False), (1000, 1000, 1, 1.0, False), (5000, 200, 50, 0.1, True),
     (3000, 20, 4, 0.5, "overflow"),
 ])
-def test_groups_hold_one_pixel_and_primitive_seen_directly(m, pixels, primitives, p_specular, big):
+def test_groups_hold_one_pixel_surface_and_facing(m, pixels, surfaces, p_specular, big):
     rng = np.random.default_rng(m + pixels)
     pixel = rng.integers(0, pixels, m) + (4096 * 4096 - pixels if big else 0)
-    primitive = rng.integers(-1 if big else 0, primitives, m) + (10**7 if big else 0)
-    primitive[primitive == 10**7 - 1] = -1
+    surface = rng.integers(-1 if big else 0, surfaces, m) + (10**7 if big else 0)
+    surface[surface == 10**7 - 1] = -1
     depth = np.where(rng.random(m) < p_specular, rng.integers(1, 9, m), 0)
-    if big == "overflow":  # pixel x depth x primitive beyond 64 bits: the triples are ranked
+    if big == "overflow":  # pixel x depth x surface beyond 64 bits: the keys are ranked
         pixel = pixel + 2**40
-        primitive = np.where(primitive >= 0, primitive + 2**30, -1)
+        surface = np.where(surface >= 0, surface + 2**30, -1)
         depth[depth > 0] += 10**4
-    hits = hits_of(pixel, primitive, depth)
+    hits = hits_of(pixel, surface, depth, random_normals(rng, m))
     rep, group = shading_groups(hits, rng)
     check_groups(hits, rep, group)
 
 
+def test_normal_face_is_the_largest_component_and_its_sign():
+    rng = np.random.default_rng(11)
+    # Every scale and orientation, and the six axes themselves (exact ties cannot occur
+    # for them), against the definition written out.
+    n = random_normals(rng, 20000) * rng.uniform(1e-6, 1e6, (20000, 1))
+    n = np.vstack([n, np.eye(3), -np.eye(3), 1e-300 * np.eye(3)])
+    axis = np.argmax(np.abs(n), axis=1)
+    expected = 2 * axis + (n[np.arange(len(n)), axis] < 0)
+    np.testing.assert_array_equal(normal_face(n), expected)
+    np.testing.assert_array_equal(normal_face(np.vstack([np.eye(3), -np.eye(3)])), [0, 2, 4, 1, 3, 5])
+
+
+def test_the_two_sides_of_a_fold_are_not_shared():
+    # One pixel, one surface: samples on facets turned up and down (a thin fold seen from
+    # both sides) make two groups, samples tilted within one face's cone make one.
+    up = np.tile([0.1, 0.95, 0.2], (6, 1))
+    down = np.tile([-0.1, -0.9, 0.3], (4, 1))
+    hits = hits_of(np.zeros(10), np.zeros(10), np.zeros(10), np.vstack([up, down]))
+    rep, group = shading_groups(hits, np.random.default_rng(0))
+    assert len(rep) == 2 and len(set(group[:6])) == 1 and len(set(group[6:])) == 1 and group[0] != group[6]
+
+
 def test_every_member_is_the_representative_equally_often():
-    # Groups of 1 to 16 samples (a pixel's 4 samples, an edge pixel's 16 over two primitives);
+    # Groups of 1 to 16 samples (a pixel's 4 samples, an edge pixel's 16 over two surfaces);
     # each member must be drawn with probability 1 / size. One chi-square test per size,
     # Šidák-corrected.
     sizes = [2, 3, 4, 5, 8, 16]
@@ -90,14 +121,14 @@ def test_shared_values_reach_every_sample_and_scale_by_its_albedo():
     # The photon integrator computes E at the representatives and shares it: values[group].
     rng = np.random.default_rng(5)
     pixel = np.repeat(np.arange(50), 4)
-    primitive = rng.integers(0, 2, 200)
-    hits = hits_of(pixel, primitive, np.zeros(200))
+    surface = rng.integers(0, 2, 200)
+    hits = hits_of(pixel, surface, np.zeros(200))
     rep, group = shading_groups(hits, rng)
     value = rng.random((len(rep), 3))
     shared = value[group]
     for i in range(200):
         j = rep[group[i]]
-        assert hits.pixel[j] == hits.pixel[i] and hits.primitive[j] == hits.primitive[i]
+        assert hits.pixel[j] == hits.pixel[i] and hits.surface[j] == hits.surface[i]
         assert np.array_equal(shared[i], value[group[i]])
 
 
@@ -130,7 +161,7 @@ def test_indirect_light_once_per_pixel_caustics_at_every_sample(monkeypatch):
     shared, result = _indirect_points(monkeypatch, False)
     every, _ = _indirect_points(monkeypatch, True)
     # 256 pixels at 4 samples (16 on edges): without sharing every sample is shaded; with
-    # it, a pixel's samples on one primitive (after as many specular bounces) share one
+    # it, a pixel's samples on one surface, facing one way (after as many specular bounces) share one
     # indirect value, while the caustics are still estimated at every sample.
     assert every["indirect"] > 1024 and shared["indirect"] < every["indirect"] / 2, (shared, every)
     assert shared["caustics"] == every["caustics"] == every["indirect"]

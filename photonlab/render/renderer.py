@@ -64,8 +64,9 @@ class RenderSettings:
     # read bounce once more (render/gather.py: secondary_irradiance); 0 is off.
     secondary_gather: float = 0.0
     gather_rays: int = 256
-    # Indirect light computed once per pixel and primitive, at a sample chosen at random,
-    # and shared by the pixel's samples on it (integrators/eye.py: shading_groups).
+    # Indirect light computed once per pixel and surface (normals through one face of a
+    # cube), at a sample chosen at random, and shared by the pixel's samples on it
+    # (integrators/eye.py: shading_groups).
     shade_once_per_pixel: bool = True
     irradiance_cache: bool = True
     cache_gradients: bool = True

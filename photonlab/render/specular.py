@@ -38,9 +38,8 @@ class DiffuseHits:
         Specular bounces between the eye and the hit (0: seen directly).
     surface : ndarray of shape (m,) int
         The object hit (``Scene.objects`` index): photons and irradiance of other objects
-        never light it.
-    primitive : ndarray of shape (m,) int
-        The triangle or sphere hit (the scene geometry's primitive index; -1 if unknown).
+        never light it, and the indirect term is shared only on one object
+        (:func:`~.integrators.eye.shading_groups`).
     """
 
     point: np.ndarray
@@ -51,13 +50,10 @@ class DiffuseHits:
     pixel: np.ndarray
     specular_depth: np.ndarray
     surface: np.ndarray = None
-    primitive: np.ndarray = None
 
     def __post_init__(self):
         if self.surface is None:
             self.surface = np.full(len(self.point), -1, dtype=np.int64)
-        if self.primitive is None:
-            self.primitive = np.full(len(self.point), -1, dtype=np.int64)
 
     def __len__(self):
         return len(self.point)
@@ -75,7 +71,7 @@ class DiffuseHits:
     def concatenate(cls, parts):
         if not parts:
             z = np.zeros((0, 3))
-            return cls(z, z, z, z, z, np.zeros(0, int), np.zeros(0, int), np.zeros(0, np.int64), np.zeros(0, np.int64))
+            return cls(z, z, z, z, z, np.zeros(0, int), np.zeros(0, int), np.zeros(0, np.int64))
         return cls(*(np.concatenate([getattr(p, f) for p in parts]) for f in cls.__dataclass_fields__))
 
 
@@ -136,13 +132,12 @@ def trace_to_diffuse(scene, origin, direction, throughput, pixel, rng, max_depth
         origin, direction, throughput, pixel, depth, medium = (
             a.compress(ok, axis=0) for a in (origin, direction, throughput, pixel, depth, medium))
         point, mat, geo_n, normal, a_d, a_s, ior = hit_surfaces(hit, ok, direction, mats)
-        primitive = hit.primitive.compress(ok)
-        surface = geom.object.take(primitive)
+        surface = geom.object.take(hit.primitive.compress(ok))
 
         dif = a_d.max(axis=1) > 0
         if dif.any():
             parts.append(DiffuseHits(*(a.compress(dif, axis=0) for a in (point, normal, direction, a_d, throughput,
-                                                                         pixel, depth, surface, primitive))))
+                                                                         pixel, depth, surface))))
         if level == max_depth:
             break
 

@@ -75,29 +75,59 @@ def supersample_light_edges(scene, s, rng, pixel, emission, samples=256):
             np.concatenate([em_depth[keep], d2]), np.concatenate([em_sky[keep], s2]))
 
 
+def normal_face(normal):
+    """The face of the cube that each normal points through: six directions, 90° wide.
+
+    Parameters
+    ----------
+    normal : ndarray of shape (m, 3)
+        Unit (or any non-zero) normals.
+
+    Returns
+    -------
+    face : ndarray of shape (m,) int
+        ``2 k`` where the normal's largest component is ``+n_k``, ``2 k + 1`` where it is
+        ``-n_k`` (k = 0, 1, 2 for x, y, z).
+    """
+    axis = np.abs(normal).argmax(axis=1)
+    negative = np.take_along_axis(normal, axis[:, None], axis=1)[:, 0] < 0
+    return 2 * axis + negative
+
+
 def shading_groups(hits, rng):
-    """Group a pixel's samples by the primitive they land on and the specular bounces before it.
+    """Group a pixel's samples by the surface they land on, the way it faces, and the
+    specular bounces before it.
 
     The indirect irradiance, interpolated by the irradiance cache, changes over lengths of
     the records' spacing, far more than a pixel's footprint; the pixel's samples are there
     to resolve edges and shadows. So, as multisample antialiasing shades once per pixel and
-    triangle, the indirect term is computed once per group, at a member chosen uniformly at
+    surface, the indirect term is computed once per group, at a member chosen uniformly at
     random, and shared by the group:
 
         L_i = ρ_i / π · E(x_r),   r uniform in the group g of sample i,
 
     whose expectation over r is ρ / π times the group's mean E(x_j), the same as computing
-    E at every sample (ρ is one primitive's, so the same for the group). Samples seen through
-    mirrors or glass are grouped by their number of specular bounces as well: a pixel seen
-    through the glass ball reaches the floor along its reflected and its refracted branches,
-    and those do not share. (A caustic estimate, which changes with the k photons nearest to
-    each sample, is not shared: its pixels would be noisier.)
+    E at every sample (ρ is one surface's, so the same for the group: an object has one
+    material).
+
+    A group is one object, not one triangle: the shading rate is then set by the pixels,
+    not by the mesh. A pixel of the fractal Box's crumpled walls shows dozens of triangles
+    at 64 × 64, and shading each of them made 16 times as many irradiance cache records
+    (93 614 against 5 789) and took 8 times as long. But samples whose normals point different ways
+    see different halves of the room, so a group holds only normals through one face of
+    the cube (:func:`normal_face`): the two sides of a thin fold, or a facet turned to the
+    ceiling among facets turned to the camera, are not shared (they were: a few pixels along
+    the fractal ceiling's front edge took the dark inside of a fold for all their samples).
+    Samples seen through mirrors or glass are grouped by their number of specular bounces
+    as well: a pixel seen through the glass ball reaches the floor along its reflected and
+    its refracted branches, and those do not share. (A caustic estimate, which changes with
+    the k photons nearest to each sample, is not shared: its pixels would be noisier.)
 
     Parameters
     ----------
     hits : photonlab.render.specular.DiffuseHits
-        ``m`` samples, with their ``pixel``, ``primitive`` and ``specular_depth``; a sample
-        whose primitive is unknown (``-1``) stays alone.
+        ``m`` samples, with their ``pixel``, ``surface``, ``normal`` and
+        ``specular_depth``; a sample whose surface is unknown (``-1``) stays alone.
     rng : numpy.random.Generator
         Picks each group's representative.
 
@@ -109,13 +139,15 @@ def shading_groups(hits, rng):
         Each sample's group: ``values[group]`` shares the representatives' values out.
     """
     m = len(hits)
-    alone = hits.primitive < 0
+    alone = hits.surface < 0
     depths = int(hits.specular_depth.max(initial=0)) + 1
-    primitives = int(hits.primitive.max(initial=0)) + 1
-    if (int(hits.pixel.max(initial=0)) + 1) * depths * primitives < 2**62:
-        key = (hits.pixel.astype(np.int64) * depths + hits.specular_depth) * primitives + hits.primitive
-    else:  # too many combinations for one 64-bit number: rank the triples instead
-        key = np.unique(np.column_stack([hits.pixel, hits.specular_depth, hits.primitive]), axis=0,
+    surfaces = 6 * (int(hits.surface.max(initial=0)) + 1)
+    side = normal_face(hits.normal) if m else np.zeros(0, np.int64)
+    if (int(hits.pixel.max(initial=0)) + 1) * depths * surfaces < 2**62:
+        key = ((hits.pixel.astype(np.int64) * depths + hits.specular_depth) * surfaces
+               + 6 * hits.surface + side)
+    else:  # too many combinations for one 64-bit number: rank the quadruples instead
+        key = np.unique(np.column_stack([hits.pixel, hits.specular_depth, hits.surface, side]), axis=0,
                         return_inverse=True)[1].ravel()
     key[alone] = -1 - np.arange(int(alone.sum()))
     # The first of each key in a random order is a uniformly chosen member.

@@ -11,7 +11,7 @@ specular bounce is the *specular* term, everything seen directly is split into d
 caustics and indirect. The four terms add up to the full image. Each task (a band of rows)
 keeps its own irradiance cache; every second band starts from the records of bands rendered
 before it (:meth:`~.base.Integrator.tasks`). Direct light and caustics are computed at every eye sample,
-indirect light once per pixel and primitive (:func:`~.eye.shading_groups`).
+indirect light once per pixel and surface (:func:`~.eye.shading_groups`).
 """
 
 import numpy as np
@@ -133,7 +133,7 @@ class PhotonMapping(Integrator):
                                              sub.point, sub.normal, sub.diffuse, sub.surface, s.caustic_k,
                                              s.caustic_radius * scene.scale, s.caustic_filter, 1.0)
         if want & {"indirect", "specular"} and self.precomputed is not None:
-            # Indirect light once per pixel and primitive (shading_groups): the irradiance
+            # Indirect light once per pixel, surface and facing (shading_groups): the irradiance
             # cache's interpolation is smooth over a pixel. Direct light and caustics stay at
             # every sample: shadow edges need the samples, and a caustic estimate from its k
             # photons changes from sample to sample (shared, its pixels were 10 % of the
