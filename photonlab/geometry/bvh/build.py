@@ -218,9 +218,10 @@ def _build_sah(lo, hi, cen, leaf_size, n_bins):
         total = int(count.sum())
         seg = np.repeat(np.arange(M), count)  # which node of the level each triangle is in
         pos = np.repeat(start - off, count) + np.arange(total)  # its position in perm
-        tri = perm[pos]
-        node_lo[ids] = np.minimum.reduceat(lo[tri], off, axis=0)
-        node_hi[ids] = np.maximum.reduceat(hi[tri], off, axis=0)
+        # take() gathers rows two to four times faster than lo[tri] (numpy 2.4).
+        tri = perm.take(pos)
+        node_lo[ids] = np.minimum.reduceat(lo.take(tri, axis=0), off, axis=0)
+        node_hi[ids] = np.maximum.reduceat(hi.take(tri, axis=0), off, axis=0)
 
         is_leaf = count <= leaf_size
         nl = int(is_leaf.sum())
@@ -233,7 +234,7 @@ def _build_sah(lo, hi, cen, leaf_size, n_bins):
             break
 
         # --- bin the centroids along each node's widest centroid axis
-        c = cen[tri]
+        c = cen.take(tri, axis=0)
         cmin = np.minimum.reduceat(c, off, axis=0)
         cmax = np.maximum.reduceat(c, off, axis=0)
         axis = np.argmax(cmax - cmin, axis=1)
@@ -241,34 +242,39 @@ def _build_sah(lo, hi, cen, leaf_size, n_bins):
         base = cmin[rows, axis]
         ext = cmax[rows, axis] - base
         scale = np.where(ext > 0, nb / np.where(ext > 0, ext, 1.0), 0.0)
-        b = ((c[np.arange(total), axis[seg]] - base[seg]) * scale[seg]).astype(np.int64)
+        along = c.reshape(-1).take(3 * np.arange(total) + axis.take(seg))
+        b = ((along - base.take(seg)) * scale.take(seg)).astype(np.int64)
         np.clip(b, 0, nb - 1, out=b)
 
         # --- per (node, bin): triangle count and bounding box
         key = seg * nb + b
         order = np.argsort(key, kind="stable")
-        ks = key[order]
+        ks = key.take(order)
         gstart = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]])
         gkey = ks[gstart]
-        ts = tri[order]
-        bin_lo = np.full((M * nb, 3), np.inf)
-        bin_hi = np.full((M * nb, 3), -np.inf)
-        bin_lo[gkey] = np.minimum.reduceat(lo[ts], gstart, axis=0)
-        bin_hi[gkey] = np.maximum.reduceat(hi[ts], gstart, axis=0)
-        bin_n = np.bincount(key, minlength=M * nb).reshape(M, nb)
-        bin_lo = bin_lo.reshape(M, nb, 3)
-        bin_hi = bin_hi.reshape(M, nb, 3)
+        ts = tri.take(order)
+        # Bins are laid out bin-major, (nb, M, 3): the sweeps below then accumulate whole
+        # rows of M nodes at a time (along the first axis), not 3 numbers at a time.
+        where = (gkey % nb) * M + gkey // nb
+        bin_lo = np.full((nb * M, 3), np.inf)
+        bin_hi = np.full((nb * M, 3), -np.inf)
+        bin_lo[where] = np.minimum.reduceat(lo.take(ts, axis=0), gstart, axis=0)
+        bin_hi[where] = np.maximum.reduceat(hi.take(ts, axis=0), gstart, axis=0)
+        bin_n = np.bincount(b * M + seg, minlength=nb * M).reshape(nb, M)
+        bin_lo = bin_lo.reshape(nb, M, 3)
+        bin_hi = bin_hi.reshape(nb, M, 3)
 
         # --- sweep: boxes/counts of bins [0..k] and [k+1..nb-1] for every boundary k
-        l_lo = np.minimum.accumulate(bin_lo, axis=1)[:, :-1]
-        l_hi = np.maximum.accumulate(bin_hi, axis=1)[:, :-1]
-        r_lo = np.minimum.accumulate(bin_lo[:, ::-1], axis=1)[:, ::-1][:, 1:]
-        r_hi = np.maximum.accumulate(bin_hi[:, ::-1], axis=1)[:, ::-1][:, 1:]
-        l_n = np.cumsum(bin_n, axis=1)[:, :-1]
-        r_n = count[:, None] - l_n
+        l_lo = np.minimum.accumulate(bin_lo, axis=0)[:-1]
+        l_hi = np.maximum.accumulate(bin_hi, axis=0)[:-1]
+        r_lo = np.minimum.accumulate(bin_lo[::-1], axis=0)[::-1][1:]
+        r_hi = np.maximum.accumulate(bin_hi[::-1], axis=0)[::-1][1:]
+        l_n = np.cumsum(bin_n, axis=0)[:-1]
+        r_n = count[None, :] - l_n
         with np.errstate(invalid="ignore"):
             cost = _half_area(l_lo, l_hi) * l_n + _half_area(r_lo, r_hi) * r_n
         cost[(l_n == 0) | (r_n == 0)] = np.inf
+        cost = cost.T  # (M, nb - 1): node by node
         k_best = np.argmin(cost, axis=1)
         sah_ok = np.isfinite(cost[rows, k_best])
 
@@ -281,7 +287,6 @@ def _build_sah(lo, hi, cen, leaf_size, n_bins):
             # can make the SAH peel off a few triangles per level. Past _SAH_LEVELS levels
             # every split is at the median along the widest axis, which halves each node
             # and bounds the depth by _SAH_LEVELS + log2(T).
-            along = c[np.arange(total), axis[seg]]
             by_coord = np.lexsort((along, seg))
             rank = np.empty(total, dtype=np.int64)
             rank[by_coord] = np.arange(total) - off[seg[by_coord]]
@@ -289,7 +294,7 @@ def _build_sah(lo, hi, cen, leaf_size, n_bins):
 
         # --- partition: stable sort by (node, side) keeps every node's range contiguous
         order2 = np.argsort(seg * 2 + right, kind="stable")
-        perm[pos] = tri[order2]
+        perm[pos] = tri.take(order2)
         n_left = np.bincount(seg, weights=~right, minlength=M).astype(np.int64)
 
         sid = ids[split]
