@@ -159,6 +159,31 @@ def test_bad_mesh_files(make, words, tmp_path):
         assert w in str(info.value), str(info.value)
 
 
+_TRIANGLE = {"vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "faces": [[0, 1, 2]]}
+
+
+@pytest.mark.parametrize("fields", [("file", "vertices", "faces"), ("file", "vertices"), ("file", "faces"),
+                                    ("vertices",), ("faces",), ()])
+def test_a_mesh_is_a_file_or_inline_never_both_nor_half(fields, tmp_path):
+    # The schema's if/then/else (scene.schema.json: meshes) must refuse every combination
+    # but "file" alone and "vertices" with "faces", with one message naming both forms.
+    data = minimal()
+    mesh = {"material": "white"}
+    for f in fields:
+        mesh[f] = "m.npz" if f == "file" else _TRIANGLE[f]
+    data["meshes"] = [mesh]
+    with pytest.raises(SceneError) as info:
+        parse_scene(data)
+    assert "meshes[0]" in str(info.value)
+    assert "either 'file'" in str(info.value) and "not both" in str(info.value), str(info.value)
+
+
+def test_an_inline_mesh_is_accepted():
+    data = minimal()
+    data["meshes"] = [dict(_TRIANGLE, material="white")]
+    assert parse_scene(data).triangle_object.size > 0
+
+
 def _npy(array):
     buf = io.BytesIO()
     np.save(buf, array)
