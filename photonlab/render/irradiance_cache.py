@@ -40,10 +40,10 @@ are covered, so the reference stage is handed zero irradiance there (its coverag
 weights and normals alone) and the irradiance is interpolated once, from the final records.
 A point is interpolated again only when one of its candidate records is new or changed
 since its last interpolation (each record carries the cache *version* at which it last
-changed; a point's result depends on its candidates alone). Candidates that cannot serve the point (another object; with the
-reference stage also those farther than ``a R_i``, where Ward's weight is below ``1/a``
-whatever the normals) are dropped before the stage is called, so it sees the few that
-matter. And each record's extrapolation is one (7, 3) matrix, so that the per-candidate
+changed; a point's result depends on its candidates alone). Candidates that cannot serve
+the point (another object; with the reference stage also those farther than ``a R_i``,
+where Ward's weight is below ``1/a`` whatever the normals) are dropped before the stage is
+called, so it sees the few that matter. And each record's extrapolation is one (7, 3) matrix, so that the per-candidate
 work is one small matrix product.
 """
 

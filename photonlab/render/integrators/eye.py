@@ -113,11 +113,12 @@ def shading_groups(hits, rng):
     A group is one object, not one triangle: the shading rate is then set by the pixels,
     not by the mesh. A pixel of the fractal Box's crumpled walls shows dozens of triangles
     at 64 × 64, and shading each of them made 16 times as many irradiance cache records
-    (93 614 against 5 789) and took 8 times as long. But samples whose normals point different ways
-    see different halves of the room, so a group holds only normals through one face of
-    the cube (:func:`normal_face`): the two sides of a thin fold, or a facet turned to the
-    ceiling among facets turned to the camera, are not shared (they were: a few pixels along
-    the fractal ceiling's front edge took the dark inside of a fold for all their samples).
+    (93 614 against 5 789) and took 8 times as long. But samples whose normals point
+    different ways see different halves of the room, so a group holds only normals through
+    one face of the cube (:func:`normal_face`): the two sides of a thin fold, or a facet
+    turned to the ceiling among facets turned to the camera, are not shared (they were: a
+    few pixels along the fractal ceiling's front edge took the dark inside of a fold for
+    all their samples).
     Samples seen through mirrors or glass are grouped by their number of specular bounces
     as well: a pixel seen through the glass ball reaches the floor along its reflected and
     its refracted branches, and those do not share. (A caustic estimate, which changes with
@@ -142,7 +143,7 @@ def shading_groups(hits, rng):
     alone = hits.surface < 0
     depths = int(hits.specular_depth.max(initial=0)) + 1
     surfaces = 6 * (int(hits.surface.max(initial=0)) + 1)
-    side = normal_face(hits.normal) if m else np.zeros(0, np.int64)
+    side = normal_face(hits.normal)
     if (int(hits.pixel.max(initial=0)) + 1) * depths * surfaces < 2**62:
         key = ((hits.pixel.astype(np.int64) * depths + hits.specular_depth) * surfaces
                + 6 * hits.surface + side)

@@ -10,8 +10,8 @@ followed through mirrors and glass to diffuse surfaces; everything seen through 
 specular bounce is the *specular* term, everything seen directly is split into direct,
 caustics and indirect. The four terms add up to the full image. Each task (a band of rows)
 keeps its own irradiance cache; every second band starts from the records of bands rendered
-before it (:meth:`~.base.Integrator.tasks`). Direct light and caustics are computed at every eye sample,
-indirect light once per pixel and surface (:func:`~.eye.shading_groups`).
+before it (:meth:`~.base.Integrator.tasks`). Direct light and caustics are computed at every
+eye sample, indirect light once per pixel and surface (:func:`~.eye.shading_groups`).
 """
 
 import numpy as np
