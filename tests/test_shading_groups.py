@@ -10,7 +10,7 @@ checked against path tracing at 64 spp, where every pixel shares (test_against_p
 import numpy as np
 import pytest
 
-from photonlab.render.integrators.eye import normal_face, shading_groups
+from photonlab.render.integrators.eye import group_extent, normal_face, shading_groups
 from photonlab.render.specular import DiffuseHits
 from photonlab.stats import chi_square, sidak
 
@@ -157,14 +157,17 @@ def _indirect_points(monkeypatch, every_sample):
     return seen, result
 
 
-def test_indirect_light_once_per_pixel_caustics_at_every_sample(monkeypatch):
+def test_indirect_light_and_caustics_once_per_pixel(monkeypatch):
     shared, result = _indirect_points(monkeypatch, False)
     every, _ = _indirect_points(monkeypatch, True)
     # 256 pixels at 4 samples (16 on edges): without sharing every sample is shaded; with
-    # it, a pixel's samples on one surface, facing one way (after as many specular bounces) share one
-    # indirect value, while the caustics are still estimated at every sample.
+    # it, a pixel's samples on one surface, facing one way (after as many specular bounces)
+    # share one indirect value, and one caustic estimate where they lie well inside its
+    # disc (at 16 x 16 a pixel is wider than most discs: few share; test_caustic_sharing.py
+    # checks which).
     assert every["indirect"] > 1024 and shared["indirect"] < every["indirect"] / 2, (shared, every)
-    assert shared["caustics"] == every["caustics"] == every["indirect"]
+    assert every["caustics"] == every["indirect"]
+    assert shared["indirect"] <= shared["caustics"] <= every["caustics"], (shared, every)
     assert np.isfinite(result.image).all() and (result.image >= 0).all()
 
 

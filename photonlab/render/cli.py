@@ -116,8 +116,8 @@ def register(sub):
                    help="gather rays that land closer than F disc radii of the photon estimate they "
                         "would read bounce once more (corners; default 0, off; the figures use 1)")
     p.add_argument("--shade-every-sample", action="store_true",
-                   help="compute indirect light at every eye sample, not once per pixel and surface "
-                        "(slower; the same image within noise)")
+                   help="compute indirect light and caustics at every eye sample, not once per pixel and "
+                        "surface (slower; the same image within noise)")
     p.add_argument("--no-irradiance-cache", action="store_true",
                    help="final-gather at every eye sample instead of interpolating records")
     p.add_argument("--cache-a", type=_float_in(0.01, 10, "the irradiance cache's error bound a",

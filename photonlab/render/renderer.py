@@ -66,7 +66,8 @@ class RenderSettings:
     gather_rays: int = 256
     # Indirect light computed once per pixel and surface (normals through one face of a
     # cube), at a sample chosen at random, and shared by the pixel's samples on it
-    # (integrators/eye.py: shading_groups).
+    # (integrators/eye.py: shading_groups); caustics too, where those samples lie well
+    # inside the estimate's disc (integrators/photon.py: PhotonMapping._caustics).
     shade_once_per_pixel: bool = True
     irradiance_cache: bool = True
     cache_gradients: bool = True

@@ -121,8 +121,9 @@ def shading_groups(hits, rng):
     all their samples).
     Samples seen through mirrors or glass are grouped by their number of specular bounces
     as well: a pixel seen through the glass ball reaches the floor along its reflected and
-    its refracted branches, and those do not share. (A caustic estimate, which changes with
-    the k photons nearest to each sample, is not shared: its pixels would be noisier.)
+    its refracted branches, and those do not share. (The caustic estimate, which changes with
+    the k photons nearest to each sample, is shared only by a group that lies well inside
+    its disc: :func:`group_extent`, ``PhotonMapping._caustics``.)
 
     Parameters
     ----------
@@ -157,3 +158,24 @@ def shading_groups(hits, rng):
     out = np.empty(m, dtype=np.intp)
     out[shuffled] = group
     return shuffled[first], out
+
+
+def group_extent(point, representative, group):
+    """How far each group's samples lie from its representative: the largest distance.
+
+    Parameters
+    ----------
+    point : ndarray of shape (m, 3)
+        The samples' points.
+    representative, group : ndarray of shape (g,) and (m,) int
+        :func:`shading_groups` of the samples.
+
+    Returns
+    -------
+    ndarray of shape (g,)
+        ``max |x_i − x_r|`` over the members i of each group (0 for a group of one).
+    """
+    offset = point - point.take(representative, axis=0).take(group, axis=0)
+    extent2 = np.zeros(len(representative))
+    np.maximum.at(extent2, group, np.einsum("ij,ij->i", offset, offset))
+    return np.sqrt(extent2)

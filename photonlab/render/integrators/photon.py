@@ -10,8 +10,10 @@ followed through mirrors and glass to diffuse surfaces; everything seen through 
 specular bounce is the *specular* term, everything seen directly is split into direct,
 caustics and indirect. The four terms add up to the full image. Each task (a band of rows)
 keeps its own irradiance cache; every second band starts from the records of bands rendered
-before it (:meth:`~.base.Integrator.tasks`). Direct light and caustics are computed at every
-eye sample, indirect light once per pixel and surface (:func:`~.eye.shading_groups`).
+before it (:meth:`~.base.Integrator.tasks`). Direct light is computed at every eye sample,
+indirect light once per pixel and surface (:func:`~.eye.shading_groups`), caustics once per
+pixel and surface where the pixel's samples lie well inside the estimate's disc and at every
+sample elsewhere (:meth:`PhotonMapping._caustics`).
 """
 
 import numpy as np
@@ -23,7 +25,14 @@ from ..irradiance_cache import IrradianceCache, cached_irradiance
 from ...forked import default_workers
 from . import TERMS  # noqa: F401  (the terms this integrator renders)
 from .base import Accumulator, Integrator
-from .eye import see_diffuse, shading_groups
+from .eye import group_extent, see_diffuse, shading_groups
+
+#: A shading group takes its representative's caustic estimate when all its samples lie within
+#: this fraction of the estimate's disc radius of it (:meth:`PhotonMapping._caustics`). On the
+#: Box at 256 x 256 (16 samples per pixel), 0.5 cut the caustics' time 6-fold with the error
+#: against the reference unchanged (0.0449) and the term's seed-to-seed noise in its dim
+#: parts 2 % higher; at 1.0 the noise rose 3 % and the mean moved by 0.2 %.
+CAUSTIC_SHARING = 0.5
 
 
 class SurfacePhotonMaps:
@@ -52,6 +61,41 @@ class SurfacePhotonMaps:
 
     def __bool__(self):
         return bool(self.maps)
+
+    def disc_radius(self, point, surface, k, max_radius):
+        """The radius r of the radiance estimate's disc at each point: the distance to the
+        k-th nearest photon of the point's own object, or ``max_radius`` where fewer than k
+        lie within it (:func:`~photonlab.render.estimate.irradiance_estimate`'s ``r``).
+
+        Parameters
+        ----------
+        point : ndarray of shape (m, 3)
+        surface : ndarray of shape (m,) int
+        k : int
+        max_radius : float
+
+        Returns
+        -------
+        ndarray of shape (m,)
+            ``max_radius`` (``inf`` if unbounded) where the object has no photons.
+        """
+        radius = np.full(len(point), float(max_radius))
+        order = np.argsort(surface, kind="stable")
+        ids, starts = np.unique(surface[order], return_index=True)
+        bounds = np.append(starts, len(order))
+        for obj, a, b in zip(ids, bounds[:-1], bounds[1:]):
+            pm = self.maps.get(int(obj))
+            if pm is None:
+                continue
+            rows = order[a:b]
+            dist2, _ = pm.nearest(point.take(rows, axis=0), k, max_radius, exact=False)
+            found = np.isfinite(dist2)
+            # As the estimate: the k-th photon's distance, max_radius when fewer lie inside it,
+            # and the farthest found when fewer than k lie anywhere and nothing bounds the disc.
+            full = (found[:, -1] | ~np.isfinite(max_radius)) & found[:, 0]
+            far = np.sqrt(np.where(found, dist2, 0.0).max(axis=1))
+            radius[rows] = np.where(full, far, max_radius)
+        return radius
 
     def radiance(self, radiance_estimate, point, normal, diffuse, surface, k, max_radius, filter="none", cone_k=1.0):
         """``radiance_estimate`` (the stage) at every point, each from its own object's photons.
@@ -128,17 +172,16 @@ class PhotonMapping(Integrator):
             e = acc.timed("direct", irradiance_direct, scene, sub.point, sub.normal, rng, s.light_samples,
                           pipeline=stages)
             radiance["direct"] = sub.diffuse / np.pi * e
+        # A pixel's samples on one surface, facing one way (shading_groups): indirect light is
+        # computed once per group, caustics once per group that lies well inside its disc.
+        # Direct light stays at every sample: shadow edges need the samples.
+        rep, group = (shading_groups(sub, rng) if s.shade_once_per_pixel and want & {"caustics", "indirect", "specular"}
+                      else (None, None))
         if want & {"caustics", "specular"} and self.caustic_map:
-            radiance["caustics"] = acc.timed("caustics", self.caustic_map.radiance, stages.radiance_estimate,
-                                             sub.point, sub.normal, sub.diffuse, sub.surface, s.caustic_k,
-                                             s.caustic_radius * scene.scale, s.caustic_filter, 1.0)
+            radiance["caustics"] = acc.timed("caustics", self._caustics, sub, rep, group)
         if want & {"indirect", "specular"} and self.precomputed is not None:
-            # Indirect light once per pixel, surface and facing (shading_groups): the irradiance
-            # cache's interpolation is smooth over a pixel. Direct light and caustics stay at
-            # every sample: shadow edges need the samples, and a caustic estimate from its k
-            # photons changes from sample to sample (shared, its pixels were 10 % of the
-            # image's mean noisier, rms, on the Box at 128 x 128).
-            rep, group = shading_groups(sub, rng) if s.shade_once_per_pixel else (slice(None), slice(None))
+            # The irradiance cache's interpolation is smooth over a pixel: one value per group.
+            rep, group = (rep, group) if rep is not None else (slice(None), slice(None))
             e = acc.timed("indirect", self._indirect, sub.take(rep), rng, acc, task.inherited)
             radiance["indirect"] = sub.diffuse / np.pi * e[group]
 
@@ -155,6 +198,52 @@ class PhotonMapping(Integrator):
             d1 = em_depth > 0
             acc.add("specular", em_pix[d1], em_rad[d1])
         return acc.result
+
+    def _caustics(self, sub, rep, group):
+        """The caustics (stage ``radiance_estimate`` on the caustics map) at every sample, or
+        once per shading group where the group lies well inside its estimate's disc.
+
+        The estimate at x sums the photons on a disc of radius r around x. Moved by a small
+        fraction of r, the disc keeps nearly all its photons, and the estimate hardly
+        changes: a group of samples (:func:`~.eye.shading_groups`) that lies within
+        ``CAUSTIC_SHARING · r`` of its representative takes the representative's value.
+        Where r is small against a pixel (the bright caustic under the glass ball, or a
+        pixel's samples spread over the floor by the ball's lens), every sample keeps its own
+        estimate: its samples read different photons, and their mean is a smoother image
+        (shared there, the Box's error against the reference nearly doubled, 0.045 to 0.083).
+
+        Parameters
+        ----------
+        sub : photonlab.render.specular.DiffuseHits
+            ``m`` samples at diffuse surfaces.
+        rep, group : ndarray or None
+            :func:`~.eye.shading_groups` of ``sub``; None estimates at every sample.
+
+        Returns
+        -------
+        ndarray of shape (m, 3)
+        """
+        s = self.settings
+        k, max_radius = s.caustic_k, s.caustic_radius * self.scene.scale
+
+        def estimate(rows):
+            h = sub.take(rows)
+            return self.caustic_map.radiance(self.pipeline.radiance_estimate, h.point, h.normal, h.diffuse,
+                                             h.surface, k, max_radius, s.caustic_filter, 1.0)
+
+        if rep is None:
+            return estimate(slice(None))
+        radius = self.caustic_map.disc_radius(sub.point.take(rep, axis=0), sub.surface.take(rep), k, max_radius)
+        shared = group_extent(sub.point, rep, group) <= CAUSTIC_SHARING * radius
+        # The shared groups' representatives first, then every sample of the other groups.
+        own = np.flatnonzero(~shared.take(group))
+        by_group = np.flatnonzero(shared)
+        value = estimate(np.concatenate([rep.take(by_group), own]))
+        per_group = np.zeros((len(rep), 3))
+        per_group[by_group] = value[:len(by_group)]
+        out = per_group.take(group, axis=0)
+        out[own] = value[len(by_group):]
+        return out
 
     def _indirect(self, sub, rng, acc, inherited=()):
         """Indirect irradiance by final gathering, through the irradiance cache if it is on.

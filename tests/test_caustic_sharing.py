@@ -1,0 +1,103 @@
+"""Caustics once per shading group where the group lies well inside the estimate's disc
+(render/integrators/photon.py: PhotonMapping._caustics, SurfacePhotonMaps.disc_radius,
+integrators/eye.py: group_extent).
+
+A group takes its representative's estimate only if every member lies within
+``CAUSTIC_SHARING · r`` of it, r the disc radius of the representative's estimate; every
+other sample keeps its own estimate. These tests pin the pieces against their definitions
+(the radius against the estimate's own ``r``, the extent against a loop over the groups) and
+the integrator's choice sample by sample; the image's error against the converged reference
+is goal 5's bench (docs/performance.md).
+"""
+
+import numpy as np
+import pytest
+
+from photonlab.render.estimate import irradiance_estimate
+from photonlab.render.integrators import photon
+from photonlab.render.integrators.eye import group_extent, shading_groups
+from photonlab.render.specular import DiffuseHits
+from photonlab.tracer import StoredPhotons
+
+
+@pytest.mark.parametrize("m, groups, scale", [(0, 1, 1.0), (1, 1, 1.0), (50, 1, 1e-6), (2000, 300, 1.0),
+                                              (2000, 1999, 1e6)])
+def test_group_extent_is_the_farthest_member_from_the_representative(m, groups, scale):
+    rng = np.random.default_rng(m + groups)
+    point = rng.normal(size=(m, 3)) * scale
+    n = np.tile([0.0, 0.0, 1.0], (m, 1))
+    z = np.zeros((m, 3))
+    hits = DiffuseHits(point, n, z, z, z, rng.integers(0, groups, m), np.zeros(m, np.int64), np.zeros(m, np.int64))
+    rep, group = shading_groups(hits, rng)
+    extent = group_extent(point, rep, group)
+    assert extent.shape == rep.shape
+    for g, r in enumerate(rep):
+        members = point[group == g]
+        want = np.sqrt(((members - point[r]) ** 2).sum(axis=1).max())
+        assert extent[g] == pytest.approx(want, rel=1e-12, abs=0.0)
+
+
+def surface_maps(rng, n, objects):
+    """Photons on the plane z = 0, arriving from above, spread over ``objects`` objects."""
+    position = np.column_stack([rng.random((n, 2)), np.zeros(n)])
+    direction = np.tile([0.0, 0.0, -1.0], (n, 1))
+    power = rng.random((n, 3))
+    normal = np.tile([0.0, 0.0, 1.0], (n, 1))
+    surface = rng.integers(0, objects, n)
+    stored = StoredPhotons(position, direction, power, n, normal, np.zeros(n, np.int32), surface)
+    return photon.SurfacePhotonMaps(stored)
+
+
+@pytest.mark.parametrize("n, k, max_radius", [(2000, 50, np.inf), (2000, 50, 0.05), (2000, 50, 1e-4),
+                                              (30, 50, np.inf), (30, 50, 0.2), (1, 1, np.inf), (0, 10, 0.1)])
+def test_disc_radius_is_the_estimates_radius(n, k, max_radius):
+    rng = np.random.default_rng(n + k)
+    maps = surface_maps(rng, n, 3)
+    m = 400
+    point = np.column_stack([rng.random((m, 2)) * 1.2 - 0.1, np.zeros(m)])
+    surface = rng.integers(-1, 4, m)  # -1 and 3: objects without photons
+    radius = maps.disc_radius(point, surface, k, max_radius)
+    assert radius.shape == (m,) and not np.isnan(radius).any()
+    for obj in range(-1, 4):
+        rows = surface == obj
+        pm = maps.maps.get(obj)
+        if pm is None:
+            assert (radius[rows] == max_radius).all()
+            continue
+        _, r = irradiance_estimate(pm, point[rows], np.tile([0.0, 0.0, 1.0], (rows.sum(), 1)), k, max_radius)
+        np.testing.assert_allclose(radius[rows], r, rtol=1e-12, atol=0.0)
+
+
+def _integrator(n_caustic, width):
+    from photonlab.pipeline import Pipeline
+    from photonlab.render.renderer import settings_for
+    from photonlab.scenes import load_scene
+    from photonlab.tracer import trace_photons
+
+    scene = load_scene("box")
+    maps = trace_photons(scene, 0, n_caustic, rng=1)
+    s = settings_for("draft", width=width, height=width, spp=4, terms=("caustics",), workers=1).validated()
+    return photon.PhotonMapping(scene, s, Pipeline(), maps, rng=np.random.default_rng(2)), scene, s
+
+
+@pytest.mark.parametrize("n_caustic, width", [(500, 8), (20000, 32)])
+def test_a_group_shares_only_within_its_disc(n_caustic, width):
+    from photonlab.render.integrators.base import Accumulator, Task
+    from photonlab.render.integrators.eye import see_diffuse
+
+    integ, scene, s = _integrator(n_caustic, width)
+    rng = np.random.default_rng(3)
+    task = Task(0, width, seed=4)
+    hits, _ = see_diffuse(scene, s, Accumulator(task, width), rng)
+    rep, group = shading_groups(hits, rng)
+    shared = integ._caustics(hits, rep, group)
+    every = integ._caustics(hits, None, None)
+    radius = integ.caustic_map.disc_radius(hits.point[rep], hits.surface[rep], s.caustic_k,
+                                           s.caustic_radius * scene.scale)
+    inside = (group_extent(hits.point, rep, group) <= photon.CAUSTIC_SHARING * radius)[group]
+    # Inside its disc a sample takes its representative's own estimate, elsewhere its own.
+    np.testing.assert_array_equal(shared[inside], every[rep[group]][inside])
+    np.testing.assert_array_equal(shared[~inside], every[~inside])
+    assert inside.any()
+    if n_caustic > 1000:
+        assert not inside.all(), "the dense caustic under the glass ball should keep its samples"
