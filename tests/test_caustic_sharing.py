@@ -101,3 +101,22 @@ def test_a_group_shares_only_within_its_disc(n_caustic, width):
     assert inside.any()
     if n_caustic > 1000:
         assert not inside.all(), "the dense caustic under the glass ball should keep its samples"
+
+
+def test_no_samples_and_sharing_off():
+    from photonlab.render.integrators.base import Accumulator, Task
+    from photonlab.render.integrators.eye import see_diffuse
+
+    integ, scene, s = _integrator(500, 8)
+    rng = np.random.default_rng(5)
+    hits, _ = see_diffuse(scene, s, Accumulator(Task(0, 8, seed=6), 8), rng)
+    none = hits.take(np.zeros(0, dtype=np.intp))
+    rep, group = shading_groups(none, rng)
+    assert integ._caustics(none, rep, group).shape == (0, 3)
+    assert integ._caustics(none, None, None).shape == (0, 3)
+    # Sharing off (--shade-every-sample): every sample its own estimate, the stage's values.
+    every = integ._caustics(hits, None, None)
+    want = integ.caustic_map.radiance(integ.pipeline.radiance_estimate, hits.point, hits.normal, hits.diffuse,
+                                      hits.surface, s.caustic_k, s.caustic_radius * scene.scale, s.caustic_filter,
+                                      1.0)
+    np.testing.assert_array_equal(every, want)
