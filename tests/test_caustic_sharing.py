@@ -76,8 +76,9 @@ def _integrator(n_caustic, width):
 
     scene = load_scene("box")
     maps = trace_photons(scene, 0, n_caustic, rng=1)
-    s = settings_for("draft", width=width, height=width, spp=4, terms=("caustics",), workers=1).validated()
-    return photon.PhotonMapping(scene, s, Pipeline(), maps, rng=np.random.default_rng(2)), scene, s
+    s = settings_for("draft", width=width, height=width, spp=4, terms=("caustics",), workers=1)
+    integ = photon.PhotonMapping(scene, s, Pipeline(), maps, rng=np.random.default_rng(2))
+    return integ, scene, integ.settings
 
 
 @pytest.mark.parametrize("n_caustic, width", [(500, 8), (20000, 32)])
@@ -120,3 +121,19 @@ def test_no_samples_and_sharing_off():
                                       hits.surface, s.caustic_k, s.caustic_radius * scene.scale, s.caustic_filter,
                                       1.0)
     np.testing.assert_array_equal(every, want)
+
+
+def test_an_integrator_built_by_hand_validates_its_settings():
+    from photonlab.errors import OptionError
+    from photonlab.pipeline import Pipeline
+    from photonlab.render.renderer import settings_for
+    from photonlab.scenes import load_scene
+
+    scene = load_scene("box")
+    # spp = 0 is the automatic budget, filled in: no division by zero in the camera.
+    integ = photon.PhotonMapping(scene, settings_for("default", width=32, height=32, terms=("direct",)), Pipeline(),
+                                 None)
+    assert settings_for("default", width=32, height=32).spp == 0
+    assert integ.settings.spp == 64 and integ.settings.edge_spp == 64
+    with pytest.raises(OptionError, match="caustic_k"):
+        photon.PhotonMapping(scene, settings_for("draft", caustic_k=0), Pipeline(), None)

@@ -102,6 +102,9 @@ class Integrator:
     on_progress = None
 
     def __init__(self, scene, settings, pipeline, maps=None, rng=None):
+        # Validated here too: an integrator built by hand (a lesson, a test) then gets the
+        # automatic values (spp = 0 is "about a million eye samples") and clear errors.
+        settings = settings.validated() if hasattr(settings, "validated") else settings
         self.scene, self.settings, self.pipeline, self.maps = scene, settings, pipeline, maps
         self.timings = {}
 
