@@ -1,11 +1,12 @@
 """Caustics once per shading group where the group lies well inside the estimate's disc
 (render/integrators/photon.py: PhotonMapping._caustics, SurfacePhotonMaps.disc_radius,
-integrators/eye.py: group_extent).
+integrators/eye.py: group_spread).
 
 A group takes its representative's estimate only if every member lies within
-``CAUSTIC_SHARING · r`` of it, r the disc radius of the representative's estimate; every
-other sample keeps its own estimate. These tests pin the pieces against their definitions
-(the radius against the estimate's own ``r``, the extent against a loop over the groups) and
+``CAUSTIC_SHARING · r`` of it, r the disc radius of the representative's estimate, and its
+normal within ``CAUSTIC_SHARING_COSINE`` of the representative's; every other sample keeps
+its own estimate. These tests pin the pieces against their definitions
+(the radius against the estimate's own ``r``, the spread against a loop over the groups) and
 the integrator's choice sample by sample; the image's error against the converged reference
 is goal 5's bench (docs/performance.md).
 """
@@ -15,26 +16,31 @@ import pytest
 
 from photonlab.render.estimate import irradiance_estimate
 from photonlab.render.integrators import photon
-from photonlab.render.integrators.eye import group_extent, shading_groups
+from photonlab.render.integrators.eye import group_spread, shading_groups
 from photonlab.render.specular import DiffuseHits
 from photonlab.tracer import StoredPhotons
 
 
 @pytest.mark.parametrize("m, groups, scale", [(0, 1, 1.0), (1, 1, 1.0), (50, 1, 1e-6), (2000, 300, 1.0),
                                               (2000, 1999, 1e6)])
-def test_group_extent_is_the_farthest_member_from_the_representative(m, groups, scale):
+def test_group_spread_is_the_farthest_member_and_the_largest_turn(m, groups, scale):
     rng = np.random.default_rng(m + groups)
     point = rng.normal(size=(m, 3)) * scale
-    n = np.tile([0.0, 0.0, 1.0], (m, 1))
+    # Normals within a cone about +z, so that they point through one face of the cube and
+    # groups are one per pixel.
+    n = np.column_stack([rng.normal(size=(m, 2)) * 0.2, np.ones(m)])
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
     z = np.zeros((m, 3))
     hits = DiffuseHits(point, n, z, z, z, rng.integers(0, groups, m), np.zeros(m, np.int64), np.zeros(m, np.int64))
     rep, group = shading_groups(hits, rng)
-    extent = group_extent(point, rep, group)
-    assert extent.shape == rep.shape
+    extent, cosine = group_spread(point, n, rep, group)
+    assert extent.shape == cosine.shape == rep.shape
     for g, r in enumerate(rep):
-        members = point[group == g]
-        want = np.sqrt(((members - point[r]) ** 2).sum(axis=1).max())
+        members = group == g
+        want = np.sqrt(((point[members] - point[r]) ** 2).sum(axis=1).max())
         assert extent[g] == pytest.approx(want, rel=1e-12, abs=0.0)
+        assert cosine[g] == pytest.approx((n[members] @ n[r]).min(), rel=1e-12)
+        assert cosine[g] <= 1.0 + 1e-15
 
 
 def surface_maps(rng, n, objects):
@@ -95,7 +101,8 @@ def test_a_group_shares_only_within_its_disc(n_caustic, width):
     every = integ._caustics(hits, None, None)
     radius = integ.caustic_map.disc_radius(hits.point[rep], hits.surface[rep], s.caustic_k,
                                            s.caustic_radius * scene.scale)
-    inside = (group_extent(hits.point, rep, group) <= photon.CAUSTIC_SHARING * radius)[group]
+    extent, cosine = group_spread(hits.point, hits.normal, rep, group)
+    inside = ((extent <= photon.CAUSTIC_SHARING * radius) & (cosine >= photon.CAUSTIC_SHARING_COSINE))[group]
     # Inside its disc a sample takes its representative's own estimate, elsewhere its own.
     np.testing.assert_array_equal(shared[inside], every[rep[group]][inside])
     np.testing.assert_array_equal(shared[~inside], every[~inside])
@@ -137,3 +144,30 @@ def test_an_integrator_built_by_hand_validates_its_settings():
     assert integ.settings.spp == 64 and integ.settings.edge_spp == 64
     with pytest.raises(OptionError, match="caustic_k"):
         photon.PhotonMapping(scene, settings_for("draft", caustic_k=0), Pipeline(), None)
+
+
+def test_samples_that_turn_keep_their_own_estimates():
+    # Four samples of one pixel at the same point: shared while their normals agree, not
+    # once one of them turns by more than CAUSTIC_SHARING_COSINE allows.
+    integ, scene, s = _integrator(2000, 8)
+    m = 4
+    point = np.tile([0.0, -270.0, 0.0], (m, 1)) + np.arange(m)[:, None] * [1e-3, 0.0, 0.0]
+    up = np.tile([0.0, 1.0, 0.0], (m, 1))
+    for turn, shared in ((0.0, True), (0.06, False)):
+        normal = up.copy()
+        normal[3] = [np.sin(turn), np.cos(turn), 0.0]
+        z = np.zeros((m, 3))
+        hits = DiffuseHits(point, normal, np.full((m, 3), 0.5), z, z, np.zeros(m, np.int64), np.zeros(m, np.int64),
+                           np.zeros(m, np.int64))
+        rep, group = np.array([0]), np.zeros(m, np.intp)
+        calls = []
+        original = integ.caustic_map.radiance
+
+        def spy(stage, p, *args):
+            calls.append(len(p))
+            return original(stage, p, *args)
+
+        integ.caustic_map.radiance = spy
+        integ._caustics(hits, rep, group)
+        del integ.caustic_map.radiance
+        assert calls == ([1] if shared else [4]), (turn, calls)

@@ -10,7 +10,7 @@ checked against path tracing at 64 spp, where every pixel shares (test_against_p
 import numpy as np
 import pytest
 
-from photonlab.render.integrators.eye import group_extent, normal_face, shading_groups
+from photonlab.render.integrators.eye import normal_face, shading_groups
 from photonlab.render.specular import DiffuseHits
 from photonlab.stats import chi_square, sidak
 

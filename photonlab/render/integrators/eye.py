@@ -160,22 +160,27 @@ def shading_groups(hits, rng):
     return shuffled[first], out
 
 
-def group_extent(point, representative, group):
-    """How far each group's samples lie from its representative: the largest distance.
+def group_spread(point, normal, representative, group):
+    """How far each group's samples lie from its representative, and how far they turn.
 
     Parameters
     ----------
-    point : ndarray of shape (m, 3)
-        The samples' points.
+    point, normal : ndarray of shape (m, 3)
+        The samples' points and unit normals.
     representative, group : ndarray of shape (g,) and (m,) int
         :func:`shading_groups` of the samples.
 
     Returns
     -------
-    ndarray of shape (g,)
+    extent : ndarray of shape (g,)
         ``max |x_i − x_r|`` over the members i of each group (0 for a group of one).
+    cosine : ndarray of shape (g,)
+        ``min n_i · n_r`` over the members (1 for a group of one): the cosine of the
+        largest angle between a member's normal and the representative's.
     """
     offset = point - point.take(representative, axis=0).take(group, axis=0)
     extent2 = np.zeros(len(representative))
     np.maximum.at(extent2, group, np.einsum("ij,ij->i", offset, offset))
-    return np.sqrt(extent2)
+    cosine = np.ones(len(representative))
+    np.minimum.at(cosine, group, np.einsum("ij,ij->i", normal, normal.take(representative, axis=0).take(group, axis=0)))
+    return np.sqrt(extent2), cosine

@@ -25,7 +25,7 @@ from ..irradiance_cache import IrradianceCache, cached_irradiance
 from ...forked import default_workers
 from . import TERMS  # noqa: F401  (the terms this integrator renders)
 from .base import Accumulator, Integrator
-from .eye import group_extent, see_diffuse, shading_groups
+from .eye import group_spread, see_diffuse, shading_groups
 
 #: A shading group takes its representative's caustic estimate when all its samples lie within
 #: this fraction of the estimate's disc radius of it (:meth:`PhotonMapping._caustics`). On the
@@ -33,6 +33,13 @@ from .eye import group_extent, see_diffuse, shading_groups
 #: against the reference unchanged (0.0449) and the term's seed-to-seed noise in its dim
 #: parts 2 % higher; at 1.0 the noise rose 3 % and the mean moved by 0.2 %.
 CAUSTIC_SHARING = 0.5
+
+#: ... and when every sample's normal lies within about 2.6° of the representative's
+#: (``n_i · n_r ≥ CAUSTIC_SHARING_COSINE``). The estimate keeps only photons stored with the
+#: point's normal, on its tangent plane: on the fractal Box's crumpled walls the samples of
+#: one pixel face many ways, and sharing by distance alone made its caustics term's pixels
+#: four times as noisy from render to render (40 % against 9 %, the same photons).
+CAUSTIC_SHARING_COSINE = 0.999
 
 
 class SurfacePhotonMaps:
@@ -206,7 +213,8 @@ class PhotonMapping(Integrator):
         The estimate at x sums the photons on a disc of radius r around x. Moved by a small
         fraction of r, the disc keeps nearly all its photons, and the estimate hardly
         changes: a group of samples (:func:`~.eye.shading_groups`) that lies within
-        ``CAUSTIC_SHARING · r`` of its representative takes the representative's value.
+        ``CAUSTIC_SHARING · r`` of its representative, its normals within a few degrees of
+        the representative's (``CAUSTIC_SHARING_COSINE``), takes the representative's value.
         Where r is small against a pixel (the bright caustic under the glass ball, or a
         pixel's samples spread over the floor by the ball's lens), every sample keeps its own
         estimate: its samples read different photons, and their mean is a smoother image
@@ -234,7 +242,8 @@ class PhotonMapping(Integrator):
         if rep is None:
             return estimate(slice(None))
         radius = self.caustic_map.disc_radius(sub.point.take(rep, axis=0), sub.surface.take(rep), k, max_radius)
-        shared = group_extent(sub.point, rep, group) <= CAUSTIC_SHARING * radius
+        extent, cosine = group_spread(sub.point, sub.normal, rep, group)
+        shared = (extent <= CAUSTIC_SHARING * radius) & (cosine >= CAUSTIC_SHARING_COSINE)
         # The shared groups' representatives first, then every sample of the other groups.
         own = np.flatnonzero(~shared.take(group))
         by_group = np.flatnonzero(shared)
