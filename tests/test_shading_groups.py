@@ -200,3 +200,36 @@ def test_a_switch_that_is_not_true_or_false_is_refused_by_name(name, value):
     with pytest.raises(OptionError, match=f"{name} must be True or False"):
         RenderSettings(**{name: value}).validated()
     assert getattr(RenderSettings(**{name: np.bool_(False)}).validated(), name) == False  # noqa: E712
+
+
+@pytest.mark.parametrize("width, height, block, p_specular", [(7, 5, 2, 0.5), (64, 64, 2, 1.0), (33, 9, 3, 0.3),
+                                                              (16, 16, 1, 0.5)])
+def test_samples_seen_in_mirrors_share_per_block_of_pixels(width, height, block, p_specular):
+    rng = np.random.default_rng(width * block)
+    m = 4000
+    pixel = rng.integers(0, width * height, m)
+    surface = rng.integers(-1, 3, m)
+    depth = np.where(rng.random(m) < p_specular, rng.integers(1, 4, m), 0)
+    hits = hits_of(pixel, surface, depth, random_normals(rng, m))
+    rep, group = shading_groups(hits, rng, width, block)
+    r = rep[group]
+    assert np.array_equal(group[rep], np.arange(len(rep)))
+    y, x = np.divmod(pixel, width)
+    cell = np.where(depth > 0, (y // block) * width + x // block, -1)
+    # Seen directly: one pixel, as before. Through mirrors and glass: one block of pixels.
+    direct = depth == 0
+    assert np.array_equal(pixel[r][direct], pixel[direct]), "a directly seen group spans pixels"
+    assert np.array_equal(cell[r], cell), "a group seen in a mirror spans blocks"
+    face = normal_face(hits.normal)
+    for a in (surface, depth, face):
+        assert np.array_equal(a[r], a)
+    alone = surface < 0
+    assert np.array_equal(r[alone], np.flatnonzero(alone))
+    keys = np.column_stack([np.where(direct, pixel, -1 - cell), depth, surface, face])[~alone]
+    assert len(rep) == len(np.unique(keys, axis=0)) + alone.sum(), "samples of one block were split"
+
+
+def test_a_specular_block_needs_the_width():
+    hits = hits_of([0, 1], [0, 0], [1, 1])
+    with pytest.raises(ValueError, match="width"):
+        shading_groups(hits, np.random.default_rng(0), specular_block=2)

@@ -94,7 +94,7 @@ def normal_face(normal):
     return 2 * axis + negative
 
 
-def shading_groups(hits, rng):
+def shading_groups(hits, rng, width=None, specular_block=1):
     """Group a pixel's samples by the surface they land on, the way it faces, and the
     specular bounces before it.
 
@@ -121,7 +121,14 @@ def shading_groups(hits, rng):
     all their samples).
     Samples seen through mirrors or glass are grouped by their number of specular bounces
     as well: a pixel seen through the glass ball reaches the floor along its reflected and
-    its refracted branches, and those do not share. (The caustic estimate, which changes with
+    its refracted branches, and those do not share. They are grouped over blocks of
+    ``specular_block × specular_block`` pixels instead of single pixels (given the image's
+    ``width``): a curved mirror shows the room shrunk, so a pixel's samples there land far
+    apart, each in need of an irradiance cache record of its own, while the indirect light
+    they read changes over lengths of the records' spacing (the Box at 512 × 512 with
+    blocks of 2 × 2: 10 % fewer records, the same error against the reference at 256 × 256).
+    The expectation over the representative is then the block's mean irradiance: a
+    blur over the block, on one surface, of the indirect light seen in mirrors and glass. (The caustic estimate, which changes with
     the k photons nearest to each sample, is shared only by a group that lies well inside
     its disc: :func:`group_extent`, ``PhotonMapping._caustics``.)
 
@@ -132,6 +139,12 @@ def shading_groups(hits, rng):
         ``specular_depth``; a sample whose surface is unknown (``-1``) stays alone.
     rng : numpy.random.Generator
         Picks each group's representative.
+    width : int, optional
+        The image's width: ``hits.pixel`` is ``y · width + x``. Needed for
+        ``specular_block``.
+    specular_block : int
+        Samples after one or more specular bounces are grouped per block of this many
+        pixels on a side; 1 groups them per pixel.
 
     Returns
     -------
@@ -145,11 +158,18 @@ def shading_groups(hits, rng):
     depths = int(hits.specular_depth.max(initial=0)) + 1
     surfaces = 6 * (int(hits.surface.max(initial=0)) + 1)
     side = normal_face(hits.normal)
-    if (int(hits.pixel.max(initial=0)) + 1) * depths * surfaces < 2**62:
-        key = ((hits.pixel.astype(np.int64) * depths + hits.specular_depth) * surfaces
-               + 6 * hits.surface + side)
+    pixel = hits.pixel.astype(np.int64)
+    if specular_block > 1:
+        if width is None:
+            raise ValueError("shading_groups: specular_block needs the image's width")
+        # A block is named by its top-left pixel.
+        y, x = np.divmod(pixel, width)
+        block = (y - y % specular_block) * width + (x - x % specular_block)
+        pixel = np.where(hits.specular_depth > 0, block, pixel)
+    if (int(pixel.max(initial=0)) + 1) * depths * surfaces < 2**62:
+        key = (pixel * depths + hits.specular_depth) * surfaces + 6 * hits.surface + side
     else:  # too many combinations for one 64-bit number: rank the quadruples instead
-        key = np.unique(np.column_stack([hits.pixel, hits.specular_depth, hits.surface, side]), axis=0,
+        key = np.unique(np.column_stack([pixel, hits.specular_depth, hits.surface, side]), axis=0,
                         return_inverse=True)[1].ravel()
     key[alone] = -1 - np.arange(int(alone.sum()))
     # The first of each key in a random order is a uniformly chosen member.

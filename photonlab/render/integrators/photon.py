@@ -41,6 +41,13 @@ CAUSTIC_SHARING = 0.5
 #: four times as noisy from render to render (40 % against 9 %, the same photons).
 CAUSTIC_SHARING_COSINE = 0.999
 
+#: Samples seen through mirrors and glass share per block of this many pixels on a side
+#: (:func:`~.eye.shading_groups`). With 2, the Box at 512 x 512 made 14 793 irradiance cache
+#: records instead of 16 393 and rendered 10-14 % faster (in turns); at 256 x 256 its error
+#: against the reference was 0.0449, 0.0418 and 0.0435 for seeds 0-2, against 0.0449, 0.0418
+#: and 0.0432 per pixel.
+SPECULAR_BLOCK = 2
+
 
 class SurfacePhotonMaps:
     """A photon map per object of the scene, for the radiance estimate at points on them.
@@ -182,8 +189,8 @@ class PhotonMapping(Integrator):
         # A pixel's samples on one surface, facing one way (shading_groups): indirect light is
         # computed once per group, caustics once per group that lies well inside its disc.
         # Direct light stays at every sample: shadow edges need the samples.
-        rep, group = (shading_groups(sub, rng) if s.shade_once_per_pixel and want & {"caustics", "indirect", "specular"}
-                      else (None, None))
+        rep, group = (shading_groups(sub, rng, s.width, SPECULAR_BLOCK)
+                      if s.shade_once_per_pixel and want & {"caustics", "indirect", "specular"} else (None, None))
         if want & {"caustics", "specular"} and self.caustic_map:
             radiance["caustics"] = acc.timed("caustics", self._caustics, sub, rep, group)
         if want & {"indirect", "specular"} and self.precomputed is not None:
