@@ -162,4 +162,7 @@ def test_bands_that_take_over_records_make_fewer_and_the_same_image_anywhere(mon
     assert len(np.unique(one.cache_points, axis=0)) == len(one.cache_points)
     monkeypatch.setattr(PhotonMapping, "passes_on_for", classmethod(lambda cls, s: False))
     alone = render("box", workers=1, **kw)
-    assert len(one.cache_points) < 0.9 * len(alone.cache_points)
+    # 1 246 records against 1 348 here. It was 1 343 against 1 528 before the points seen in
+    # mirrors and glass were shared per 2 x 2 pixels, which took away many of the records
+    # that bands of their own each made for the room those points show.
+    assert len(one.cache_points) < 0.95 * len(alone.cache_points), (len(one.cache_points), len(alone.cache_points))
