@@ -128,9 +128,10 @@ def shading_groups(hits, rng, width=None, specular_block=1):
     they read changes over lengths of the records' spacing (the Box at 512 × 512 with
     blocks of 2 × 2: 10 % fewer records, the same error against the reference at 256 × 256).
     The expectation over the representative is then the block's mean irradiance: a
-    blur over the block, on one surface, of the indirect light seen in mirrors and glass. (The caustic estimate, which changes with
-    the k photons nearest to each sample, is shared only by a group that lies well inside
-    its disc: :func:`group_extent`, ``PhotonMapping._caustics``.)
+    blur over the block, on one surface, of the indirect light seen in mirrors and glass.
+    (The caustic estimate, which changes with the k photons nearest to each sample, is
+    shared only by a group that lies well inside its disc: :func:`group_spread`,
+    ``PhotonMapping._caustics``.)
 
     Parameters
     ----------
@@ -202,5 +203,6 @@ def group_spread(point, normal, representative, group):
     extent2 = np.zeros(len(representative))
     np.maximum.at(extent2, group, np.einsum("ij,ij->i", offset, offset))
     cosine = np.ones(len(representative))
-    np.minimum.at(cosine, group, np.einsum("ij,ij->i", normal, normal.take(representative, axis=0).take(group, axis=0)))
+    turn = np.einsum("ij,ij->i", normal, normal.take(representative, axis=0).take(group, axis=0))
+    np.minimum.at(cosine, group, turn)
     return np.sqrt(extent2), cosine
