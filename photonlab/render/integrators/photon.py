@@ -49,6 +49,15 @@ CAUSTIC_SHARING_COSINE = 0.999
 SPECULAR_BLOCK = 2
 
 
+def _rows_by_object(surface):
+    """``(object, rows)`` for each object in ``surface`` (ndarray of shape (m,) int), the rows
+    in ascending order: one sort, then one slice per object."""
+    order = np.argsort(surface, kind="stable")
+    ids, starts = np.unique(surface[order], return_index=True)
+    bounds = np.append(starts, len(order))
+    return [(int(obj), order[a:b]) for obj, a, b in zip(ids, bounds[:-1], bounds[1:])]
+
+
 class SurfacePhotonMaps:
     """A photon map per object of the scene, for the radiance estimate at points on them.
 
@@ -64,13 +73,9 @@ class SurfacePhotonMaps:
     """
 
     def __init__(self, stored):
-        order = np.argsort(stored.surface, kind="stable")
-        ids, starts = np.unique(stored.surface[order], return_index=True)
-        bounds = np.append(starts, len(order))
         self.maps = {}
-        for obj, a, b in zip(ids, bounds[:-1], bounds[1:]):
-            sel = order[a:b]
-            self.maps[int(obj)] = PhotonMap(stored.position[sel], stored.direction[sel], stored.power[sel],
+        for obj, sel in _rows_by_object(stored.surface):
+            self.maps[obj] = PhotonMap(stored.position[sel], stored.direction[sel], stored.power[sel],
                                             normal=stored.normal[sel], surface=stored.surface[sel])
 
     def __bool__(self):
@@ -94,14 +99,10 @@ class SurfacePhotonMaps:
             ``max_radius`` (``inf`` if unbounded) where the object has no photons.
         """
         radius = np.full(len(point), float(max_radius))
-        order = np.argsort(surface, kind="stable")
-        ids, starts = np.unique(surface[order], return_index=True)
-        bounds = np.append(starts, len(order))
-        for obj, a, b in zip(ids, bounds[:-1], bounds[1:]):
-            pm = self.maps.get(int(obj))
+        for obj, rows in _rows_by_object(surface):
+            pm = self.maps.get(obj)
             if pm is None:
                 continue
-            rows = order[a:b]
             dist2, _ = pm.nearest(point.take(rows, axis=0), k, max_radius, exact=False)
             found = np.isfinite(dist2)
             # As the estimate: the k-th photon's distance, max_radius when fewer lie inside it,
@@ -126,13 +127,9 @@ class SurfacePhotonMaps:
         ndarray of shape (m, 3)
         """
         out = np.zeros((len(point), 3))
-        order = np.argsort(surface, kind="stable")
-        ids, starts = np.unique(surface[order], return_index=True)
-        bounds = np.append(starts, len(order))
-        for obj, a, b in zip(ids, bounds[:-1], bounds[1:]):
-            pm = self.maps.get(int(obj))
+        for obj, rows in _rows_by_object(surface):
+            pm = self.maps.get(obj)
             if pm is not None:
-                rows = order[a:b]
                 out[rows] = radiance_estimate(pm, point[rows], normal[rows], diffuse[rows], k, max_radius, filter,
                                               cone_k)
         return out
