@@ -34,6 +34,29 @@ def test_grid_faces_cover_the_grid_with_the_quad_winding():
     assert np.isclose(0.5 * np.linalg.norm(n, axis=1).sum(), 6.0)
 
 
+def test_resample_is_bilinear_interpolation_from_corner_to_corner():
+    from scipy.ndimage import map_coordinates
+
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        h = rng.standard_normal(rng.integers(1, 40, 2)) * 10.0 ** rng.uniform(-3, 3)
+        shape = tuple(int(n) for n in rng.integers(1, 90, 2))
+        r = np.linspace(0, h.shape[0] - 1, shape[0])
+        c = np.linspace(0, h.shape[1] - 1, shape[1])
+        want = map_coordinates(h, np.meshgrid(r, c, indexing="ij"), order=1, mode="nearest")
+        got = fractal.resample(h, shape)
+        assert got.shape == shape
+        np.testing.assert_allclose(got, want, rtol=0, atol=4e-15 * np.abs(h).max())
+    h = rng.standard_normal((9, 5))
+    assert fractal.resample(h, (9, 5)) is not h and np.array_equal(fractal.resample(h, (9, 5)), h)
+    # corners stay put, and a plane is reproduced exactly up to rounding
+    big = fractal.resample(h, (33, 17))
+    assert big[0, 0] == h[0, 0] and big[-1, -1] == h[-1, -1]
+    y, x = np.mgrid[0:5, 0:7]
+    np.testing.assert_allclose(fractal.resample(2.0 * y + 3.0 * x, (9, 13)),
+                               2.0 * np.mgrid[0:9, 0:13][0] / 2 + 3.0 * np.mgrid[0:9, 0:13][1] / 2, atol=1e-12)
+
+
 def test_diamond_square_is_seeded_and_normalized():
     a = fractal.diamond_square(6, 0.55, 3)
     b = fractal.diamond_square(6, 0.55, 3)

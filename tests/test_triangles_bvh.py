@@ -373,6 +373,46 @@ def test_bvh_structure_holds_every_triangle_once_in_boxes_that_contain_it():
     assert bvh.depth <= 2 * np.log2(len(v0))
 
 
+@pytest.mark.parametrize("seed, T, leaf, bins, copies", [(4, 20000, 4, 16, 0), (5, 3000, 2, 4, 0), (6, 777, 1, 2, 0),
+                                                         (7, 5000, 8, 32, 0), (8, 2000, 4, 16, 300)])
+def test_bvh_boxes_are_exactly_the_bounds_of_their_triangles(seed, T, leaf, bins, copies):
+    # The build takes a child's box from the SAH sweep's bins instead of its triangles:
+    # it must be the same box, to the last bit, for every node (no looser, no tighter).
+    # Copies of one triangle make nodes whose centroids all coincide, which are halved
+    # instead, and whose level's boxes come from the triangles.
+    from photonlab.geometry.bvh.build import _build_sah
+
+    v0, v1, v2 = (np.concatenate([v, np.repeat(v[:1], copies, axis=0)]) for v in heightfield_mesh(T, seed=seed))
+    lo = np.minimum(np.minimum(v0, v1), v2)
+    hi = np.maximum(np.maximum(v0, v1), v2)
+    node_lo, node_hi, node_left, node_leaf, leaf_start, leaf_count, perm, _ = _build_sah(
+        lo, hi, (lo + hi) * 0.5, leaf, bins)
+    want_lo = np.full_like(node_lo, np.inf)
+    want_hi = np.full_like(node_hi, -np.inf)
+    for k in range(len(node_lo) - 1, -1, -1):  # a node's children are numbered after it
+        if node_leaf[k] >= 0:
+            tris = perm[leaf_start[node_leaf[k]]:leaf_start[node_leaf[k]] + leaf_count[node_leaf[k]]]
+            want_lo[k], want_hi[k] = lo[tris].min(0), hi[tris].max(0)
+        else:
+            kids = [node_left[k], node_left[k] + 1]
+            want_lo[k], want_hi[k] = want_lo[kids].min(0), want_hi[kids].max(0)
+    np.testing.assert_array_equal(node_lo, want_lo)
+    np.testing.assert_array_equal(node_hi, want_hi)
+
+
+def test_sweep_is_the_running_minimum_and_maximum_from_either_end():
+    from photonlab.geometry.bvh.build import _sweep
+
+    rng = np.random.default_rng(3)
+    for nb in (2, 3, 16, 33):
+        bins = rng.standard_normal((nb, 7, 3))
+        bins[rng.random(bins.shape) < 0.2] = np.inf
+        for op, acc in ((np.minimum, np.minimum.accumulate), (np.maximum, np.maximum.accumulate)):
+            left, right = _sweep(op, bins)
+            np.testing.assert_array_equal(left, acc(bins, axis=0)[:-1])
+            np.testing.assert_array_equal(right, acc(bins[::-1], axis=0)[::-1][1:])
+
+
 def test_bvh_identical_triangles_and_clustered_centroids():
     # All centroids equal (the SAH cannot bin them) plus a far outlier.
     rng = np.random.default_rng(2)

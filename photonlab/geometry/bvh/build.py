@@ -206,6 +206,10 @@ def _build_sah(lo, hi, cen, leaf_size, n_bins):
     perm = np.arange(T)
 
     ids = np.array([0])  # nodes of the current level
+    # The boxes of the current level's nodes when the sweep of the level above gave them
+    # all (the union of the bins on either side of an SAH split is that child's box, to
+    # the last bit: min and max round nothing), else None.
+    boxes = None
     start = np.array([0])
     count = np.array([T])
     n_nodes = 1
@@ -220,8 +224,11 @@ def _build_sah(lo, hi, cen, leaf_size, n_bins):
         pos = np.repeat(start - off, count) + np.arange(total)  # its position in perm
         # take() gathers rows two to four times faster than lo[tri] (numpy 2.4).
         tri = perm.take(pos)
-        node_lo[ids] = np.minimum.reduceat(lo.take(tri, axis=0), off, axis=0)
-        node_hi[ids] = np.maximum.reduceat(hi.take(tri, axis=0), off, axis=0)
+        if boxes is None:
+            node_lo[ids] = np.minimum.reduceat(lo.take(tri, axis=0), off, axis=0)
+            node_hi[ids] = np.maximum.reduceat(hi.take(tri, axis=0), off, axis=0)
+        else:  # every node of this level is one side of an SAH split: its box is known
+            node_lo[ids], node_hi[ids] = boxes
 
         is_leaf = count <= leaf_size
         nl = int(is_leaf.sum())
@@ -265,10 +272,8 @@ def _build_sah(lo, hi, cen, leaf_size, n_bins):
         bin_hi = bin_hi.reshape(nb, M, 3)
 
         # --- sweep: boxes/counts of bins [0..k] and [k+1..nb-1] for every boundary k
-        l_lo = np.minimum.accumulate(bin_lo, axis=0)[:-1]
-        l_hi = np.maximum.accumulate(bin_hi, axis=0)[:-1]
-        r_lo = np.minimum.accumulate(bin_lo[::-1], axis=0)[::-1][1:]
-        r_hi = np.maximum.accumulate(bin_hi[::-1], axis=0)[::-1][1:]
+        l_lo, r_lo = _sweep(np.minimum, bin_lo)
+        l_hi, r_hi = _sweep(np.maximum, bin_hi)
         l_n = np.cumsum(bin_n, axis=0)[:-1]
         r_n = count[None, :] - l_n
         with np.errstate(invalid="ignore"):
@@ -278,10 +283,16 @@ def _build_sah(lo, hi, cen, leaf_size, n_bins):
         k_best = np.argmin(cost, axis=1)
         sah_ok = np.isfinite(cost[rows, k_best])
 
+        boxes = None
         if depth <= _SAH_LEVELS:
             # All centroids equal (ext = 0): any split is as good as any other; halve.
             rank = np.arange(total) - off[seg]
             right = np.where(sah_ok[seg], b > k_best[seg], rank >= count[seg] // 2)
+            if sah_ok[split].all():
+                # The children's boxes, interleaved (left, right) as the next level's ids.
+                sk, sn = k_best[split], rows[split]
+                boxes = (np.stack([l_lo[sk, sn], r_lo[sk, sn]], axis=1).reshape(-1, 3),
+                         np.stack([l_hi[sk, sn], r_hi[sk, sn]], axis=1).reshape(-1, 3))
         else:
             # Pathological inputs (say, triangles bunched exponentially towards a point)
             # can make the SAH peel off a few triangles per level. Past _SAH_LEVELS levels
@@ -311,6 +322,37 @@ def _build_sah(lo, hi, cen, leaf_size, n_bins):
     return (node_lo[:K].copy(), node_hi[:K].copy(), node_left[:K].copy(), node_leaf[:K].copy(),
             np.concatenate(leaf_start).astype(np.int64), np.concatenate(leaf_count).astype(np.int64),
             perm, depth)
+
+
+def _sweep(op, bins):
+    """Running ``op`` (``np.minimum`` or ``np.maximum``) over the bins from either end.
+
+    Parameters
+    ----------
+    op : ufunc
+    bins : ndarray of shape (nb, ...)
+
+    Returns
+    -------
+    left, right : ndarray of shape (nb - 1, ...)
+        ``left[k]`` combines bins ``0 .. k``, ``right[k]`` bins ``k + 1 .. nb - 1``.
+
+    Notes
+    -----
+    A Python loop over the ``nb`` bins, each step one ``op`` over whole rows: five times
+    faster than ``op.accumulate(bins, axis=0)`` (numpy 2.4), which was a third of the
+    fractal Box's build.
+    """
+    nb = len(bins)
+    left = np.empty((nb - 1,) + bins.shape[1:], bins.dtype)
+    right = np.empty_like(left)
+    left[0] = bins[0]
+    for k in range(1, nb - 1):
+        op(left[k - 1], bins[k], out=left[k])
+    right[nb - 2] = bins[nb - 1]
+    for k in range(nb - 3, -1, -1):
+        op(right[k + 1], bins[k + 1], out=right[k])
+    return left, right
 
 
 def _half_area(lo, hi):

@@ -104,15 +104,39 @@ def _normalized(h):
 
 
 def resample(h, shape):
-    """Bilinear resampling of a heightfield onto a grid of ``shape`` points spanning it."""
-    from scipy.ndimage import map_coordinates
+    """Bilinear resampling of a heightfield onto a grid of ``shape`` points spanning it.
 
+    Separable: each output row blends two input rows, then each output column two of those
+    columns. (This was ``scipy.ndimage.map_coordinates(order=1)``, the same numbers to the
+    last bit or two; importing ``scipy.ndimage`` took 0.4 s of loading the fractal Box.)
+
+    Parameters
+    ----------
+    h : ndarray of shape (m, n)
+    shape : (int, int)
+
+    Returns
+    -------
+    ndarray of shape ``shape``
+        ``h`` at ``shape[0]`` evenly spaced rows and ``shape[1]`` evenly spaced columns
+        from its first to its last (its corners stay where they are).
+    """
     if h.shape == tuple(shape):
         return h.copy()
-    r = np.linspace(0, h.shape[0] - 1, shape[0])
-    c = np.linspace(0, h.shape[1] - 1, shape[1])
-    rr, cc = np.meshgrid(r, c, indexing="ij")
-    return map_coordinates(h, [rr, cc], order=1, mode="nearest")
+    i, fr = _linear_weights(h.shape[0], shape[0])
+    j, fc = _linear_weights(h.shape[1], shape[1])
+    i1 = np.minimum(i + 1, h.shape[0] - 1)
+    j1 = np.minimum(j + 1, h.shape[1] - 1)
+    rows = h[i] * (1.0 - fr)[:, None] + h[i1] * fr[:, None]
+    return rows[:, j] * (1.0 - fc) + rows[:, j1] * fc
+
+
+def _linear_weights(n_in, n_out):
+    """For ``n_out`` evenly spaced points over ``0 .. n_in - 1``: the sample below each and
+    the fraction of the way to the next."""
+    x = np.linspace(0, n_in - 1, n_out)
+    i = np.minimum(np.floor(x).astype(np.int64), max(n_in - 2, 0))
+    return i, x - i
 
 
 def heightfield(nu, nv, roughness=0.55, rng=None):
