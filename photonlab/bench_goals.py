@@ -286,15 +286,13 @@ def render_cache_figures(text):
 
 
 def measure_bvh(quick, progress):
-    """Goal 4 (BVH): cost per closest-hit ray from 1 000 to 100 000 triangles."""
-    from .geometry.bench_accel import bench_bvh_scaling
+    """Goal 4 (BVH): cost per closest-hit ray from 1 000 to 100 000 triangles, timed in turns."""
+    from .geometry.bench_accel import bvh_cost_growth
 
-    _note(progress, "goal 4: BVH queries on meshes of 1 000 to 100 000 triangles")
-    rows = bench_bvh_scaling(sizes=(1_000, 100_000), n_rays=20_000 if quick else 100_000, repeat=1 if quick else 3)
-    first, last = rows[0], rows[-1]
-    return {"bvh_cost_growth": last["seconds_per_ray"] / first["seconds_per_ray"],
-            "bvh_log_ratio": np.log(last["triangles"]) / np.log(first["triangles"]),
-            "bvh_triangles": (first["triangles"], last["triangles"])}
+    _note(progress, "goal 4: BVH queries on meshes of 1 000 to 100 000 triangles, in turns")
+    m = bvh_cost_growth(n_rays=20_000 if quick else 100_000, rounds=5 if quick else 9)
+    return {"bvh_cost_growth": m["growth"], "bvh_log_ratio": m["log_ratio"], "bvh_triangles": m["triangles"],
+            "bvh_rounds": m["rounds"]}
 
 
 def measure_equal_time(workdir, progress, reference=None):
@@ -502,6 +500,9 @@ def format_details(m):
                      f"{rec['box64']} (x{rec['fractal64'] / rec['box64']:.2f}); the indirect term's time per record, "
                      f"summed over the workers, {per['fractal64']:.2f} ms against {per['box64']:.2f} ms "
                      f"(x{per['fractal64'] / max(per['box64'], 1e-9):.2f})")
+    if m.get("bvh_rounds"):
+        lines.append("goal 4's BVH row, each round's ratio (one query on each mesh, back to back, CPU seconds): "
+                     + ", ".join(f"x{r:.2f}" for r in m["bvh_rounds"]) + "; the row takes their median")
     if "error_ours" in m:
         lines.append(f"equal time: photonlab {m['error_ours_s']:.1f} s (default settings at {m['error_size']}x"
                      f"{m['error_size']}), Mitsuba {m['error_theirs_s']:.1f} s ({m['error_theirs_spp']} spp); "

@@ -9,6 +9,7 @@ from photonlab.geometry.bench_accel import (
     bench_batch_sizes,
     bench_bvh_scaling,
     bench_crossover,
+    bvh_cost_growth,
     bench_triangle_set,
     cornell_box_triangles,
     heightfield_mesh,
@@ -663,6 +664,14 @@ def test_benchmarks_return_tables():
     assert all(x["hit_fraction"] > 0.9 for x in rows)
     rows = bench_crossover(sizes=(32, 100), n_rays=2000, repeat=1)
     assert len(rows) == 2 and rows[0]["triangles"] == 32
+
+
+def test_bvh_cost_growth_is_the_median_of_rounds_timed_in_turns():
+    m = bvh_cost_growth(small=200, large=3000, n_rays=3000, rounds=3)
+    assert len(m["rounds"]) == 3 and m["growth"] == float(np.median(m["rounds"]))
+    a, b = m["triangles"]
+    assert a < b and m["log_ratio"] == pytest.approx(np.log(b) / np.log(a))
+    assert all(x > 0 for x in m["seconds_per_ray"])
 
 
 def test_batch_size_benchmark_returns_a_row_per_size():

@@ -23,6 +23,7 @@ __all__ = [
     "rays_at_mesh",
     "bench_triangle_set",
     "bench_bvh_scaling",
+    "bvh_cost_growth",
     "bench_crossover",
     "bench_batch_sizes",
     "sphere_mesh",
@@ -229,6 +230,54 @@ def bench_bvh_scaling(sizes=(1_000, 10_000, 100_000), n_rays=100_000, seed=0, re
             "hit_fraction": float(np.mean(idx >= 0)),
         })
     return rows
+
+
+def bvh_cost_growth(small=1_000, large=100_000, n_rays=20_000, rounds=5, seed=0):
+    """How much more a closest-hit ray costs on a large mesh than on a small one, timed in turns.
+
+    Both meshes (:func:`heightfield_mesh`) and their rays (:func:`rays_at_mesh`) are made
+    first; then each round times one query on the small mesh and one on the large, back to
+    back, in CPU seconds. The machine's speed drifts over seconds, by as much as 1.5x on a
+    shared one; a ratio of two queries run side by side drifts far less than two timings
+    taken one after the other, and the median over rounds drops the rounds that another
+    job disturbed.
+
+    Parameters
+    ----------
+    small, large : int, optional
+        Approximate triangle counts.
+    n_rays : int, optional
+        Rays per query.
+    rounds : int, optional
+        Timed pairs of queries.
+    seed : int, optional
+
+    Returns
+    -------
+    dict
+        ``triangles`` (the two exact counts), ``growth`` (the median over rounds of the
+        large mesh's seconds per ray over the small one's), ``log_ratio``
+        (``log(T_large) / log(T_small)``: the growth a cost of ``c · log T`` would show),
+        ``rounds`` (each round's ratio) and ``seconds_per_ray`` (the two medians).
+    """
+    cases = []
+    for k, size in enumerate((small, large)):
+        v0, v1, v2 = heightfield_mesh(size, seed=seed + k)
+        bvh = BVH(v0, v1, v2, small=0)
+        o, d = rays_at_mesh(v0, v1, v2, n_rays, seed=seed + 1000 + k)
+        bvh.intersect(o[:1000], d[:1000])
+        cases.append((len(v0), bvh, o, d))
+    per_ray = np.empty((rounds, 2))
+    for r in range(rounds):
+        for k, (_, bvh, o, d) in enumerate(cases):
+            start = time.process_time()
+            bvh.intersect(o, d)
+            per_ray[r, k] = (time.process_time() - start) / n_rays
+    ratios = per_ray[:, 1] / per_ray[:, 0]
+    t_small, t_large = cases[0][0], cases[1][0]
+    return {"triangles": (t_small, t_large), "growth": float(np.median(ratios)),
+            "log_ratio": float(np.log(t_large) / np.log(t_small)), "rounds": ratios.tolist(),
+            "seconds_per_ray": tuple(float(x) for x in np.median(per_ray, axis=0))}
 
 
 def sphere_mesh(n_triangles, centre=(0.0, 0.0, 0.0), radius=1.0):
