@@ -233,3 +233,22 @@ def test_a_specular_block_needs_the_width():
     hits = hits_of([0, 1], [0, 0], [1, 1])
     with pytest.raises(ValueError, match="width"):
         shading_groups(hits, np.random.default_rng(0), specular_block=2)
+
+
+# --- the outline of the lights (eye.supersample_light_edges) -----------------------------
+
+@pytest.mark.parametrize("outside", [False, True])
+def test_grow_is_scipys_dilation_and_erosion_by_a_3x3_square(outside):
+    from scipy.ndimage import binary_dilation, binary_erosion
+
+    from photonlab.render.integrators.eye import _grow
+
+    rng = np.random.default_rng(5)
+    ring = np.ones((3, 3), dtype=bool)
+    for _ in range(300):
+        h, w = (int(n) for n in rng.integers(1, 24, 2))
+        mask = rng.random((h, w)) < rng.uniform(0.02, 0.98)
+        if outside:  # the erosion the light's outline uses: the outside counts as covered
+            np.testing.assert_array_equal(~_grow(~mask, outside=False), binary_erosion(mask, ring, border_value=1))
+        else:
+            np.testing.assert_array_equal(_grow(mask), binary_dilation(mask, ring))

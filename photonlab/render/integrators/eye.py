@@ -40,6 +40,34 @@ def see_diffuse(scene, s, acc, rng):
     return hits, emission, samples.take(hits.pixel - offset)
 
 
+def _grow(mask, outside=False):
+    """Each pixel or any of its eight neighbours in ``mask``: a dilation by a 3 × 3 square.
+
+    Parameters
+    ----------
+    mask : ndarray of shape (h, w), bool
+    outside : bool
+        What the pixels beyond the image's border count as.
+
+    Returns
+    -------
+    ndarray of shape (h, w), bool
+
+    Notes
+    -----
+    ``~_grow(~m, outside=False)`` is the erosion of ``m`` with the outside counted as set
+    (``scipy.ndimage.binary_erosion(m, np.ones((3, 3)), border_value=1)``). Nine shifted ORs
+    of a padded copy: importing ``scipy.ndimage`` for this cost every worker 0.4 s.
+    """
+    h, w = mask.shape
+    padded = np.pad(mask, 1, constant_values=outside)
+    out = np.zeros_like(mask)
+    for dy in range(3):
+        for dx in range(3):
+            out |= padded[dy:dy + h, dx:dx + w]
+    return out
+
+
 def supersample_light_edges(scene, s, rng, pixel, emission, samples=256):
     """Re-sample the emission of pixels that see a light in only some of their samples.
 
@@ -53,8 +81,6 @@ def supersample_light_edges(scene, s, rng, pixel, emission, samples=256):
     lamp = ~em_sky
     if not lamp.any():
         return emission
-    from scipy.ndimage import binary_dilation, binary_erosion
-
     # A light pixel is one whose every sample sees the light: weights summing to one.
     counts = np.bincount(em_pix[lamp], minlength=s.width * s.height)
     samples_in = np.bincount(pixel, minlength=s.width * s.height)
@@ -63,9 +89,8 @@ def supersample_light_edges(scene, s, rng, pixel, emission, samples=256):
     covered = covered.reshape(s.height, s.width)
     # The outline: pixels next to a light pixel that are not deep inside one (a sliver of
     # the light may fall between all of a pixel's samples).
-    ring = np.ones((3, 3), dtype=bool)
-    near = binary_dilation(counts > 0, ring)
-    inside = binary_erosion(covered, ring, border_value=1)
+    near = _grow(counts > 0)
+    inside = ~_grow(~covered, outside=False)
     band = np.zeros(s.width * s.height, dtype=bool)
     band[np.unique(pixel)] = True
     edge = np.flatnonzero((near & ~inside).ravel() & band)
