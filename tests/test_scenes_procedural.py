@@ -52,9 +52,10 @@ def test_resample_is_bilinear_interpolation_from_corner_to_corner():
     # corners stay put, and a plane is reproduced exactly up to rounding
     big = fractal.resample(h, (33, 17))
     assert big[0, 0] == h[0, 0] and big[-1, -1] == h[-1, -1]
+    # (9, 13) points over a (5, 7) grid: every other one is a grid point, the rest halfway
     y, x = np.mgrid[0:5, 0:7]
-    np.testing.assert_allclose(fractal.resample(2.0 * y + 3.0 * x, (9, 13)),
-                               2.0 * np.mgrid[0:9, 0:13][0] / 2 + 3.0 * np.mgrid[0:9, 0:13][1] / 2, atol=1e-12)
+    fine_y, fine_x = np.mgrid[0:9, 0:13] / 2.0
+    np.testing.assert_allclose(fractal.resample(2.0 * y + 3.0 * x, (9, 13)), 2.0 * fine_y + 3.0 * fine_x, atol=1e-12)
 
 
 def test_diamond_square_is_seeded_and_normalized():
