@@ -22,6 +22,12 @@ import numpy as np
 
 from .tracer import PhotonMaps, StoredPhotons, _fill_map, checked_request
 
+#: A chunk's first batch emits this fraction of the photons it stores. Each of the Box's
+#: global photons is stored 1.67 times on average: a first batch of the chunk's own count
+#: stored 40 % more than the chunk keeps, which is traced and cut. A quarter learns the rate
+#: first; the batches after it are sized by it (``tracer._fill_map``).
+PILOT_FRACTION = 0.25
+
 #: Chunks per map: enough to keep a few dozen workers busy, few enough that a chunk's
 #: overhead (a task, its scene on the worker) stays small next to its photons.
 DEFAULT_CHUNKS = 16
@@ -60,7 +66,8 @@ def trace_chunk(scene_and_pipeline, job):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         stored, bounces, rays, _ = _fill_map(scene, pipeline, target, np.random.default_rng(seed),
-                                             kind == "caustic", max_bounces, False, 0)
+                                             kind == "caustic", max_bounces, False, 0,
+                                             first_batch=max(PILOT_FRACTION * target, 250))
     return kind, stored, bounces, rays, [str(w.message) for w in caught]
 
 

@@ -449,9 +449,18 @@ class _ProgressBar:
             self.bar.close()
 
 
-def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, record_paths):
+def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, record_paths, first_batch=None):
     """Emit batches until the map holds ``target`` photons; return (StoredPhotons, bounces,
-    rays, paths)."""
+    rays, paths).
+
+    The first batch emits ``first_batch`` photons (by default ``target``, at least 1 000 and
+    at most 50 000); the next ones as many as the rate of stored to emitted photons so far
+    says will fill the map, and 5 % more. Whatever the last batch stores beyond ``target``
+    is traced for nothing, so a small map, whose first batch is its last, wastes what its
+    photons store beyond one each: 40 % of the Box's global pass, whose photons are stored
+    1.67 times each. A chunk of a larger map (:mod:`photonlab.trace_chunks`) starts with a
+    quarter instead, to learn the rate first.
+    """
     # One entry per batch: its stored photons (one tuple per bounce, as _trace returns
     # them), which emitted photon each came from, and the batch's size.
     chunks, emitted, stored, bounces, rays = [], 0, 0, 0, 0
@@ -462,7 +471,7 @@ def _fill_map(scene, pipeline, target, rng, caustic, max_bounces, progress, reco
     max_emitted = 200 * target + 1_000_000
     max_rays = 2000 * target + 5_000_000
     stats = {"cut": 0}
-    batch = int(min(max(target, 1000), 50_000))
+    batch = int(min(max(target, 1000), 50_000)) if first_batch is None else int(first_batch)
     recorder = _PathRecorder(record_paths, scene.scale) if record_paths else None
     bar = _ProgressBar(target, f"{'caustic' if caustic else 'global'} map") if progress else None
     while stored < target and emitted < max_emitted and rays < max_rays:

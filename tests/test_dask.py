@@ -76,6 +76,19 @@ def test_chunked_maps_estimate_what_trace_photons_does():
         assert abs(x.emitted - y.emitted) < 0.05 * x.emitted
 
 
+@pytest.mark.parametrize("scene, chunks", [("box", 4), ("cornell", 7)])
+def test_chunks_trace_no_more_rays_than_one_big_map_does(scene, chunks):
+    # A chunk's first batch used to emit its own count of photons; each global photon of
+    # the Box is stored 1.67 times, so it traced 40 % more than it kept (+44 % rays in all,
+    # +81 % on the Cornell box). Against a 200 000-photon map, whose last batch is its only
+    # cut (a few per cent), the chunks' rays per stored photon must stay within 10 %: the
+    # ratio's own noise at 40 000 photons is about 0.5 %.
+    big = trace_photons(scene, 200_000, 0, rng=1)
+    chunked = trace_photons_chunked(scene, 40_000, 0, seed=2, chunks=chunks)
+    assert len(chunked.global_map) == 40_000
+    assert (chunked.rays / 40_000) / (big.rays / 200_000) < 1.10
+
+
 def test_same_maps_here_on_one_worker_and_on_two(one_worker, two_workers):
     here = trace_photons_chunked("box", 2000, 300, seed=5, chunks=3)
     assert len(here.caustic_map) == 300
