@@ -37,7 +37,12 @@ N_ALONE = 30_000
 #: The small rendering: photons and settings, the same for the reference's stored renders.
 RENDER_PHOTONS = (20_000, 5_000)
 RENDER = dict(quality="draft", width=24, height=24, workers=1, cache_min_pixels=0)
-RENDERS = 40
+#: Stored renderings. The test reads a student's number against their mean and spread (a
+#: t-test that allows for the sample's own noise), but a sample's standard deviation is
+#: itself off by about 1 / √(2n): with 40, a regeneration (12-22) came out 20 % narrow, and
+#: 4.2 % of the reference's own runs scored p < 1 % (120 seeds, KS p 0.006). 160 keep it
+#: within about 6 %.
+RENDERS = 160
 RENDER_DATA = scenes.DATA.parent / "render_reference.npz"
 
 
