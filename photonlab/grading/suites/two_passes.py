@@ -38,11 +38,12 @@ N_ALONE = 30_000
 RENDER_PHOTONS = (20_000, 5_000)
 RENDER = dict(quality="draft", width=24, height=24, workers=1, cache_min_pixels=0)
 #: Stored renderings. The test reads a student's number against their mean and spread (a
-#: t-test that allows for the sample's own noise), but a sample's standard deviation is
-#: itself off by about 1 / √(2n): with 40, a regeneration (12-22) came out 20 % narrow, and
-#: 4.2 % of the reference's own runs scored p < 1 % (120 seeds, KS p 0.006). 160 keep it
-#: within about 6 %.
-RENDERS = 160
+#: t-test that allows for the sample's own noise on average), but one stored sample's
+#: standard deviation is itself off by about 1 / √(2n), and the false failures follow it:
+#: at the test's level (t near 3.9), a spread 10 % narrow fails a correct student about
+#: twice as often. With 40, a regeneration (12-22) came out 20 % narrow, and 4.2 % of the
+#: reference's own runs scored p < 1 % (120 seeds, KS p 0.006). 400 keep it within 3.5 %.
+RENDERS = 400
 RENDER_DATA = scenes.DATA.parent / "render_reference.npz"
 
 
