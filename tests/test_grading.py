@@ -53,11 +53,14 @@ def _slow(path):
 @pytest.mark.parametrize("half", [0, 1])
 def test_reference_gets_full_marks_through_the_sandbox(half, tmp_path, capsys):
     # Every lesson, hidden tests included, in two halves (every other lesson): a minute of
-    # grading in all, which the suite's two workers share.
+    # grading in all, which the suite's two workers share. The seed is fixed: at a fresh
+    # seed each run a correct reference fails at the grader's designed rate (about 1e-3 per
+    # lesson run, so about one suite run in a hundred); that rate is measured apart
+    # (python -m photonlab.grading.false_failures, grading/data/false_failures_*.txt).
     lessons = LESSONS[half::2]
     out = tmp_path / "results.json"
     assert cli(["grade", "--reference", "--lessons", ",".join(l.folder for l in lessons),
-                "--results", str(out)]) == 0
+                "--results", str(out), "--seed", str(20261222 + half)]) == 0
     text = capsys.readouterr().out
     assert "full marks" in text and "FAILED" not in text
     results = json.loads(out.read_text())
