@@ -9,7 +9,8 @@ random ray through the parent also crosses a child box is proportional to the ch
 surface area, so the SAH estimates the expected number of triangle tests below the node;
 the cheapest boundary is the split, and the sweep has already found the children's boxes
 (the union of the bins on either side), so the next level needs no pass over its triangles
-for them. Nodes with at most ``leaf_size`` triangles become leaves. Past ``_SAH_LEVELS`` levels every split is at the median, which bounds the depth.
+for them. Nodes with at most ``leaf_size`` triangles become leaves. Past ``_SAH_LEVELS``
+levels every split is at the median, which bounds the depth.
 
 :func:`build_tree` then renumbers the nodes depth-first (:func:`_preorder`), pads every
 leaf to ``leaf_size`` triangles and lays out each leaf's triangle planes as one matrix, so
